@@ -1,0 +1,41 @@
+# Top-level run options (schema: isaacgym_envs/config.py TopLevelConfig). Task and train groups below.
+defaults:
+  - task: Cartpole
+  - train: ${task}PPO
+  - _self_
+
+task_name: ${task.name}
+experiment: ${task.name}      # run name: outputs go to runs/<experiment>_<date>_<time>/
+num_envs: null                # overrides task.env.numEnvs
+seed: 42
+torch_deterministic: false
+max_iterations: null          # overrides train.params.config.max_epochs
+sim_device: auto              # auto: cuda:0 if CUDA is available, else cpu (Warp's CPU device)
+rl_device: auto
+headless: false
+test: false                   # true: play `checkpoint` back for `test_steps` control steps, then exit
+checkpoint: ''                # with test: the policy; without test: resume training from it
+test_steps: 1000
+multi_gpu: false
+
+wandb_activate: false
+wandb_project: isaacgym_envs
+wandb_entity: ''
+wandb_group: ''
+wandb_name: ${experiment}
+
+capture_video: false
+capture_video_freq: 1464
+capture_video_len: 100
+
+hydra:
+  run:
+    dir: runs/${experiment}_${now:%Y-%m-%d_%H-%M-%S-%f}
+  sweep:
+    dir: runs/${experiment}_multirun_${now:%Y-%m-%d_%H-%M-%S-%f}
+    subdir: ${hydra:job.num}_${hydra:job.override_dirname}
+  job:
+    chdir: false
+    config:
+      override_dirname:
+        exclude_keys: [task, train]

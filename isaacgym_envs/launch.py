@@ -1,0 +1,90 @@
+"""What one `train.py` job does once Hydra has composed its config."""
+
+from __future__ import annotations
+
+import os
+import random
+
+import numpy as np
+import torch
+from hydra.core.hydra_config import HydraConfig
+from omegaconf import DictConfig, OmegaConf
+
+from isaacgym_envs.config import ValidatedConfig, validate_config
+from isaacgym_envs.rl.checkpoints import check_checkpoint
+from isaacgym_envs.rl.playback import PlaybackResult, play
+from isaacgym_envs.rl.rlgames import RlGamesVecEnv, TaskObserver, build_rlgames_params, make_runner, register_task
+from isaacgym_envs.tasks import task_class
+from isaacgym_envs.utils.errors import ConfigError
+
+
+def resolve_device(requested: str, what: str) -> str:
+    """'auto' -> cuda:0 when CUDA is available, else cpu (with a one-line notice)."""
+    if requested != "auto":
+        if requested.startswith("cuda") and not torch.cuda.is_available():
+            raise ConfigError(f"{what}={requested} but CUDA is not available here; allowed: cpu, auto")
+        if not (requested == "cpu" or requested.startswith("cuda")):
+            raise ConfigError(f"{what}={requested!r} is not a device; allowed: auto, cpu, cuda, cuda:N")
+        return requested
+    if torch.cuda.is_available():
+        return "cuda:0"
+    print(f"note: {what}=auto found no CUDA device; using Warp's CPU device (slower)")
+    return "cpu"
+
+
+def seed_everything(seed: int, torch_deterministic: bool) -> None:
+    random.seed(seed)
+    np.random.seed(seed)
+    torch.manual_seed(seed)
+    if torch_deterministic:
+        os.environ["CUBLAS_WORKSPACE_CONFIG"] = ":4096:8"
+        torch.backends.cudnn.benchmark = False
+        torch.backends.cudnn.deterministic = True
+        torch.use_deterministic_algorithms(True)
+
+
+def run_dir_of_job() -> str:
+    """This job's output folder (Hydra's run dir, or sweep dir / job subdir in a multirun)."""
+    return HydraConfig.get().runtime.output_dir
+
+
+def run_from_config(cfg: DictConfig) -> PlaybackResult | None:
+    config = validate_config(cfg)
+    return run(config, run_dir_of_job(), resolved=OmegaConf.to_container(cfg, resolve=True))
+
+
+def run(config: ValidatedConfig, run_dir: str, resolved: dict | None = None) -> PlaybackResult | None:
+    """Train (or resume, or play back) one policy; checkpoints and summaries go under `run_dir`."""
+    top = config.top
+    sim_device = resolve_device(top.sim_device, "sim_device")
+    rl_device = resolve_device(top.rl_device, "rl_device")
+    seed_everything(top.seed, top.torch_deterministic)
+    os.makedirs(run_dir, exist_ok=True)
+    if resolved is not None:
+        OmegaConf.save(OmegaConf.create(resolved), os.path.join(run_dir, "config.yaml"))
+    if not top.headless:
+        print("note: the interactive viewer is not available in this build; running headless")
+
+    task = task_class(config.task.name)(config.task, sim_device, rl_device, headless=True, seed=top.seed)
+    try:
+        if top.checkpoint:
+            check_checkpoint(top.checkpoint, task.cfg.name, task.num_obs, task.num_actions)
+        elif top.test:
+            raise ConfigError("test=True needs checkpoint=PATH (a .pth under runs/<run>/nn/)")
+        register_task(task)
+        params = build_rlgames_params(
+            config.train, task_name=config.task.name, num_envs=task.num_envs, rl_device=rl_device, seed=top.seed,
+            run_dir=run_dir, max_epochs=top.max_iterations, multi_gpu=top.multi_gpu,
+        )
+        observer = TaskObserver()
+        runner = make_runner(params, observer)
+        if top.test:
+            result = play(runner, RlGamesVecEnv(task), top.checkpoint, top.test_steps)
+            print(f"playback: {result.episodes} episodes finished in {top.test_steps} steps x {task.num_envs} envs; "
+                  f"mean episode reward {result.mean_reward:.2f}, mean episode length {result.mean_length:.1f}")
+            return result
+        runner.run({"train": True, "play": False, "checkpoint": top.checkpoint or None, "sigma": None})
+        print(f"run dir: {run_dir}")
+        return None
+    finally:
+        task.close()

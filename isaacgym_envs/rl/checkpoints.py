@@ -1,0 +1,51 @@
+"""Checkpoint files: written atomically, and checked before rl_games loads them."""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from typing import Any
+
+import torch
+
+from isaacgym_envs.utils.errors import ConfigError
+
+
+def atomic_torch_save(state: Any, path: str) -> None:
+    """Write `state` to `path` via a temporary file in the same folder and a rename, so a kill never truncates it."""
+    folder = os.path.dirname(os.path.abspath(path))
+    os.makedirs(folder, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=".tmp_", suffix=".pth", dir=folder)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            torch.save(state, f)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    print(f"=> saved checkpoint '{path}'")
+
+
+def check_checkpoint(path: str, task_name: str, num_obs: int, num_actions: int) -> None:
+    """Fail with one line if `path` is missing, not an rl_games checkpoint, or made for another task or size."""
+    if not os.path.isfile(path):
+        raise ConfigError(f"checkpoint={path!r} not found")
+    try:
+        state = torch.load(path, map_location="cpu", weights_only=False)
+    except Exception as error:  # truncated or foreign file: torch raises many kinds
+        raise ConfigError(f"checkpoint={path!r} is not a readable checkpoint ({type(error).__name__})") from None
+    if not isinstance(state, dict) or "model" not in state:
+        raise ConfigError(f"checkpoint={path!r} is not an rl_games checkpoint (no 'model' weights)")
+    info = state.get("task_info")
+    if info is None:
+        return
+    if info.get("name") != task_name:
+        raise ConfigError(f"checkpoint={path!r} was made for task {info.get('name')}, not {task_name}")
+    if (info.get("num_obs"), info.get("num_actions")) != (num_obs, num_actions):
+        raise ConfigError(
+            f"checkpoint={path!r} expects {info.get('num_obs')} observations and {info.get('num_actions')} actions; "
+            f"task {task_name} has {num_obs} and {num_actions}"
+        )

@@ -1,0 +1,134 @@
+"""rl_games wiring: the vec-env adapter, an observer for our scalars, atomic checkpoints and the run config."""
+
+from __future__ import annotations
+
+import copy
+import os
+from typing import Any
+
+import torch
+from rl_games.algos_torch import a2c_continuous
+from rl_games.common import env_configurations, vecenv
+from rl_games.common.algo_observer import AlgoObserver
+from rl_games.torch_runner import Runner
+
+from isaacgym_envs.rl.checkpoints import atomic_torch_save
+from isaacgym_envs.tasks.base.vec_task import VecTask
+from isaacgym_envs.utils.errors import ConfigError
+
+ENV_NAME = "mjwarp"
+
+
+class RlGamesVecEnv(vecenv.IVecEnv):
+    """Presents a VecTask to rl_games; tensors stay on the device."""
+
+    def __init__(self, task: VecTask) -> None:
+        self.task = task
+
+    def step(self, actions: torch.Tensor):
+        return self.task.step(actions)
+
+    def reset(self):
+        return self.task.reset()
+
+    def get_number_of_agents(self) -> int:
+        return 1
+
+    def get_env_info(self) -> dict[str, Any]:
+        info = {"action_space": self.task.action_space, "observation_space": self.task.observation_space,
+                "agents": 1, "value_size": 1}
+        if self.task.num_states > 0:
+            info["state_space"] = self.task.state_space
+        return info
+
+
+def register_task(task: VecTask) -> None:
+    """Point rl_games' env registry at this run's task (rl_games' registries are global dicts: overwrite them)."""
+    env_configurations.register(ENV_NAME, {"vecenv_type": "MJWARP", "env_creator": lambda **kwargs: task})
+    vecenv.register("MJWARP", lambda config_name, num_actors, **kwargs: RlGamesVecEnv(task))
+
+
+class TaskObserver(AlgoObserver):
+    """Logs the task's per-term reward breakdown and episode means to rl_games' tensorboard writer each epoch."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.algo = None
+        self.history: list[dict[str, float]] = []  # one row per epoch, for summaries and tests
+
+    def after_init(self, algo) -> None:
+        self.algo = algo
+
+    def after_print_stats(self, frame: int, epoch_num: int, total_time: float) -> None:
+        task = self.algo.vec_env.task
+        scalars = task.pop_log_scalars()
+        if self.algo.game_rewards.current_size > 0:
+            scalars["episode/reward_mean"] = float(self.algo.game_rewards.get_mean()[0])
+            scalars["episode/length_mean"] = float(self.algo.game_lengths.get_mean())
+        for key, value in scalars.items():
+            self.algo.writer.add_scalar(key, value, frame)
+        self.history.append({"epoch": epoch_num, "frame": frame, "time": total_time, **scalars})
+
+
+class A2CAgent(a2c_continuous.A2CAgent):
+    """rl_games' PPO agent with atomic checkpoint writes and the task's identity stored beside the weights."""
+
+    def save(self, fn: str) -> None:
+        state = self.get_full_state_weights()
+        task = self.vec_env.task
+        state["task_info"] = {"name": task.cfg.name, "num_obs": task.num_obs, "num_actions": task.num_actions}
+        atomic_torch_save(state, fn + ".pth")
+
+
+def derive_minibatch_size(num_envs: int, horizon_length: int, minibatch_size: Any, num_minibatches: int) -> int:
+    """minibatch_size for rl_games: explicit values must divide the batch; 'auto' splits it into num_minibatches.
+
+    'auto' picks the divisor of num_envs * horizon_length nearest to batch / num_minibatches, so any num_envs works.
+    """
+    batch = num_envs * horizon_length
+    if minibatch_size in (None, "auto"):
+        if num_minibatches <= 0:
+            raise ConfigError(f"train.params.config.num_minibatches={num_minibatches} is not allowed: it must be > 0")
+        target = max(1, batch // num_minibatches)
+        divisors = [d for d in range(1, int(batch**0.5) + 1) if batch % d == 0]
+        divisors += [batch // d for d in divisors]
+        return min(divisors, key=lambda d: (abs(d - target), -d))
+    if not isinstance(minibatch_size, int) or minibatch_size <= 0 or batch % minibatch_size != 0:
+        raise ConfigError(
+            f"train.params.config.minibatch_size={minibatch_size} must divide num_envs * horizon_length = {batch}; "
+            f"use minibatch_size=auto (with num_minibatches) to derive it"
+        )
+    return minibatch_size
+
+
+def build_rlgames_params(train: dict, *, task_name: str, num_envs: int, rl_device: str, seed: int,
+                         run_dir: str, max_epochs: int | None, multi_gpu: bool) -> dict:
+    """The dict for `Runner.load`: our train YAML with the run's names, sizes and device filled in."""
+    train = copy.deepcopy(train)
+    params = train["params"]
+    config = params["config"]
+    params["seed"] = seed
+    num_minibatches = config.pop("num_minibatches", 4)
+    config["minibatch_size"] = derive_minibatch_size(num_envs, config["horizon_length"],
+                                                     config.get("minibatch_size", "auto"), num_minibatches)
+    config.update(
+        name=task_name,
+        env_name=ENV_NAME,
+        num_actors=num_envs,
+        device=rl_device,
+        device_name=rl_device,
+        multi_gpu=multi_gpu,
+        train_dir=os.path.dirname(run_dir),
+        full_experiment_name=os.path.basename(run_dir),
+    )
+    config.setdefault("torch_compile", False)
+    if max_epochs is not None:
+        config["max_epochs"] = max_epochs
+    return {"params": params}
+
+
+def make_runner(params: dict, observer: AlgoObserver) -> Runner:
+    runner = Runner(algo_observer=observer)
+    runner.algo_factory.register_builder("a2c_continuous", lambda **kwargs: A2CAgent(**kwargs))
+    runner.load(params)
+    return runner

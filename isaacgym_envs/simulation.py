@@ -1,0 +1,167 @@
+"""One batched MuJoCo Warp simulation: model, data, graph-captured substeps and masked resets.
+
+Each task owns one `Simulation`; there is no module-level state, so several simulations (a multirun, two tasks, a
+test suite) live side by side in one process and are released by `close()`.
+"""
+
+from __future__ import annotations
+
+import gc
+from dataclasses import dataclass
+
+import mujoco
+import mujoco_warp as mjw
+import numpy as np
+import torch
+import warp as wp
+
+from isaacgym_envs.utils.errors import ConfigError
+
+wp.config.quiet = True
+
+# Overflow bits that mean "results are wrong": buffers too small. Solver iteration limits are not failures.
+_OVERFLOW = mjw.OverflowType
+BUFFER_OVERFLOW_BITS = int(
+    _OVERFLOW.NEFC | _OVERFLOW.NJMAX_NNZ | _OVERFLOW.BROADPHASE | _OVERFLOW.NARROWPHASE | _OVERFLOW.CCD
+)
+
+
+@dataclass(frozen=True)
+class BufferSizes:
+    """Per-world contact (`nconmax`) and constraint-row (`njmax`) capacities."""
+
+    nconmax: int
+    njmax: int
+
+
+def estimate_buffer_sizes(mj_model: mujoco.MjModel, steps: int = 300, seed: int = 0) -> BufferSizes:
+    """Size contact/constraint buffers from a short CPU MuJoCo rollout with random controls, with 2x headroom.
+
+    `njmax` is a strict per-world limit in MuJoCo Warp (rows past it are dropped), so it gets the larger margin.
+    """
+    data = mujoco.MjData(mj_model)
+    rng = np.random.default_rng(seed)
+    low, high = mj_model.actuator_ctrlrange[:, 0], mj_model.actuator_ctrlrange[:, 1]
+    max_con, max_efc = 0, 0
+    for _ in range(steps):
+        if mj_model.nu:
+            data.ctrl[:] = rng.uniform(low, high) if mj_model.actuator_ctrllimited.any() else rng.uniform(-1, 1, mj_model.nu)
+        mujoco.mj_step(mj_model, data)
+        max_con, max_efc = max(max_con, data.ncon), max(max_efc, data.nefc)
+    return BufferSizes(nconmax=max(16, 2 * max_con + 8), njmax=max(32, 3 * max_efc + 16))
+
+
+class Simulation:
+    """Owns MuJoCo Warp `Model`/`Data` for `num_worlds` worlds on one Warp device.
+
+    `step()` advances every world by `substeps` physics steps; on CUDA (and on CPU when `use_graph`) the substep
+    loop is captured once in a Warp graph and replayed, so a control step costs one launch.
+    """
+
+    def __init__(
+        self,
+        mj_model: mujoco.MjModel,
+        num_worlds: int,
+        device: str,
+        substeps: int,
+        buffer_sizes: BufferSizes | None = None,
+        use_graph: bool = True,
+        refresh_kinematics: bool = False,
+    ) -> None:
+        if num_worlds <= 0:
+            raise ConfigError(f"num_envs must be a positive integer, got {num_worlds}")
+        if substeps <= 0:
+            raise ConfigError(f"sim.substeps must be a positive integer, got {substeps}")
+        self.mj_model = mj_model
+        self.num_worlds = num_worlds
+        self.substeps = substeps
+        self.refresh_kinematics = refresh_kinematics
+        self.wp_device = wp.get_device(device)
+        self.torch_device = torch.device(device)
+        self.buffer_sizes = buffer_sizes or estimate_buffer_sizes(mj_model)
+        self._graph = None
+        self._use_graph = use_graph
+        with wp.ScopedDevice(self.wp_device):
+            self.model = mjw.put_model(mj_model)
+            # Iteration limits are routine with RL solver settings; buffer overflows are polled via `overflow`.
+            self.model.opt.warn_overflow = int(_OVERFLOW.ALL) & ~int(_OVERFLOW.ITERATIONS | _OVERFLOW.LS_ITERATIONS)
+            self.data = mjw.make_data(
+                mj_model, nworld=num_worlds, nconmax=self.buffer_sizes.nconmax, njmax=self.buffer_sizes.njmax
+            )
+            self._reset_mask_wp = wp.zeros(num_worlds, dtype=bool)
+        self._reset_mask = wp.to_torch(self._reset_mask_wp)
+        # Zero-copy torch views of the state; (num_worlds, size) each.
+        self.qpos = wp.to_torch(self.data.qpos)
+        self.qvel = wp.to_torch(self.data.qvel)
+        self.ctrl = wp.to_torch(self.data.ctrl)
+        self.actuator_force = wp.to_torch(self.data.actuator_force)
+        self.sensordata = wp.to_torch(self.data.sensordata)
+        self.xpos = wp.to_torch(self.data.xpos)
+        self.xquat = wp.to_torch(self.data.xquat)
+        self.xfrc_applied = wp.to_torch(self.data.xfrc_applied)
+        self.overflow = wp.to_torch(self.data.overflow)
+
+    # -- stepping ----------------------------------------------------------------------------------------------
+    def _substeps(self) -> None:
+        for _ in range(self.substeps):
+            mjw.step(self.model, self.data)
+        if self.refresh_kinematics:
+            mjw.forward(self.model, self.data)
+
+    def step(self) -> None:
+        """Advance all worlds by `substeps` physics steps (one launch when graph-captured)."""
+        with wp.ScopedDevice(self.wp_device):
+            if not self._use_graph:
+                self._substeps()
+                return
+            if self._graph is None:
+                self._capture()
+            wp.capture_launch(self._graph)
+
+    def _capture(self) -> None:
+        # Kernels must be compiled before capture: one eager pass loads every module the graph will use.
+        state = (self.qpos.clone(), self.qvel.clone())
+        self._substeps()
+        self.qpos.copy_(state[0])
+        self.qvel.copy_(state[1])
+        self.forward()
+        gc_was_enabled = gc.isenabled()
+        gc.disable()  # a collection inside a capture can free memory the graph still points at
+        try:
+            with wp.ScopedCapture() as capture:
+                self._substeps()
+        finally:
+            if gc_was_enabled:
+                gc.enable()
+        self._graph = capture.graph
+
+    def forward(self) -> None:
+        """Recompute derived quantities (kinematics, sensors) from qpos/qvel for every world."""
+        with wp.ScopedDevice(self.wp_device):
+            mjw.forward(self.model, self.data)
+
+    def reset_worlds(self, mask: torch.Tensor) -> None:
+        """Reset the worlds where `mask` (num_worlds,) is True to the model defaults (qpos0, zero velocity, ...).
+
+        Derived quantities of those worlds are stale afterwards; callers write their own qpos/qvel next.
+        """
+        self._reset_mask.copy_(mask)
+        with wp.ScopedDevice(self.wp_device):
+            mjw.reset_data(self.model, self.data, reset=self._reset_mask_wp)
+
+    def buffer_overflow(self) -> torch.Tensor:
+        """(num_worlds,) bool: worlds whose contact/constraint buffers overflowed since their last reset."""
+        return (self.overflow & BUFFER_OVERFLOW_BITS) != 0
+
+    def close(self) -> None:
+        """Release the graph and device arrays now instead of at garbage collection."""
+        self._graph = None
+        for name in ("qpos", "qvel", "ctrl", "actuator_force", "sensordata", "xpos", "xquat", "xfrc_applied",
+                     "overflow", "_reset_mask"):
+            setattr(self, name, None)
+        self.model = None
+        self.data = None
+        self._reset_mask_wp = None
+        gc.collect()
+        if self.wp_device.is_cuda:
+            torch.cuda.empty_cache()

@@ -1,0 +1,231 @@
+"""The task API: `VecTask` owns one batched simulation and the RL buffers; a task fills four hooks.
+
+A task subclass implements:
+    create_model() -> mujoco.MjModel        its MJCF asset (the timestep is set here from `sim.dt / sim.substeps`)
+    compute_observations() -> None           fill `self.obs_buf` (and `self.states_buf` for an asymmetric critic)
+    compute_reward() -> None                 fill `self.rew_buf`, `self.reset_buf` (terminations), `self.reward_terms`
+    reset_idx(env_mask) -> None              rewrite qpos/qvel (and task state) of the worlds where `env_mask` is True
+
+`step(actions)` is the template: clip -> `pre_physics_step` -> `controlFrequencyInv` x `sim.step()` (each `sim.substeps`
+physics steps, graph-captured) -> `post_physics_step` (progress, reward, time-outs, masked resets, observations).
+Resets take a boolean mask rather than indices so the step never waits on the host (`nonzero()` would).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import gymnasium
+import mujoco
+import numpy as np
+import torch
+
+from isaacgym_envs.config import TaskConfig
+from isaacgym_envs.simulation import BufferSizes, Simulation, estimate_buffer_sizes
+from isaacgym_envs.utils.errors import ConfigError
+
+
+class VecTask:
+    """Batched MuJoCo Warp task with the IsaacGymEnvs `VecTask` contract, all buffers on `device`.
+
+    Attributes (N = num_envs):
+        obs_buf: (N, num_obs) float, observations returned by `step`/`reset` (clipped).
+        states_buf: (N, num_states) float, critic observations when `num_states > 0`.
+        rew_buf: (N,) float, reward of the last control step.
+        reset_buf: (N,) bool, episode ended at the last step (termination or time-out).
+        timeout_buf: (N,) bool, episode ended by the time limit only (for value bootstrapping).
+        progress_buf: (N,) long, control steps since the episode began.
+        actions: (N, num_actions) float, the clipped actions of the last step.
+        reward_terms: name -> (N,) float, the reward's named terms of the last step (logged as `reward_terms/<name>`).
+    """
+
+    num_obs: int
+    num_actions: int
+    num_states: int = 0
+    # Tasks whose observations need kinematics/sensors of the *current* state (not only qpos/qvel) set this: one
+    # extra `mjw.forward` per control step, inside the captured graph.
+    refresh_kinematics: bool = False
+
+    def __init__(self, cfg: TaskConfig, sim_device: str, rl_device: str, headless: bool = True, seed: int = 0) -> None:
+        self.cfg = cfg
+        self.device = torch.device(sim_device)
+        self.rl_device = torch.device(rl_device)
+        self.headless = headless
+        self.num_envs = cfg.env.numEnvs
+        self.max_episode_length = cfg.env.episodeLength
+        self.control_freq_inv = cfg.env.controlFrequencyInv
+        self.clip_obs = cfg.env.clipObservations
+        self.clip_actions = cfg.env.clipActions
+        self.dt = cfg.sim.dt * self.control_freq_inv  # seconds per control step
+        self.generator = torch.Generator(device=self.device)
+        self.generator.manual_seed(seed)
+
+        self.mj_model = self.create_model()
+        self.mj_model.opt.timestep = cfg.sim.dt / cfg.sim.substeps
+        if cfg.env.numActions != self.mj_model.nu:
+            raise ConfigError(
+                f"task.env.numActions={cfg.env.numActions} does not match the {self.mj_model.nu} actuators of the "
+                f"{cfg.name} model; allowed: {self.mj_model.nu}"
+            )
+        self.num_actions = self.mj_model.nu
+        sizes = estimate_buffer_sizes(self.mj_model)
+        sizes = BufferSizes(nconmax=cfg.sim.nconmax or sizes.nconmax, njmax=cfg.sim.njmax or sizes.njmax)
+        self.sim = Simulation(
+            self.mj_model,
+            self.num_envs,
+            sim_device,
+            cfg.sim.substeps,
+            buffer_sizes=sizes,
+            use_graph=cfg.sim.use_graph,
+            refresh_kinematics=self.refresh_kinematics,
+        )
+        n, dev = self.num_envs, self.device
+        self.obs_buf = torch.zeros(n, self.num_obs, device=dev)
+        self.states_buf = torch.zeros(n, max(self.num_states, 0), device=dev)
+        self.rew_buf = torch.zeros(n, device=dev)
+        self.reset_buf = torch.ones(n, dtype=torch.bool, device=dev)
+        self.timeout_buf = torch.zeros(n, dtype=torch.bool, device=dev)
+        self.progress_buf = torch.zeros(n, dtype=torch.long, device=dev)
+        self.actions = torch.zeros(n, self.num_actions, device=dev)
+        self.reward_terms: dict[str, torch.Tensor] = {}
+        self.extras: dict[str, Any] = {}
+        self._all_envs = torch.ones(n, dtype=torch.bool, device=dev)
+        # Device-side sums of each reward term's batch mean, read once per epoch by `pop_log_scalars`.
+        self._term_sums: dict[str, torch.Tensor] = {}
+        self._term_steps = torch.zeros((), device=dev)
+
+        self.observation_space = gymnasium.spaces.Box(-np.inf, np.inf, (self.num_obs,), np.float32)
+        self.state_space = gymnasium.spaces.Box(-np.inf, np.inf, (self.num_states,), np.float32)
+        self.action_space = gymnasium.spaces.Box(-1.0, 1.0, (self.num_actions,), np.float32)
+
+    # -- hooks a task implements ---------------------------------------------------------------------------------
+    def create_model(self) -> mujoco.MjModel:
+        raise NotImplementedError
+
+    def compute_observations(self) -> None:
+        raise NotImplementedError
+
+    def compute_reward(self) -> None:
+        raise NotImplementedError
+
+    def reset_idx(self, env_mask: torch.Tensor) -> None:
+        raise NotImplementedError
+
+    def pre_physics_step(self, actions: torch.Tensor) -> None:
+        """Default: actions in [-1, 1] are the actuator controls (gear and ctrlrange live in the MJCF)."""
+        self.sim.ctrl.copy_(actions)
+
+    # -- the template ----------------------------------------------------------------------------------------------
+    def step(self, actions: torch.Tensor) -> tuple[dict[str, torch.Tensor], torch.Tensor, torch.Tensor, dict]:
+        """Advance every env one control step; returns (obs_dict, rewards (N,), dones (N,), extras)."""
+        self.actions = torch.clamp(actions.to(self.device), -self.clip_actions, self.clip_actions)
+        self.pre_physics_step(self.actions)
+        for _ in range(self.control_freq_inv):
+            self.sim.step()
+        self.post_physics_step()
+        self.extras["time_outs"] = self.timeout_buf.to(self.rl_device)
+        return self._obs_dict(), self.rew_buf.to(self.rl_device), self.reset_buf.to(self.rl_device), self.extras
+
+    def post_physics_step(self) -> None:
+        self.progress_buf += 1
+        self.compute_reward()
+        self.timeout_buf = (self.progress_buf >= self.max_episode_length) & ~self.reset_buf
+        self.reset_buf |= self.timeout_buf
+        self._accumulate_reward_terms()
+        self.reset_envs(self.reset_buf)
+        self.compute_observations()
+
+    def reset_envs(self, env_ids: torch.Tensor) -> None:
+        """Start new episodes in the given worlds (bool mask (N,) or indices) without touching the others."""
+        mask = self._as_mask(env_ids)
+        self.sim.reset_worlds(mask)
+        self.reset_idx(mask)
+        self.progress_buf.masked_fill_(mask, 0)
+        self.actions.masked_fill_(mask.unsqueeze(-1), 0.0)
+
+    def reset(self) -> dict[str, torch.Tensor]:
+        """Reset every env; returns the first observations."""
+        self.reset_envs(self._all_envs)
+        self.reset_buf.zero_()
+        self.compute_observations()
+        return self._obs_dict()
+
+    # -- helpers ---------------------------------------------------------------------------------------------------
+    def _obs_dict(self) -> dict[str, torch.Tensor]:
+        obs = {"obs": torch.clamp(self.obs_buf, -self.clip_obs, self.clip_obs).to(self.rl_device)}
+        if self.num_states > 0:
+            obs["states"] = torch.clamp(self.states_buf, -self.clip_obs, self.clip_obs).to(self.rl_device)
+        return obs
+
+    def _as_mask(self, env_ids: torch.Tensor) -> torch.Tensor:
+        env_ids = torch.as_tensor(env_ids, device=self.device)
+        if env_ids.dtype == torch.bool:
+            return env_ids
+        mask = torch.zeros(self.num_envs, dtype=torch.bool, device=self.device)
+        mask[env_ids.long()] = True
+        return mask
+
+    def uniform(self, low: float, high: float, shape: tuple[int, ...]) -> torch.Tensor:
+        """Uniform samples in [low, high) from the task's seeded generator."""
+        return torch.rand(shape, device=self.device, generator=self.generator) * (high - low) + low
+
+    def _accumulate_reward_terms(self) -> None:
+        for name, value in self.reward_terms.items():
+            mean = value.float().mean()
+            if name in self._term_sums:
+                self._term_sums[name] += mean
+            else:
+                self._term_sums[name] = mean.clone()
+        self._term_steps += 1
+
+    def pop_log_scalars(self) -> dict[str, float]:
+        """Per-step mean of each reward term since the last call (one host sync; call once per epoch)."""
+        if not self._term_sums:
+            return {}
+        names = list(self._term_sums)
+        values = (torch.stack([self._term_sums[k] for k in names]) / self._term_steps.clamp(min=1)).tolist()
+        self._term_sums.clear()
+        self._term_steps.zero_()
+        return {f"reward_terms/{k}": v for k, v in zip(names, values)}
+
+    # -- named views of the state, resolved once by name ------------------------------------------------------------
+    def joint_qpos_slice(self, joint_names: list[str]) -> slice:
+        """The contiguous qpos columns of 1-DoF joints `joint_names`, in that order."""
+        adr = [self.mj_model.jnt_qposadr[self._joint_id(name)] for name in joint_names]
+        return self._contiguous(adr, "qpos", joint_names)
+
+    def joint_qvel_slice(self, joint_names: list[str]) -> slice:
+        adr = [self.mj_model.jnt_dofadr[self._joint_id(name)] for name in joint_names]
+        return self._contiguous(adr, "qvel", joint_names)
+
+    def actuated_joint_names(self) -> list[str]:
+        """Names of the joints driven by the actuators, in actuator order."""
+        names = []
+        for i in range(self.mj_model.nu):
+            joint_id = self.mj_model.actuator_trnid[i, 0]
+            names.append(mujoco.mj_id2name(self.mj_model, mujoco.mjtObj.mjOBJ_JOINT, joint_id))
+        return names
+
+    def body_id(self, name: str) -> int:
+        body = mujoco.mj_name2id(self.mj_model, mujoco.mjtObj.mjOBJ_BODY, name)
+        if body < 0:
+            raise ValueError(f"{type(self).__name__}: no body named {name!r} in the model")
+        return body
+
+    def _joint_id(self, name: str) -> int:
+        joint = mujoco.mj_name2id(self.mj_model, mujoco.mjtObj.mjOBJ_JOINT, name)
+        if joint < 0:
+            raise ValueError(f"{type(self).__name__}: no joint named {name!r} in the model")
+        return joint
+
+    @staticmethod
+    def _contiguous(adr: list[int], what: str, names: list[str]) -> slice:
+        if list(adr) != list(range(adr[0], adr[0] + len(adr))):
+            raise ValueError(f"joints {names} are not contiguous in {what}: {adr}")
+        return slice(int(adr[0]), int(adr[0]) + len(adr))
+
+    def close(self) -> None:
+        """Release the simulation's device memory; the task is unusable afterwards."""
+        if getattr(self, "sim", None) is not None:
+            self.sim.close()
+            self.sim = None

@@ -1,0 +1,60 @@
+"""Batched quaternion helpers in MuJoCo's (w, x, y, z) convention; every tensor is (N, ...) on any device."""
+
+from __future__ import annotations
+
+import math
+
+import torch
+
+
+def quat_conjugate(q: torch.Tensor) -> torch.Tensor:
+    return torch.cat([q[..., :1], -q[..., 1:]], dim=-1)
+
+
+def quat_mul(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
+    """Hamilton product a * b, (N, 4) each."""
+    aw, ax, ay, az = a.unbind(-1)
+    bw, bx, by, bz = b.unbind(-1)
+    return torch.stack(
+        [
+            aw * bw - ax * bx - ay * by - az * bz,
+            aw * bx + ax * bw + ay * bz - az * by,
+            aw * by - ax * bz + ay * bw + az * bx,
+            aw * bz + ax * by - ay * bx + az * bw,
+        ],
+        dim=-1,
+    )
+
+
+def quat_rotate(q: torch.Tensor, v: torch.Tensor) -> torch.Tensor:
+    """Rotate vectors v (N, 3) by unit quaternions q (N, 4): body frame -> world frame."""
+    w, xyz = q[..., :1], q[..., 1:]
+    t = 2.0 * torch.cross(xyz, v, dim=-1)
+    return v + w * t + torch.cross(xyz, t, dim=-1)
+
+
+def quat_rotate_inverse(q: torch.Tensor, v: torch.Tensor) -> torch.Tensor:
+    """Rotate vectors v (N, 3) by the inverse of q (N, 4): world frame -> body frame."""
+    return quat_rotate(quat_conjugate(q), v)
+
+
+def euler_xyz_from_quat(q: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+    """Roll, pitch, yaw (rad, each in [0, 2 pi)) of unit quaternions (N, 4), as IsaacGym's get_euler_xyz."""
+    w, x, y, z = q.unbind(-1)
+    roll = torch.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
+    sin_pitch = (2.0 * (w * y - z * x)).clamp(-1.0, 1.0)
+    pitch = torch.asin(sin_pitch)
+    yaw = torch.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+    two_pi = 2.0 * math.pi
+    return roll % two_pi, pitch % two_pi, yaw % two_pi
+
+
+def normalize_angle(x: torch.Tensor) -> torch.Tensor:
+    """Wrap angles to (-pi, pi]."""
+    return torch.atan2(torch.sin(x), torch.cos(x))
+
+
+def quat_from_angle_axis(angle: torch.Tensor, axis: torch.Tensor) -> torch.Tensor:
+    """Unit quaternions (N, 4) for rotations of `angle` (N,) about unit `axis` (N, 3)."""
+    half = 0.5 * angle.unsqueeze(-1)
+    return torch.cat([torch.cos(half), axis * torch.sin(half)], dim=-1)

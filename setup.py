@@ -1,0 +1,26 @@
+"""Install with `pip install -e .` (torch first: `pip install torch` for your CUDA, or torch==2.13.0 for CPU)."""
+
+from setuptools import find_packages, setup
+
+setup(
+    name="isaacgym_envs",
+    version="0.1.0",
+    description="IsaacGymEnvs-style GPU-parallel robot learning on MuJoCo Warp with rl_games PPO",
+    packages=find_packages(include=["isaacgym_envs", "isaacgym_envs.*"]),
+    python_requires=">=3.10",
+    install_requires=[
+        "hydra-core>=1.3.2,<1.4",
+        "omegaconf>=2.3",
+        "torch>=2.4",
+        "mujoco>=3.3",
+        "mujoco-warp>=3.3",
+        "warp-lang>=1.9",
+        "rl-games==1.6.5",
+        "tensorboard",
+        "wandb",
+        "gymnasium",
+    ],
+    extras_require={
+        "test": ["pytest>=8", "pytest-timeout"],
+    },
+)
