@@ -1,0 +1,192 @@
+"""Ant: a quadruped runs toward a far target along +x (IsaacGymEnvs Ant: observations, reward and resets)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import mujoco
+import torch
+
+from isaacgym_envs import ASSETS_DIR
+from isaacgym_envs.config import EnvConfig, SimConfig, TaskConfig
+from isaacgym_envs.tasks.base.vec_task import VecTask
+from isaacgym_envs.utils.rotations import euler_xyz_from_quat, normalize_angle, quat_rotate, quat_rotate_inverse
+
+
+@dataclass
+class AntEnvConfig(EnvConfig):
+    numEnvs: int = 4096
+    numActions: int = 8
+    episodeLength: int = 1000
+    startHeight: float = 0.55  # torso height (m) at reset
+    targetDistance: float = 1000.0  # the target sits this far along +x
+    headingWeight: float = 0.5
+    upWeight: float = 0.1
+    actionsCost: float = 0.005
+    energyCost: float = 0.05
+    dofVelocityScale: float = 0.2
+    contactForceScale: float = 0.1
+    jointsAtLimitCost: float = 0.1
+    deathCost: float = -2.0
+    terminationHeight: float = 0.31  # torso below this height (m) ends the episode
+    aliveReward: float = 0.5
+    resetPositionNoise: float = 0.2  # joint positions += U(-noise, noise) rad at reset (clamped to limits)
+    resetVelocityNoise: float = 0.1  # joint velocities = U(-noise, noise) rad/s at reset
+
+
+@dataclass
+class AntTaskConfig(TaskConfig):
+    name: str = "Ant"
+    env: AntEnvConfig = field(default_factory=AntEnvConfig)
+    sim: SimConfig = field(default_factory=SimConfig)
+
+
+def ant_reward(
+    progress: torch.Tensor,
+    up_proj: torch.Tensor,
+    heading_proj: torch.Tensor,
+    dof_pos_scaled: torch.Tensor,
+    dof_vel_scaled: torch.Tensor,
+    actions: torch.Tensor,
+    torso_height: torch.Tensor,
+    cfg: AntEnvConfig,
+) -> tuple[dict[str, torch.Tensor], torch.Tensor]:
+    """IsaacGymEnvs' Ant reward as named (N,) terms, and terminations (N,) bool.
+
+    progress: (N,) m/s toward the target (potential difference / dt); up_proj, heading_proj: (N,) cosines;
+    dof_pos_scaled: (N, 8) in [-1, 1] over the joint limits; dof_vel_scaled: (N, 8); actions: (N, 8).
+    A fallen torso replaces every term by `death` = deathCost, so the terms always sum to the reward.
+    """
+    fallen = torso_height < cfg.terminationHeight
+    alive = (~fallen).float()
+    heading = torch.where(heading_proj > 0.8, torch.full_like(heading_proj, cfg.headingWeight),
+                          cfg.headingWeight * heading_proj / 0.8)
+    terms = {
+        "progress": progress,
+        "alive": torch.full_like(progress, cfg.aliveReward),
+        "upright": torch.where(up_proj > 0.93, cfg.upWeight, 0.0),
+        "heading": heading,
+        "action_cost": -cfg.actionsCost * (actions**2).sum(-1),
+        "energy_cost": -cfg.energyCost * (actions * dof_vel_scaled).abs().sum(-1),
+        "joints_at_limit_cost": -cfg.jointsAtLimitCost * (dof_pos_scaled.abs() > 0.99).float().sum(-1),
+    }
+    terms = {name: value * alive for name, value in terms.items()}
+    terms["death"] = cfg.deathCost * fallen.float()
+    return terms, fallen
+
+
+class Ant(VecTask):
+    """Observations (60): torso height 1, body-frame linear velocity 3, body angular velocity 3, yaw / roll /
+    angle to target 3, up and heading projections 2, joint positions scaled to [-1, 1] 8, joint velocities x
+    dofVelocityScale 8, foot force/torque sensors x contactForceScale 24, previous actions 8. Actions (8): hip and
+    ankle torques in [-1, 1] x gear 15.
+    """
+
+    config_class = AntTaskConfig
+    num_obs = 60
+    joint_names = ["hip_1", "ankle_1", "hip_2", "ankle_2", "hip_3", "ankle_3", "hip_4", "ankle_4"]
+
+    def __init__(self, cfg: AntTaskConfig, sim_device: str, rl_device: str, headless: bool = True,
+                 seed: int = 0) -> None:
+        super().__init__(cfg, sim_device, rl_device, headless, seed)
+        self.env_cfg: AntEnvConfig = cfg.env
+        qpos, qvel, dev = self.sim.qpos, self.sim.qvel, self.device
+        root = self.mj_model.jnt_qposadr[self._joint_id("root")]
+        root_dof = self.mj_model.jnt_dofadr[self._joint_id("root")]
+        self.root_pos_w = qpos[:, root:root + 3]  # (N, 3) m, world frame
+        self.root_quat_w = qpos[:, root + 3:root + 7]  # (N, 4) wxyz, body -> world
+        self.root_lin_vel_w = qvel[:, root_dof:root_dof + 3]  # (N, 3) m/s, world frame (MuJoCo free joint)
+        self.root_ang_vel_b = qvel[:, root_dof + 3:root_dof + 6]  # (N, 3) rad/s, body frame (MuJoCo free joint)
+        self.dof_pos = qpos[:, self.joint_qpos_slice(self.joint_names)]  # (N, 8) rad
+        self.dof_vel = qvel[:, self.joint_qvel_slice(self.joint_names)]  # (N, 8) rad/s
+        self.foot_wrenches = self.sim.sensordata  # (N, 24): [force 3, torque 3] per foot, site frame
+        limits = torch.tensor(self.mj_model.jnt_range[[self._joint_id(n) for n in self.joint_names]],
+                              dtype=torch.float32, device=dev)
+        self.dof_lower, self.dof_upper = limits[:, 0], limits[:, 1]
+        self.default_dof_pos = torch.zeros(8, device=dev).clamp(self.dof_lower, self.dof_upper)
+        self.target_pos_w = torch.tensor([cfg.env.targetDistance, 0.0, 0.0], device=dev)
+        self.potentials = torch.zeros(self.num_envs, device=dev)
+        self.prev_potentials = torch.zeros(self.num_envs, device=dev)
+        self._x_axis = torch.tensor([1.0, 0.0, 0.0], device=dev).expand(self.num_envs, 3)
+        self._z_axis = torch.tensor([0.0, 0.0, 1.0], device=dev).expand(self.num_envs, 3)
+
+    def create_model(self) -> mujoco.MjModel:
+        return mujoco.MjModel.from_xml_path(str(ASSETS_DIR / "ant.xml"))
+
+    # -- named quantities --------------------------------------------------------------------------------------------
+    def _to_target_xy(self) -> torch.Tensor:
+        to_target = self.target_pos_w - self.root_pos_w
+        return torch.cat([to_target[:, :2], torch.zeros_like(to_target[:, 2:])], dim=-1)
+
+    def _potential(self) -> torch.Tensor:
+        return -torch.linalg.norm(self._to_target_xy(), dim=-1) / self.dt
+
+    def _dof_pos_scaled(self) -> torch.Tensor:
+        return 2.0 * (self.dof_pos - self.dof_lower) / (self.dof_upper - self.dof_lower) - 1.0
+
+    def _heading_and_up(self) -> tuple[torch.Tensor, torch.Tensor]:
+        to_target = self._to_target_xy()
+        target_dir = to_target / torch.linalg.norm(to_target, dim=-1, keepdim=True).clamp(min=1e-6)
+        heading_vec = quat_rotate(self.root_quat_w, self._x_axis)
+        up_vec = quat_rotate(self.root_quat_w, self._z_axis)
+        return (heading_vec * target_dir).sum(-1), up_vec[:, 2]
+
+    # -- hooks -------------------------------------------------------------------------------------------------------
+    def compute_observations(self) -> None:
+        heading_proj, up_proj = self._heading_and_up()
+        roll, _, yaw = euler_xyz_from_quat(self.root_quat_w)
+        to_target = self._to_target_xy()
+        angle_to_target = normalize_angle(torch.atan2(to_target[:, 1], to_target[:, 0]) - yaw)
+        cfg = self.env_cfg
+        torch.cat(
+            [
+                self.root_pos_w[:, 2:3],
+                quat_rotate_inverse(self.root_quat_w, self.root_lin_vel_w),
+                self.root_ang_vel_b,
+                yaw.unsqueeze(-1),
+                roll.unsqueeze(-1),
+                angle_to_target.unsqueeze(-1),
+                up_proj.unsqueeze(-1),
+                heading_proj.unsqueeze(-1),
+                self._dof_pos_scaled(),
+                self.dof_vel * cfg.dofVelocityScale,
+                self.foot_wrenches * cfg.contactForceScale,
+                self.actions,
+            ],
+            dim=-1,
+            out=self.obs_buf,
+        )
+
+    def compute_reward(self) -> None:
+        self.prev_potentials.copy_(self.potentials)
+        self.potentials = self._potential()
+        heading_proj, up_proj = self._heading_and_up()
+        self.reward_terms, self.reset_buf = ant_reward(
+            self.potentials - self.prev_potentials,
+            up_proj,
+            heading_proj,
+            self._dof_pos_scaled(),
+            self.dof_vel * self.env_cfg.dofVelocityScale,
+            self.actions,
+            self.root_pos_w[:, 2],
+            self.env_cfg,
+        )
+        self.rew_buf = torch.stack(list(self.reward_terms.values())).sum(0)
+
+    def reset_idx(self, env_mask: torch.Tensor) -> None:
+        cfg, n = self.env_cfg, self.num_envs
+        mask = env_mask.unsqueeze(-1)
+        start_pos = torch.tensor([0.0, 0.0, cfg.startHeight], device=self.device).expand(n, 3)
+        start_quat = torch.tensor([1.0, 0.0, 0.0, 0.0], device=self.device).expand(n, 4)
+        noise = self.uniform(-cfg.resetPositionNoise, cfg.resetPositionNoise, (n, 8))
+        dof_pos = torch.clamp(self.default_dof_pos + noise, self.dof_lower, self.dof_upper)
+        dof_vel = self.uniform(-cfg.resetVelocityNoise, cfg.resetVelocityNoise, (n, 8))
+        self.root_pos_w.copy_(torch.where(mask, start_pos, self.root_pos_w))
+        self.root_quat_w.copy_(torch.where(mask, start_quat, self.root_quat_w))
+        self.root_lin_vel_w.masked_fill_(mask, 0.0)
+        self.root_ang_vel_b.masked_fill_(mask, 0.0)
+        self.dof_pos.copy_(torch.where(mask, dof_pos, self.dof_pos))
+        self.dof_vel.copy_(torch.where(mask, dof_vel, self.dof_vel))
+        potential = self._potential()
+        self.potentials = torch.where(env_mask, potential, self.potentials)
+        self.prev_potentials.copy_(torch.where(env_mask, potential, self.prev_potentials))
