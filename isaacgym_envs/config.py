@@ -21,7 +21,8 @@ from isaacgym_envs.utils.errors import ConfigError
 def _positive(owner: str, **values: float) -> None:
     for name, value in values.items():
         if value is None or value <= 0:
-            raise ConfigError(f"{owner}.{name}={value} is not allowed: it must be > 0")
+            key = f"{owner}.{name}" if owner else name
+            raise ConfigError(f"{key}={value} is not allowed: it must be > 0")
 
 
 @dataclass

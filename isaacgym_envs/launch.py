@@ -11,7 +11,7 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 
 from isaacgym_envs.config import ValidatedConfig, validate_config
-from isaacgym_envs.rl.checkpoints import check_checkpoint
+from isaacgym_envs.rl.checkpoints import check_checkpoint_matches, read_checkpoint_info
 from isaacgym_envs.rl.playback import PlaybackResult, play
 from isaacgym_envs.rl.rlgames import RlGamesVecEnv, TaskObserver, build_rlgames_params, make_runner, register_task
 from isaacgym_envs.tasks import task_class
@@ -57,7 +57,10 @@ def run(config: ValidatedConfig, run_dir: str, resolved: dict | None = None) -> 
     """Train (or resume, or play back) one policy; checkpoints and summaries go under `run_dir`."""
     top = config.top
     sim_device = resolve_device(top.sim_device, "sim_device")
-    rl_device = resolve_device(top.rl_device, "rl_device")
+    rl_device = sim_device if top.rl_device == "auto" else resolve_device(top.rl_device, "rl_device")
+    if top.test and not top.checkpoint:
+        raise ConfigError("test=True needs checkpoint=PATH (a .pth under runs/<run>/nn/)")
+    checkpoint_info = read_checkpoint_info(top.checkpoint) if top.checkpoint else None
     seed_everything(top.seed, top.torch_deterministic)
     os.makedirs(run_dir, exist_ok=True)
     if resolved is not None:
@@ -68,9 +71,7 @@ def run(config: ValidatedConfig, run_dir: str, resolved: dict | None = None) -> 
     task = task_class(config.task.name)(config.task, sim_device, rl_device, headless=True, seed=top.seed)
     try:
         if top.checkpoint:
-            check_checkpoint(top.checkpoint, task.cfg.name, task.num_obs, task.num_actions)
-        elif top.test:
-            raise ConfigError("test=True needs checkpoint=PATH (a .pth under runs/<run>/nn/)")
+            check_checkpoint_matches(top.checkpoint, checkpoint_info, task.cfg.name, task.num_obs, task.num_actions)
         register_task(task)
         params = build_rlgames_params(
             config.train, task_name=config.task.name, num_envs=task.num_envs, rl_device=rl_device, seed=top.seed,

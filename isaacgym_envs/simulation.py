@@ -7,6 +7,7 @@ test suite) live side by side in one process and are released by `close()`.
 from __future__ import annotations
 
 import gc
+import os
 from dataclasses import dataclass
 
 import mujoco
@@ -18,6 +19,24 @@ import warp as wp
 from isaacgym_envs.utils.errors import ConfigError
 
 wp.config.quiet = True
+
+
+def _init_warp() -> None:
+    """Initialise Warp; on machines without CUDA, hide its native 'no CUDA driver' warning (we print our own)."""
+    if torch.cuda.is_available():
+        wp.init()
+        return
+    saved = os.dup(2)
+    try:
+        with open(os.devnull, "w") as devnull:
+            os.dup2(devnull.fileno(), 2)
+            wp.init()
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+
+
+_init_warp()
 
 # Overflow bits that mean "results are wrong": buffers too small. Solver iteration limits are not failures.
 _OVERFLOW = mjw.OverflowType

@@ -1,7 +1,7 @@
 # Cartpole (schema: isaacgym_envs/tasks/cartpole.py CartpoleTaskConfig).
 name: Cartpole
 env:
-  numEnvs: 512
+  numEnvs: 256
   numActions: 1
   episodeLength: 500
   controlFrequencyInv: 1

@@ -29,8 +29,11 @@ def atomic_torch_save(state: Any, path: str) -> None:
     print(f"=> saved checkpoint '{path}'")
 
 
-def check_checkpoint(path: str, task_name: str, num_obs: int, num_actions: int) -> None:
-    """Fail with one line if `path` is missing, not an rl_games checkpoint, or made for another task or size."""
+def read_checkpoint_info(path: str) -> dict | None:
+    """The task identity stored in an rl_games checkpoint (None for checkpoints made elsewhere).
+
+    Fails with one line if `path` is missing, truncated or not an rl_games checkpoint.
+    """
     if not os.path.isfile(path):
         raise ConfigError(f"checkpoint={path!r} not found")
     try:
@@ -39,7 +42,11 @@ def check_checkpoint(path: str, task_name: str, num_obs: int, num_actions: int) 
         raise ConfigError(f"checkpoint={path!r} is not a readable checkpoint ({type(error).__name__})") from None
     if not isinstance(state, dict) or "model" not in state:
         raise ConfigError(f"checkpoint={path!r} is not an rl_games checkpoint (no 'model' weights)")
-    info = state.get("task_info")
+    return state.get("task_info")
+
+
+def check_checkpoint_matches(path: str, info: dict | None, task_name: str, num_obs: int, num_actions: int) -> None:
+    """Fail with one line if the checkpoint was made for another task or observation/action size."""
     if info is None:
         return
     if info.get("name") != task_name:

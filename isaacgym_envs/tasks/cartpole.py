@@ -15,7 +15,7 @@ from isaacgym_envs.tasks.base.vec_task import VecTask
 
 @dataclass
 class CartpoleEnvConfig(EnvConfig):
-    numEnvs: int = 512
+    numEnvs: int = 256
     numActions: int = 1
     episodeLength: int = 500
     resetDist: float = 3.0  # |cart position| (m) past which the episode ends

@@ -1,0 +1,451 @@
+"""ShadowHand: a dexterous hand rotates a cube to random goal orientations (IsaacGymEnvs ShadowHand).
+
+Model: the OpenAI Shadow Hand of the `gymnasium-robotics` package (MIT), `envs/assets/hand/manipulate_block.xml`,
+read from the installed package (its files are located with `importlib.util.find_spec`, so the package itself,
+which imports PettingZoo, is never imported) and edited at load time through `mujoco.MjSpec`:
+
+- `target`, the goal marker, loses its free joint and becomes a mocap body: as shipped it is a second free body
+  that falls under gravity (it does not collide), adding 7 qpos / 6 dofs of useless integration per world. Its pose
+  lives in the task's torch buffers; the mocap pose is written only so a viewer shows it (displaced beside the
+  hand, as IsaacGymEnvs shows its goal).
+- `floor0` is removed: the hand is fixed 14 cm above it, so a dropped cube would come to rest within
+  `fallDistance` (0.24 m) of the goal and its episode would never end. Without it a dropped cube falls past
+  `fallDistance` in about 0.2 s and its env resets, as in IsaacGymEnvs.
+- `robot0:V_thbase` and `robot0:V_thhub`, 1 mm placeholder boxes in the visual group, inherit contype=1
+  conaffinity=1 from `robot0:asset_class` and so collide with every hand capsule and the cube; they are made
+  visual-only (contype=conaffinity=0), as their `V_` name and group say they are meant to be.
+- `meshCollision=False` (default): `robot0:C_forearm`, the only mesh collider (all finger and palm colliders are
+  already capsules and boxes; the 23 other meshes are visual-only), is replaced by a box of the same pose and the
+  mesh's bounding box, so every collision pair is primitive (box-box, capsule-box, capsule-capsule) and no
+  convex (GJK/EPA) kernel is compiled. Measured with MuJoCo Warp 4.0.0 / Warp 1.19 on the 2-core CPU device,
+  16 worlds, graph-captured control steps (see the report in the commit for the H100 figures): cold kernel
+  compile of the whole step 157 s with the mesh collider vs 126 s without; warm cache load 1.6 s vs 1.2 s; one
+  control step (8 substeps + forward) 30.1 ms vs 26.9 ms.
+- Sensors added for the five fingertips (sites `robot0:S_<f>tip`): framepos, framequat, framelinvel and
+  frameangvel, world frame, so fingertip poses and velocities are read by name from `sensordata`.
+
+Everything else (20 position actuators with their gains and force limits, 44 fixed tendons with the distal-joint
+couplings, the 19 finger-finger contact pairs, joint damping/armature/frictionloss, the 5 fingertip touch sensors,
+the cube of 5 cm and 71 g, Newton solver with 20 iterations) is used as shipped.
+
+Timestep: control at 60 Hz (`sim.dt` 1/60 s, one `sim.step()` per control step) with 8 substeps, a physics
+timestep of 2.08 ms, the closest to the shipped 2 ms that divides 1/60 s. Long random rollouts (random actions held
+for one control step, resets as in training) were checked for NaN and penetration depth at 4, 6, 8 and 10
+substeps; see `ShadowHand.yaml` for the measured numbers and why 8 was chosen.
+
+Stale data after a reset: `reset_idx` writes qpos/qvel of the reset worlds, but derived quantities (fingertip
+sensors, touch) are recomputed only by the next control step's forward pass. The object's pose and velocity are
+read from its free joint's qpos/qvel, which are always current; fingertip observations of a world that was just
+reset are those MuJoCo Warp's `reset_data` leaves (zeros) for one step.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import torch
+import warp as wp
+
+from isaacgym_envs.config import EnvConfig, SimConfig, TaskConfig
+from isaacgym_envs.tasks.base.vec_task import VecTask
+from isaacgym_envs.utils.errors import ConfigError
+from isaacgym_envs.utils.rotations import quat_conjugate, quat_from_angle_axis, quat_mul, quat_rotate
+
+FINGERTIPS = ("ff", "mf", "rf", "lf", "th")  # first, middle, ring, little finger, thumb
+NUM_DOFS = 24  # hand joints (wrist 2, fingers 4+4+4+5, thumb 5); 20 are actuated, 4 distal joints are coupled
+NUM_ACTIONS = 20
+
+# Named observation terms and their widths; each observationType is an ordered selection of them.
+OBSERVATION_TERMS: dict[str, int] = {
+    "dof_pos": NUM_DOFS,  # joint positions scaled to [-1, 1] over the joint limits
+    "dof_vel": NUM_DOFS,  # joint velocities (rad/s) x dofVelocityScale
+    "object_pos": 3,  # cube position (m), world frame
+    "object_quat": 4,  # cube orientation, wxyz, body -> world
+    "object_lin_vel": 3,  # cube linear velocity (m/s), world frame
+    "object_ang_vel": 3,  # cube angular velocity (rad/s), world frame, x dofVelocityScale
+    "goal_pos": 3,  # goal position (m), world frame
+    "goal_quat": 4,  # goal orientation, wxyz
+    "object_goal_rot": 4,  # object_quat * conj(goal_quat): the rotation still to do, wxyz
+    "fingertip_pos": 3 * len(FINGERTIPS),  # fingertip site positions (m), world frame, per finger in FINGERTIPS order
+    "fingertip_quat": 4 * len(FINGERTIPS),  # distal-link orientations, wxyz
+    "fingertip_lin_vel": 3 * len(FINGERTIPS),  # fingertip site linear velocities (m/s), world frame
+    "fingertip_ang_vel": 3 * len(FINGERTIPS),  # fingertip angular velocities (rad/s), world frame
+    "fingertip_touch": len(FINGERTIPS),  # fingertip touch sensors (N, normal force) x touchForceScale
+    "actions": NUM_ACTIONS,  # the previous (clipped) actions
+}
+OBSERVATION_TYPES: dict[str, tuple[str, ...]] = {
+    "full_state": tuple(OBSERVATION_TERMS),
+    "full_no_vel": ("dof_pos", "object_pos", "object_quat", "goal_pos", "goal_quat", "object_goal_rot",
+                    "fingertip_pos", "actions"),
+    "openai": ("fingertip_pos", "object_pos", "object_goal_rot", "actions"),
+}
+
+
+def observation_layout(observation_type: str) -> dict[str, slice]:
+    """Columns of each named term in the observation vector of `observation_type`."""
+    layout, start = {}, 0
+    for name in OBSERVATION_TYPES[observation_type]:
+        layout[name] = slice(start, start + OBSERVATION_TERMS[name])
+        start += OBSERVATION_TERMS[name]
+    return layout
+
+
+def observation_size(observation_type: str) -> int:
+    """full_state 162, full_no_vel 77, openai 42."""
+    return sum(OBSERVATION_TERMS[name] for name in OBSERVATION_TYPES[observation_type])
+
+
+@dataclass
+class ShadowHandEnvConfig(EnvConfig):
+    numEnvs: int = 16384
+    numActions: int = NUM_ACTIONS
+    episodeLength: int = 600  # control steps (10 s at 60 Hz)
+    observationType: str = "full_state"  # one of OBSERVATION_TYPES: full_state (162), full_no_vel (77), openai (42)
+    asymmetric_observations: bool = False  # True: the critic gets full_state in `states`
+    meshCollision: bool = False  # True: keep the forearm's convex-mesh collider instead of its bounding box
+    actionsMovingAverage: float = 1.0  # targets = a * scaled action + (1 - a) * previous targets; 1: no smoothing
+    distRewardScale: float = -10.0  # per metre of object-to-goal distance
+    rotRewardScale: float = 1.0  # x 1 / (|rot_dist| + rotEps)
+    rotEps: float = 0.1
+    actionPenaltyScale: float = -0.0002  # x sum(action^2)
+    reachGoalBonus: float = 250.0  # added when |rot_dist| <= successTolerance
+    fallPenalty: float = 0.0  # added when the object falls (goal distance >= fallDistance)
+    successTolerance: float = 0.1  # rad
+    fallDistance: float = 0.24  # m from the goal position: the object fell and the env resets
+    maxConsecutiveSuccesses: int = 0  # > 0: the episode ends after this many goals (and each goal restarts the clock)
+    successAveragingFactor: float = 0.1  # weight of each step's finished episodes in the consecutive_successes mean
+    printNumSuccesses: bool = False  # print consecutive successes whenever episodes finish (syncs the host)
+    dofVelocityScale: float = 0.2
+    touchForceScale: float = 1.0
+    resetPositionNoise: float = 0.01  # object start position += U(-noise, noise) m per axis
+    resetDofPosRandomInterval: float = 0.2  # joint positions: fraction of the way to a uniform point in the limits
+    resetDofVelRandomInterval: float = 0.0  # joint velocities U(-v, v) rad/s
+    goalOffset: list[float] = field(default_factory=lambda: [0.0, 0.0, -0.04])  # goal pos = object start + offset
+    goalMarkerDisplacement: list[float] = field(default_factory=lambda: [-0.2, -0.06, 0.12])  # where the marker shows
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.observationType not in OBSERVATION_TYPES:
+            raise ConfigError(f"task.env.observationType={self.observationType!r} is not allowed; allowed: "
+                              f"{', '.join(OBSERVATION_TYPES)}")
+        if not 0.0 < self.actionsMovingAverage <= 1.0:
+            raise ConfigError(f"task.env.actionsMovingAverage={self.actionsMovingAverage} is not allowed: "
+                              f"it must be in (0, 1]")
+        if not 0.0 < self.successAveragingFactor <= 1.0:
+            raise ConfigError(f"task.env.successAveragingFactor={self.successAveragingFactor} is not allowed: "
+                              f"it must be in (0, 1]")
+        if self.maxConsecutiveSuccesses < 0:
+            raise ConfigError(f"task.env.maxConsecutiveSuccesses={self.maxConsecutiveSuccesses} is not allowed: "
+                              f"it must be >= 0 (0: no limit)")
+        for name in ("goalOffset", "goalMarkerDisplacement"):
+            if len(getattr(self, name)) != 3:
+                raise ConfigError(f"task.env.{name}={getattr(self, name)} is not allowed: it must be [x, y, z]")
+
+
+@dataclass
+class ShadowHandSimConfig(SimConfig):
+    dt: float = 1.0 / 60.0
+    substeps: int = 8
+
+
+@dataclass
+class ShadowHandTaskConfig(TaskConfig):
+    name: str = "ShadowHand"
+    env: ShadowHandEnvConfig = field(default_factory=ShadowHandEnvConfig)
+    sim: ShadowHandSimConfig = field(default_factory=ShadowHandSimConfig)
+
+
+# -- the model ---------------------------------------------------------------------------------------------------
+def shadow_hand_asset_dir() -> Path:
+    """`envs/assets/hand` of the installed gymnasium-robotics package (located, not imported)."""
+    spec = importlib.util.find_spec("gymnasium_robotics")
+    if spec is None or not spec.submodule_search_locations:
+        raise ConfigError("task ShadowHand needs the gymnasium-robotics package (its Shadow Hand model); "
+                          "install it with `pip install gymnasium-robotics`")
+    return Path(next(iter(spec.submodule_search_locations))) / "envs" / "assets" / "hand"
+
+
+def shadow_hand_spec(mesh_collision: bool = False) -> mujoco.MjSpec:
+    """The package's `manipulate_block.xml` with the edits listed in the module docstring."""
+    spec = mujoco.MjSpec.from_file(str(shadow_hand_asset_dir() / "manipulate_block.xml"))
+    target = spec.body("target")
+    for joint in list(target.joints):
+        spec.delete(joint)
+    target.mocap = True
+    spec.delete(spec.geom("floor0"))
+    for name in ("robot0:V_thbase", "robot0:V_thhub"):
+        geom = spec.geom(name)
+        geom.contype, geom.conaffinity = 0, 0
+    if not mesh_collision:
+        _replace_mesh_with_box(spec, "robot0:C_forearm")
+    for finger in FINGERTIPS:
+        for sensor_type, suffix in ((mujoco.mjtSensor.mjSENS_FRAMEPOS, "pos"),
+                                    (mujoco.mjtSensor.mjSENS_FRAMEQUAT, "quat"),
+                                    (mujoco.mjtSensor.mjSENS_FRAMELINVEL, "linvel"),
+                                    (mujoco.mjtSensor.mjSENS_FRAMEANGVEL, "angvel")):
+            spec.add_sensor(name=f"task:{finger}tip_{suffix}", type=sensor_type, objtype=mujoco.mjtObj.mjOBJ_SITE,
+                            objname=f"robot0:S_{finger}tip")
+    return spec
+
+
+def _replace_mesh_with_box(spec: mujoco.MjSpec, geom_name: str) -> None:
+    """Turn a mesh geom into the box of its compiled pose and bounding box (MuJoCo re-centres meshes at compile)."""
+    compiled = spec.compile()
+    gid = compiled.geom(geom_name).id
+    pos, quat, aabb = compiled.geom_pos[gid], compiled.geom_quat[gid], compiled.geom_aabb[gid]
+    center = np.zeros(3)
+    mujoco.mju_rotVecQuat(center, aabb[:3], quat)
+    geom = spec.geom(geom_name)
+    geom.type = mujoco.mjtGeom.mjGEOM_BOX
+    geom.meshname = ""
+    geom.size = aabb[3:]
+    geom.pos = pos + center
+    geom.quat = quat
+    geom.alt.type = mujoco.mjtOrientation.mjORIENTATION_QUAT
+
+
+# -- reward ------------------------------------------------------------------------------------------------------
+def rotation_distance(object_quat: torch.Tensor, goal_quat: torch.Tensor) -> torch.Tensor:
+    """Angle (rad, in [0, pi]) of the rotation between unit quaternions (N, 4) wxyz: 2 asin(min(1, |q_diff.xyz|))."""
+    quat_diff = quat_mul(object_quat, quat_conjugate(goal_quat))
+    return 2.0 * torch.asin(torch.clamp(torch.linalg.norm(quat_diff[:, 1:4], dim=-1), max=1.0))
+
+
+def shadow_hand_reward(
+    object_pos: torch.Tensor,
+    object_quat: torch.Tensor,
+    goal_pos: torch.Tensor,
+    goal_quat: torch.Tensor,
+    actions: torch.Tensor,
+    cfg: ShadowHandEnvConfig,
+) -> tuple[dict[str, torch.Tensor], torch.Tensor, torch.Tensor]:
+    """IsaacGymEnvs' ShadowHand reward as named (N,) terms, goals reached (N,) bool and falls (N,) bool.
+
+    object_pos, goal_pos: (N, 3) m, world frame; object_quat, goal_quat: (N, 4) wxyz; actions: (N, 20).
+    """
+    goal_dist = torch.linalg.norm(object_pos - goal_pos, dim=-1)
+    rot_dist = rotation_distance(object_quat, goal_quat)
+    reached = rot_dist.abs() <= cfg.successTolerance
+    fell = goal_dist >= cfg.fallDistance
+    terms = {
+        "distance": cfg.distRewardScale * goal_dist,
+        "rotation": cfg.rotRewardScale / (rot_dist.abs() + cfg.rotEps),
+        "action_penalty": cfg.actionPenaltyScale * (actions**2).sum(-1),
+        "goal_bonus": cfg.reachGoalBonus * reached.float(),
+        "fall_penalty": cfg.fallPenalty * fell.float(),
+    }
+    return terms, reached, fell
+
+
+def random_rotation(rand_x: torch.Tensor, rand_y: torch.Tensor) -> torch.Tensor:
+    """IsaacGymEnvs' randomize_rotation: rotate by rand_x * pi about x, then by rand_y * pi about y; rand in [-1, 1]."""
+    x_axis = torch.zeros(rand_x.shape[0], 3, device=rand_x.device)
+    x_axis[:, 0] = 1.0
+    y_axis = torch.zeros_like(x_axis)
+    y_axis[:, 1] = 1.0
+    return quat_mul(quat_from_angle_axis(rand_x * math.pi, x_axis), quat_from_angle_axis(rand_y * math.pi, y_axis))
+
+
+class ShadowHand(VecTask):
+    """Shadow Hand in-hand cube reorientation. Observations: `observationType` (see OBSERVATION_TYPES and
+    `observation_layout`); actions (20): joint position targets in [-1, 1] mapped onto the actuator ranges.
+
+    Task state (N = num_envs): goal_pos_w (N, 3) m and goal_quat_w (N, 4) wxyz, world frame; successes (N,) goals
+    reached in the current episode; prev_targets (N, 20) rad, the last actuator targets; consecutive_successes ()
+    the running mean of successes per finished episode (IsaacGymEnvs' definition).
+    """
+
+    config_class = ShadowHandTaskConfig
+    refresh_kinematics = True  # fingertip sensors must describe the state after the substeps
+
+    def __init__(self, cfg: ShadowHandTaskConfig, sim_device: str, rl_device: str, headless: bool = True,
+                 seed: int = 0) -> None:
+        self.env_cfg: ShadowHandEnvConfig = cfg.env
+        self.obs_type = cfg.env.observationType
+        self.num_obs = observation_size(self.obs_type)
+        self.num_states = observation_size("full_state") if cfg.env.asymmetric_observations else 0
+        super().__init__(cfg, sim_device, rl_device, headless, seed)
+        m, sim, dev, n = self.mj_model, self.sim, self.device, self.num_envs
+
+        joint_names = [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, j) for j in range(m.njnt)
+                       if m.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE]
+        if len(joint_names) != NUM_DOFS:
+            raise ValueError(f"ShadowHand: expected {NUM_DOFS} hand joints in the model, found {len(joint_names)}")
+        self.dof_pos = sim.qpos[:, self.joint_qpos_slice(joint_names)]  # (N, 24) rad
+        self.dof_vel = sim.qvel[:, self.joint_qvel_slice(joint_names)]  # (N, 24) rad/s
+        limits = torch.tensor(m.jnt_range[[self._joint_id(j) for j in joint_names]], dtype=torch.float32, device=dev)
+        self.dof_lower, self.dof_upper = limits[:, 0], limits[:, 1]  # (24,) rad
+        actuated = self.actuated_joint_names()
+        self.actuated_dof_ids = torch.tensor([joint_names.index(j) for j in actuated], device=dev)  # (20,)
+        ctrl_range = torch.tensor(m.actuator_ctrlrange, dtype=torch.float32, device=dev)
+        self.ctrl_lower, self.ctrl_upper = ctrl_range[:, 0], ctrl_range[:, 1]  # (20,) rad
+
+        obj = self._joint_id("object:joint")
+        qadr, vadr = int(m.jnt_qposadr[obj]), int(m.jnt_dofadr[obj])
+        self.object_pos_w = sim.qpos[:, qadr:qadr + 3]  # (N, 3) m, world frame (free joint: always current)
+        self.object_quat_w = sim.qpos[:, qadr + 3:qadr + 7]  # (N, 4) wxyz, body -> world
+        self.object_lin_vel_w = sim.qvel[:, vadr:vadr + 3]  # (N, 3) m/s, world frame
+        self.object_ang_vel_b = sim.qvel[:, vadr + 3:vadr + 6]  # (N, 3) rad/s, body frame (MuJoCo free joint)
+        self.object_start_pos_w = torch.tensor(m.body_pos[self.body_id("object")], dtype=torch.float32, device=dev)
+
+        self.fingertip_pos_w = self._sensor_view("pos", 3)  # (N, 15) m, world frame
+        self.fingertip_quat_w = self._sensor_view("quat", 4)  # (N, 20) wxyz
+        self.fingertip_lin_vel_w = self._sensor_view("linvel", 3)  # (N, 15) m/s, world frame
+        self.fingertip_ang_vel_w = self._sensor_view("angvel", 3)  # (N, 15) rad/s, world frame
+        self.fingertip_touch = self._sensor_slice([f"robot0:ST_Tch_{f}tip" for f in FINGERTIPS])  # (N, 5) N
+        self.fingertip_site_ids = [m.site(f"robot0:S_{f}tip").id for f in FINGERTIPS]
+
+        mocap_id = int(m.body_mocapid[self.body_id("target")])
+        self.goal_marker_pos_w = wp.to_torch(sim.data.mocap_pos)[:, mocap_id]  # (N, 3) view, rendering only
+        self.goal_marker_quat_w = wp.to_torch(sim.data.mocap_quat)[:, mocap_id]  # (N, 4) view, rendering only
+        self.goal_marker_offset = torch.tensor(cfg.env.goalMarkerDisplacement, device=dev)
+
+        goal_pos = self.object_start_pos_w + torch.tensor(cfg.env.goalOffset, device=dev)
+        self.goal_pos_w = goal_pos.expand(n, 3).clone()  # (N, 3) m, world frame
+        self.goal_quat_w = torch.zeros(n, 4, device=dev)  # (N, 4) wxyz
+        self.goal_quat_w[:, 0] = 1.0
+        self.successes = torch.zeros(n, device=dev)  # (N,) goals reached this episode
+        self.prev_targets = torch.zeros(n, NUM_ACTIONS, device=dev)  # (N, 20) rad
+        self.consecutive_successes = torch.zeros((), device=dev)
+        self._finished_episodes = torch.zeros((), device=dev)
+        self._finished_successes = torch.zeros((), device=dev)
+
+    def create_model(self) -> mujoco.MjModel:
+        return shadow_hand_spec(self.cfg.env.meshCollision).compile()
+
+    # -- named views -------------------------------------------------------------------------------------------------
+    def _sensor_slice(self, names: list[str]) -> torch.Tensor:
+        m = self.mj_model
+        adr = [int(m.sensor_adr[m.sensor(name).id]) for name in names]
+        dims = {int(m.sensor_dim[m.sensor(name).id]) for name in names}
+        dim = dims.pop()
+        if dims or adr != list(range(adr[0], adr[0] + dim * len(adr), dim)):
+            raise ValueError(f"sensors {names} are not contiguous in sensordata: {adr}")
+        return self.sim.sensordata[:, adr[0]:adr[0] + dim * len(adr)]
+
+    def _sensor_view(self, suffix: str, dim: int) -> torch.Tensor:
+        view = self._sensor_slice([f"task:{f}tip_{suffix}" for f in FINGERTIPS])
+        assert view.shape[1] == dim * len(FINGERTIPS)
+        return view
+
+    def _dof_pos_scaled(self) -> torch.Tensor:
+        return 2.0 * (self.dof_pos - self.dof_lower) / (self.dof_upper - self.dof_lower) - 1.0
+
+    # -- observations ------------------------------------------------------------------------------------------------
+    def observation_terms(self) -> dict[str, torch.Tensor]:
+        """Every named observation term, (N, OBSERVATION_TERMS[name]) each."""
+        cfg = self.env_cfg
+        return {
+            "dof_pos": self._dof_pos_scaled(),
+            "dof_vel": self.dof_vel * cfg.dofVelocityScale,
+            "object_pos": self.object_pos_w,
+            "object_quat": self.object_quat_w,
+            "object_lin_vel": self.object_lin_vel_w,
+            "object_ang_vel": quat_rotate(self.object_quat_w, self.object_ang_vel_b) * cfg.dofVelocityScale,
+            "goal_pos": self.goal_pos_w,
+            "goal_quat": self.goal_quat_w,
+            "object_goal_rot": quat_mul(self.object_quat_w, quat_conjugate(self.goal_quat_w)),
+            "fingertip_pos": self.fingertip_pos_w,
+            "fingertip_quat": self.fingertip_quat_w,
+            "fingertip_lin_vel": self.fingertip_lin_vel_w,
+            "fingertip_ang_vel": self.fingertip_ang_vel_w,
+            "fingertip_touch": self.fingertip_touch * cfg.touchForceScale,
+            "actions": self.actions,
+        }
+
+    def observations_of(self, observation_type: str, terms: dict[str, torch.Tensor] | None = None,
+                        out: torch.Tensor | None = None) -> torch.Tensor:
+        """The (N, observation_size(observation_type)) observation vector of `observation_type`."""
+        terms = self.observation_terms() if terms is None else terms
+        return torch.cat([terms[name] for name in OBSERVATION_TYPES[observation_type]], dim=-1, out=out)
+
+    def compute_observations(self) -> None:
+        terms = self.observation_terms()
+        self.observations_of(self.obs_type, terms, out=self.obs_buf)
+        if self.num_states > 0:
+            self.observations_of("full_state", terms, out=self.states_buf)
+
+    # -- actions -----------------------------------------------------------------------------------------------------
+    def pre_physics_step(self, actions: torch.Tensor) -> None:
+        targets = self.ctrl_lower + 0.5 * (actions + 1.0) * (self.ctrl_upper - self.ctrl_lower)
+        alpha = self.env_cfg.actionsMovingAverage
+        targets = alpha * targets + (1.0 - alpha) * self.prev_targets
+        targets = torch.clamp(targets, self.ctrl_lower, self.ctrl_upper)
+        self.prev_targets.copy_(targets)
+        self.sim.ctrl.copy_(targets)
+
+    # -- reward, goals and resets ------------------------------------------------------------------------------------
+    def compute_reward(self) -> None:
+        cfg = self.env_cfg
+        self.reward_terms, reached, fell = shadow_hand_reward(
+            self.object_pos_w, self.object_quat_w, self.goal_pos_w, self.goal_quat_w, self.actions, cfg
+        )
+        self.rew_buf = torch.stack(list(self.reward_terms.values())).sum(0)
+        self.successes += reached.float()
+        resets = fell
+        if cfg.maxConsecutiveSuccesses > 0:
+            self.progress_buf.masked_fill_(reached, 0)  # IsaacGymEnvs: each goal gets a full episodeLength
+            resets = resets | (self.successes >= cfg.maxConsecutiveSuccesses)
+        self.reset_buf = resets
+        self._resample_goals(reached)
+
+    def _resample_goals(self, env_mask: torch.Tensor) -> None:
+        """New random goal orientations in the worlds where `env_mask` (N,) is True; the goal position stays."""
+        n = self.num_envs
+        new_quat = random_rotation(self.uniform(-1.0, 1.0, (n,)), self.uniform(-1.0, 1.0, (n,)))
+        self.goal_quat_w.copy_(torch.where(env_mask.unsqueeze(-1), new_quat, self.goal_quat_w))
+        self.goal_marker_pos_w.copy_(self.goal_pos_w + self.goal_marker_offset)
+        self.goal_marker_quat_w.copy_(self.goal_quat_w)
+
+    def reset_idx(self, env_mask: torch.Tensor) -> None:
+        cfg, n, dev = self.env_cfg, self.num_envs, self.device
+        self._record_finished_episodes(env_mask)
+        mask = env_mask.unsqueeze(-1)
+
+        noise = self.uniform(-cfg.resetPositionNoise, cfg.resetPositionNoise, (n, 3))
+        start_quat = random_rotation(self.uniform(-1.0, 1.0, (n,)), self.uniform(-1.0, 1.0, (n,)))
+        self.object_pos_w.copy_(torch.where(mask, self.object_start_pos_w + noise, self.object_pos_w))
+        self.object_quat_w.copy_(torch.where(mask, start_quat, self.object_quat_w))
+        self.object_lin_vel_w.masked_fill_(mask, 0.0)
+        self.object_ang_vel_b.masked_fill_(mask, 0.0)
+
+        default = torch.zeros(NUM_DOFS, device=dev).clamp(self.dof_lower, self.dof_upper)
+        towards = self.uniform(0.0, 1.0, (n, NUM_DOFS)) * (self.dof_upper - self.dof_lower) + self.dof_lower
+        dof_pos = default + cfg.resetDofPosRandomInterval * (towards - default)
+        dof_vel = self.uniform(-cfg.resetDofVelRandomInterval, cfg.resetDofVelRandomInterval, (n, NUM_DOFS))
+        self.dof_pos.copy_(torch.where(mask, dof_pos, self.dof_pos))
+        self.dof_vel.copy_(torch.where(mask, dof_vel, self.dof_vel))
+        targets = dof_pos[:, self.actuated_dof_ids].clamp(self.ctrl_lower, self.ctrl_upper)
+        self.prev_targets.copy_(torch.where(mask, targets, self.prev_targets))
+
+        self.successes.masked_fill_(env_mask, 0.0)
+        self._resample_goals(env_mask)
+
+    # -- success statistics ------------------------------------------------------------------------------------------
+    def _record_finished_episodes(self, env_mask: torch.Tensor) -> None:
+        """Fold the successes of the episodes ending now into `consecutive_successes`, on the device.
+
+        A world with no step and no success since its last reset (the first `reset()`) has no episode to count.
+        """
+        finished = (env_mask & ((self.progress_buf > 0) | (self.successes > 0))).float()
+        count = finished.sum()
+        total = (self.successes * finished).sum()
+        factor = self.env_cfg.successAveragingFactor
+        updated = factor * total / count.clamp(min=1.0) + (1.0 - factor) * self.consecutive_successes
+        self.consecutive_successes = torch.where(count > 0, updated, self.consecutive_successes)
+        self._finished_episodes += count
+        self._finished_successes += total
+        if self.env_cfg.printNumSuccesses and count.item() > 0:
+            print(f"consecutive successes: {float(total / count):.2f} in the {int(count)} episodes just finished, "
+                  f"{float(self._finished_successes / self._finished_episodes):.2f} over all "
+                  f"{int(self._finished_episodes)}, running mean {float(self.consecutive_successes):.2f}")
+
+    def pop_log_scalars(self) -> dict[str, float]:
+        scalars = super().pop_log_scalars()
+        scalars["successes/consecutive_successes"] = float(self.consecutive_successes)
+        return scalars

@@ -1,0 +1,106 @@
+"""Bad configs stop before any work with one line naming the value and what is allowed."""
+
+from __future__ import annotations
+
+import pytest
+from hydra import compose, initialize_config_dir
+
+from isaacgym_envs.config import validate_config
+from isaacgym_envs.rl.rlgames import derive_minibatch_size
+from isaacgym_envs.utils.errors import ConfigError
+
+from conftest import ROOT, make_task, run_train
+
+
+def compose_cfg(*overrides: str):
+    with initialize_config_dir(config_dir=str(ROOT / "cfg"), version_base="1.3"):
+        return compose(config_name="config", overrides=list(overrides))
+
+
+def error_of(*overrides: str) -> str:
+    with pytest.raises(ConfigError) as info:
+        validate_config(compose_cfg(*overrides))
+    return str(info.value)
+
+
+def test_defaults_validate_for_every_task():
+    for task in ("Cartpole", "Ant"):
+        config = validate_config(compose_cfg(f"task={task}"))
+        assert config.task.name == task
+        assert config.train["params"]["config"]["name"] == task
+
+
+def test_num_envs_overrides_task():
+    assert validate_config(compose_cfg("task=Ant", "num_envs=12")).task.env.numEnvs == 12
+
+
+@pytest.mark.parametrize("value", ["0", "-3"])
+def test_non_positive_num_envs(value):
+    assert error_of(f"num_envs={value}") == f"num_envs={value} is not allowed: it must be > 0"
+
+
+def test_non_integer_num_envs():
+    message = error_of("num_envs=abc")
+    assert "num_envs" in message and "abc" in message
+
+
+def test_non_positive_dt_and_substeps():
+    assert error_of("task.sim.dt=0") == "task.sim.dt=0.0 is not allowed: it must be > 0"
+    assert error_of("task.sim.substeps=-1") == "task.sim.substeps=-1 is not allowed: it must be > 0"
+
+
+def test_misspelled_task_key_names_it_and_suggests():
+    message = error_of("task=Ant", "+task.env.headingWieght=0.3")
+    assert message.startswith("Unknown config key 'task.env.headingWieght' (cfg/task/Ant.yaml).")
+    assert "Did you mean 'headingWeight'?" in message
+
+
+def test_misspelled_top_level_key():
+    assert "Unknown config key 'num_env'" in error_of("+num_env=5")
+
+
+def test_misspelled_train_key():
+    message = error_of("+train.params.config.learning_rat=1e-3")
+    assert message == ("Unknown config key 'train.params.config.learning_rat' (cfg/train/CartpolePPO.yaml). "
+                       "Did you mean 'learning_rate'?")
+
+
+def test_unknown_task_lists_available():
+    from isaacgym_envs.tasks import task_class
+
+    with pytest.raises(ConfigError, match=r"^Unknown task 'Antt'. Available: Ant, Cartpole, Humanoid, ShadowHand$"):
+        task_class("Antt")
+
+
+def test_action_dim_must_match_actuators():
+    with pytest.raises(ConfigError, match=r"task.env.numActions=3 does not match the 8 actuators .* allowed: 8"):
+        make_task("Ant", 2, numActions=3)
+
+
+def test_train_py_prints_one_line_and_exits_2():
+    proc = run_train("num_envs=0")
+    assert proc.returncode == 2
+    assert proc.stderr.strip().splitlines() == ["error: num_envs=0 is not allowed: it must be > 0"]
+
+
+def test_train_py_unknown_task():
+    proc = run_train("task=Antt")
+    assert proc.returncode != 0
+    assert "Antt" in proc.stderr
+    assert "Traceback" not in proc.stderr
+
+
+@pytest.mark.parametrize("num_envs", [1, 7, 64, 100, 4096, 12345])
+def test_minibatch_auto_divides_batch_for_any_num_envs(num_envs):
+    size = derive_minibatch_size(num_envs, 16, "auto", 4)
+    assert (num_envs * 16) % size == 0
+    assert size <= num_envs * 16
+
+
+def test_minibatch_auto_matches_isaacgymenvs_at_4096():
+    assert derive_minibatch_size(4096, 16, "auto", 2) == 32768
+
+
+def test_explicit_minibatch_that_does_not_divide_is_rejected():
+    with pytest.raises(ConfigError, match="minibatch_size=1000 must divide num_envs \\* horizon_length = 1024"):
+        derive_minibatch_size(64, 16, 1000, 2)

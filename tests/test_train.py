@@ -1,0 +1,86 @@
+"""End-to-end training and playback through train.py, on the CPU."""
+
+from __future__ import annotations
+
+import glob
+import math
+import os
+
+import torch
+from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+from conftest import run_train
+
+BALANCED_REWARD = 400.0  # Cartpole episodes last 500 steps with reward <= 1 per step: 400 means it stays up
+
+
+def scalars(run_dir: str) -> dict[str, list[float]]:
+    events = EventAccumulator(os.path.join(run_dir, "summaries"))
+    events.Reload()
+    return {tag: [e.value for e in events.Scalars(tag)] for tag in events.Tags()["scalars"]}
+
+
+def test_cartpole_readme_command_balances_and_plays_back(tmp_path):
+    run_dir = tmp_path / "cartpole"
+    proc = run_train("task=Cartpole", f"hydra.run.dir={run_dir}")  # the README quick start, on the CPU
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    best = run_dir / "nn" / "Cartpole.pth"
+    state = torch.load(best, weights_only=False)
+    assert state["last_mean_rewards"] >= BALANCED_REWARD
+    assert state["task_info"] == {"name": "Cartpole", "num_obs": 4, "num_actions": 1}
+    assert (run_dir / "config.yaml").exists()
+
+    play = run_train("task=Cartpole", "test=True", f"checkpoint={best}", "num_envs=16", "test_steps=600",
+                     f"hydra.run.dir={tmp_path / 'play'}")
+    assert play.returncode == 0, play.stderr[-3000:]
+    line = next(line for line in play.stdout.splitlines() if line.startswith("playback:"))
+    mean_reward = float(line.split("mean episode reward ")[1].split(",")[0])
+    assert mean_reward >= BALANCED_REWARD, line
+
+
+def test_short_ant_run_writes_checkpoint_and_reward_terms(tmp_path):
+    run_dir = tmp_path / "ant"
+    proc = run_train("task=Ant", "num_envs=64", "max_iterations=4", "train.params.config.save_best_after=1",
+                     "train.params.config.horizon_length=32", f"hydra.run.dir={run_dir}")
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert glob.glob(str(run_dir / "nn" / "*.pth"))
+    logged = scalars(str(run_dir))
+    for term in ("progress", "alive", "upright", "heading", "action_cost", "energy_cost", "joints_at_limit_cost",
+                 "death"):
+        values = logged[f"reward_terms/{term}"]
+        assert len(values) == 4 and all(math.isfinite(v) for v in values)
+    for tag in ("losses/a_loss", "losses/c_loss"):
+        assert all(math.isfinite(v) for v in logged[tag]), tag
+    assert "nan" not in proc.stdout.lower()
+
+
+def test_resume_continues_epochs(tmp_path):
+    first = tmp_path / "first"
+    proc = run_train("task=Cartpole", "num_envs=32", "max_iterations=3", "train.params.config.save_best_after=1",
+                     f"hydra.run.dir={first}")
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    checkpoint = glob.glob(str(first / "nn" / "last_Cartpole_ep_3_*.pth"))[0]
+    assert torch.load(checkpoint, weights_only=False)["epoch"] == 3
+    second = tmp_path / "second"
+    proc = run_train("task=Cartpole", "num_envs=32", "max_iterations=5", f"checkpoint={checkpoint}",
+                     f"hydra.run.dir={second}")
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert "epoch: 4/5" in proc.stdout and "epoch: 1/5" not in proc.stdout
+    assert glob.glob(str(second / "nn" / "last_Cartpole_ep_5_*.pth"))
+
+
+def test_bad_checkpoints_give_one_line_errors(tmp_path):
+    truncated = tmp_path / "truncated.pth"
+    truncated.write_bytes(b"PK\x03\x04 not a whole file")
+    foreign = tmp_path / "foreign.pth"
+    torch.save({"hello": 1}, foreign)
+    cases = {
+        str(tmp_path / "missing.pth"): "not found",
+        str(truncated): "is not a readable checkpoint",
+        str(foreign): "is not an rl_games checkpoint",
+    }
+    for path, expected in cases.items():
+        proc = run_train("task=Cartpole", "num_envs=4", "test=True", f"checkpoint={path}",
+                         f"hydra.run.dir={tmp_path / 'run'}")
+        assert proc.returncode == 2
+        assert len(proc.stderr.strip().splitlines()) == 1 and expected in proc.stderr, proc.stderr
