@@ -11,14 +11,11 @@ import os
 from dataclasses import dataclass
 
 import mujoco
-import mujoco_warp as mjw
 import numpy as np
 import torch
 import warp as wp
 
-from isaacgym_envs.utils.errors import ConfigError
-
-wp.config.quiet = True
+wp.config.log_level = wp.LOG_WARNING  # no banner or per-module load lines
 
 
 def _init_warp() -> None:
@@ -37,6 +34,10 @@ def _init_warp() -> None:
 
 
 _init_warp()
+
+import mujoco_warp as mjw  # noqa: E402  (after Warp is initialised quietly)
+
+from isaacgym_envs.utils.errors import ConfigError  # noqa: E402
 
 # Overflow bits that mean "results are wrong": buffers too small. Solver iteration limits are not failures.
 _OVERFLOW = mjw.OverflowType
@@ -68,6 +69,52 @@ def estimate_buffer_sizes(mj_model: mujoco.MjModel, steps: int = 300, seed: int 
         mujoco.mj_step(mj_model, data)
         max_con, max_efc = max(max_con, data.ncon), max(max_efc, data.nefc)
     return BufferSizes(nconmax=max(16, 2 * max_con + 8), njmax=max(32, 3 * max_efc + 16))
+
+
+@wp.kernel(enable_backward=False)
+def _reset_worlds_kernel(
+    mask: wp.array[bool],
+    qpos0: wp.array2d[float],
+    time: wp.array[float],
+    qpos: wp.array2d[float],
+    qvel: wp.array2d[float],
+    qacc: wp.array2d[float],
+    qacc_warmstart: wp.array2d[float],
+    qfrc_applied: wp.array2d[float],
+    ctrl: wp.array2d[float],
+    act: wp.array2d[float],
+    act_dot: wp.array2d[float],
+    sensordata: wp.array2d[float],
+    xfrc_applied: wp.array2d[wp.spatial_vector],
+    overflow: wp.array[int],
+):
+    """The per-world subset of `mjw.reset_data` an RL reset needs, as one kernel defined once.
+
+    `mjw.reset_data` builds its kernels inside the call, which costs ~17 ms of host time per call (measured on
+    the CPU device at 64 worlds): too slow for every control step.
+    """
+    world = wp.tid()
+    if not mask[world]:
+        return
+    time[world] = 0.0
+    q0 = world % qpos0.shape[0]
+    for i in range(qpos.shape[1]):
+        qpos[world, i] = qpos0[q0, i]
+    for i in range(qvel.shape[1]):
+        qvel[world, i] = 0.0
+        qacc[world, i] = 0.0
+        qacc_warmstart[world, i] = 0.0
+        qfrc_applied[world, i] = 0.0
+    for i in range(ctrl.shape[1]):
+        ctrl[world, i] = 0.0
+    for i in range(act.shape[1]):
+        act[world, i] = 0.0
+        act_dot[world, i] = 0.0
+    for i in range(sensordata.shape[1]):
+        sensordata[world, i] = 0.0
+    for i in range(xfrc_applied.shape[1]):
+        xfrc_applied[world, i] = wp.spatial_vector()
+    overflow[world] = 0
 
 
 class Simulation:
@@ -130,12 +177,24 @@ class Simulation:
     def step(self) -> None:
         """Advance all worlds by `substeps` physics steps (one launch when graph-captured)."""
         with wp.ScopedDevice(self.wp_device):
+            if self._torch_capturing():
+                with self._torch_stream():  # record the substeps into torch's whole-step graph
+                    self._substeps()
+                return
             if not self._use_graph:
                 self._substeps()
                 return
             if self._graph is None:
                 self._capture()
             wp.capture_launch(self._graph)
+
+    def _torch_capturing(self) -> bool:
+        return self.wp_device.is_cuda and torch.cuda.is_current_stream_capturing()
+
+    def _torch_stream(self) -> wp.ScopedStream:
+        """Run Warp work on torch's current (capturing) stream, with no cross-stream events inside the capture."""
+        stream = wp.stream_from_torch(torch.cuda.current_stream(self.torch_device))
+        return wp.ScopedStream(stream, sync_enter=False, sync_exit=False)
 
     def _capture(self) -> None:
         # Kernels must be compiled before capture: one eager pass loads every module the graph will use.
@@ -165,8 +224,17 @@ class Simulation:
         Derived quantities of those worlds are stale afterwards; callers write their own qpos/qvel next.
         """
         self._reset_mask.copy_(mask)
-        with wp.ScopedDevice(self.wp_device):
-            mjw.reset_data(self.model, self.data, reset=self._reset_mask_wp)
+        d = self.data
+        stream = self._torch_stream().stream if self._torch_capturing() else None
+        wp.launch(
+            _reset_worlds_kernel,
+            dim=self.num_worlds,
+            inputs=[self._reset_mask_wp, self.model.qpos0],
+            outputs=[d.time, d.qpos, d.qvel, d.qacc, d.qacc_warmstart, d.qfrc_applied, d.ctrl, d.act, d.act_dot,
+                     d.sensordata, d.xfrc_applied, d.overflow],
+            device=self.wp_device,
+            stream=stream,
+        )
 
     def buffer_overflow(self) -> torch.Tensor:
         """(num_worlds,) bool: worlds whose contact/constraint buffers overflowed since their last reset."""

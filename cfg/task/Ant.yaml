@@ -25,5 +25,6 @@ sim:
   dt: 0.0166
   substeps: 2
   use_graph: true
+  capture_step: true
   nconmax: null
   njmax: null

@@ -159,9 +159,9 @@ class Ant(VecTask):
 
     def compute_reward(self) -> None:
         self.prev_potentials.copy_(self.potentials)
-        self.potentials = self._potential()
+        self.potentials.copy_(self._potential())
         heading_proj, up_proj = self._heading_and_up()
-        self.reward_terms, self.reset_buf = ant_reward(
+        self.reward_terms, terminated = ant_reward(
             self.potentials - self.prev_potentials,
             up_proj,
             heading_proj,
@@ -171,7 +171,8 @@ class Ant(VecTask):
             self.root_pos_w[:, 2],
             self.env_cfg,
         )
-        self.rew_buf = torch.stack(list(self.reward_terms.values())).sum(0)
+        self.reset_buf.copy_(terminated)
+        torch.sum(torch.stack(list(self.reward_terms.values())), 0, out=self.rew_buf)
 
     def reset_idx(self, env_mask: torch.Tensor) -> None:
         cfg, n = self.env_cfg, self.num_envs
@@ -188,5 +189,5 @@ class Ant(VecTask):
         self.dof_pos.copy_(torch.where(mask, dof_pos, self.dof_pos))
         self.dof_vel.copy_(torch.where(mask, dof_vel, self.dof_vel))
         potential = self._potential()
-        self.potentials = torch.where(env_mask, potential, self.potentials)
+        self.potentials.copy_(torch.where(env_mask, potential, self.potentials))
         self.prev_potentials.copy_(torch.where(env_mask, potential, self.prev_potentials))

@@ -80,10 +80,11 @@ class Cartpole(VecTask):
         torch.stack([self.cart_pos, self.cart_vel, self.pole_angle, self.pole_vel], dim=-1, out=self.obs_buf)
 
     def compute_reward(self) -> None:
-        self.reward_terms, self.reset_buf = cartpole_reward(
+        self.reward_terms, terminated = cartpole_reward(
             self.cart_pos, self.cart_vel, self.pole_angle, self.pole_vel, self.env_cfg
         )
-        self.rew_buf = torch.stack(list(self.reward_terms.values())).sum(0)
+        self.reset_buf.copy_(terminated)
+        torch.sum(torch.stack(list(self.reward_terms.values())), 0, out=self.rew_buf)
 
     def reset_idx(self, env_mask: torch.Tensor) -> None:
         shape = (self.num_envs, 2)

@@ -3,16 +3,22 @@
 A task subclass implements:
     create_model() -> mujoco.MjModel        its MJCF asset (the timestep is set here from `sim.dt / sim.substeps`)
     compute_observations() -> None           fill `self.obs_buf` (and `self.states_buf` for an asymmetric critic)
-    compute_reward() -> None                 fill `self.rew_buf`, `self.reset_buf` (terminations), `self.reward_terms`
+    compute_reward() -> None                 fill `self.rew_buf`, `self.reset_buf` (terminations) in place and set
+                                             `self.reward_terms` (name -> (N,) term, logged per epoch)
     reset_idx(env_mask) -> None              rewrite qpos/qvel (and task state) of the worlds where `env_mask` is True
 
 `step(actions)` is the template: clip -> `pre_physics_step` -> `controlFrequencyInv` x `sim.step()` (each `sim.substeps`
 physics steps, graph-captured) -> `post_physics_step` (progress, reward, time-outs, masked resets, observations).
 Resets take a boolean mask rather than indices so the step never waits on the host (`nonzero()` would).
+
+On CUDA the whole step (actions in -> physics -> reward -> resets -> observations) is captured once in a CUDA graph
+and replayed (`sim.capture_step`), so a control step costs one launch. For that, hooks must update task state in
+place (`buf.copy_(...)`, `out=`), never by rebinding an attribute that a later step reads.
 """
 
 from __future__ import annotations
 
+import warnings
 from typing import Any
 
 import gymnasium
@@ -93,6 +99,12 @@ class VecTask:
         # Device-side sums of each reward term's batch mean, read once per epoch by `pop_log_scalars`.
         self._term_sums: dict[str, torch.Tensor] = {}
         self._term_steps = torch.zeros((), device=dev)
+        # Whole-step CUDA graph: captured after a few eager warm-up steps, replayed from `_actions_in`.
+        self._capture_step = cfg.sim.capture_step and self.device.type == "cuda"
+        self._step_graph: torch.cuda.CUDAGraph | None = None
+        self._eager_steps = 0
+        self._actions_in = torch.zeros(n, self.num_actions, device=dev)
+        self._obs_out: dict[str, torch.Tensor] = {}
 
         self.observation_space = gymnasium.spaces.Box(-np.inf, np.inf, (self.num_obs,), np.float32)
         self.state_space = gymnasium.spaces.Box(-np.inf, np.inf, (self.num_states,), np.float32)
@@ -117,19 +129,47 @@ class VecTask:
 
     # -- the template ----------------------------------------------------------------------------------------------
     def step(self, actions: torch.Tensor) -> tuple[dict[str, torch.Tensor], torch.Tensor, torch.Tensor, dict]:
-        """Advance every env one control step; returns (obs_dict, rewards (N,), dones (N,), extras)."""
-        self.actions = torch.clamp(actions.to(self.device), -self.clip_actions, self.clip_actions)
+        """Advance every env one control step; returns (obs_dict, rewards (N,), dones (N,), extras).
+
+        The returned tensors are rewritten by the next step: consume (or copy) them before stepping again.
+        """
+        self._actions_in.copy_(actions)
+        if self._step_graph is not None:
+            self._step_graph.replay()
+        elif self._capture_step and self._eager_steps >= 3:
+            self._capture_whole_step()
+            self._step_graph.replay()
+        else:
+            self._step_body()
+            self._eager_steps += 1
+        out = self.rl_device
+        self.extras["time_outs"] = self.timeout_buf.to(out)
+        return self._obs_out, self.rew_buf.to(out), self.reset_buf.to(out), self.extras
+
+    def _step_body(self) -> None:
+        self.actions = torch.clamp(self._actions_in, -self.clip_actions, self.clip_actions)
         self.pre_physics_step(self.actions)
         for _ in range(self.control_freq_inv):
             self.sim.step()
         self.post_physics_step()
-        self.extras["time_outs"] = self.timeout_buf.to(self.rl_device)
-        return self._obs_dict(), self.rew_buf.to(self.rl_device), self.reset_buf.to(self.rl_device), self.extras
+        self._obs_out = self._obs_dict()
+
+    def _capture_whole_step(self) -> None:
+        graph = torch.cuda.CUDAGraph()
+        try:
+            with torch.cuda.graph(graph):
+                self._step_body()
+        except Exception as error:  # fall back to eager torch work around the captured physics
+            warnings.warn(f"capturing the whole step in a CUDA graph failed ({error}); stepping eagerly")
+            self._capture_step = False
+            self._step_body()
+            return
+        self._step_graph = graph
 
     def post_physics_step(self) -> None:
         self.progress_buf += 1
         self.compute_reward()
-        self.timeout_buf = (self.progress_buf >= self.max_episode_length) & ~self.reset_buf
+        torch.logical_and(self.progress_buf >= self.max_episode_length, ~self.reset_buf, out=self.timeout_buf)
         self.reset_buf |= self.timeout_buf
         self._accumulate_reward_terms()
         self.reset_envs(self.reset_buf)
@@ -148,7 +188,8 @@ class VecTask:
         self.reset_envs(self._all_envs)
         self.reset_buf.zero_()
         self.compute_observations()
-        return self._obs_dict()
+        self._obs_out = self._obs_dict()
+        return self._obs_out
 
     # -- helpers ---------------------------------------------------------------------------------------------------
     def _obs_dict(self) -> dict[str, torch.Tensor]:
@@ -172,10 +213,9 @@ class VecTask:
     def _accumulate_reward_terms(self) -> None:
         for name, value in self.reward_terms.items():
             mean = value.float().mean()
-            if name in self._term_sums:
-                self._term_sums[name] += mean
-            else:
-                self._term_sums[name] = mean.clone()
+            if name not in self._term_sums:  # allocated during the eager warm-up steps, before any capture
+                self._term_sums[name] = torch.zeros((), device=self.device)
+            self._term_sums[name] += mean
         self._term_steps += 1
 
     def pop_log_scalars(self) -> dict[str, float]:
@@ -184,7 +224,8 @@ class VecTask:
             return {}
         names = list(self._term_sums)
         values = (torch.stack([self._term_sums[k] for k in names]) / self._term_steps.clamp(min=1)).tolist()
-        self._term_sums.clear()
+        for total in self._term_sums.values():  # zeroed in place: a captured step graph writes into these
+            total.zero_()
         self._term_steps.zero_()
         return {f"reward_terms/{k}": v for k, v in zip(names, values)}
 
