@@ -233,13 +233,17 @@ def test_reset_pose_noise_and_zero_action_standing(task):
     assert (task.root_pos_w[:, 2] > 0.85).all()
 
 
+def _lay_down(task, env: int) -> None:
+    """Put env's humanoid on its back 0.3 m up: below the 0.4 m fall threshold, nothing touching the floor."""
+    task.sim.qpos[env, 2] = 0.3
+    task.sim.qpos[env, 3:7] = torch.tensor([math.cos(math.pi / 4), 0.0, -math.sin(math.pi / 4), 0.0])
+
+
 def test_fall_and_timeout_reset_only_their_envs(task):
     task.reset()
     task.step(torch.zeros(NUM_ENVS, 21))
-    # Env 0 lies on its back 0.3 m up (below the 0.4 m threshold, nothing touching the floor); env 1 times out.
-    task.sim.qpos[0, 2] = 0.3
-    task.sim.qpos[0, 3:7] = torch.tensor([math.cos(math.pi / 4), 0.0, -math.sin(math.pi / 4), 0.0])
-    task.progress_buf[1] = task.max_episode_length - 1
+    _lay_down(task, 0)
+    task.progress_buf[1] = task.max_episode_length - 1  # env 1 times out
     _, rew, done, extras = task.step(torch.ones(NUM_ENVS, 21))
     assert done.tolist() == [True, True] + [False] * (NUM_ENVS - 2)
     assert extras["time_outs"].tolist() == [False, True] + [False] * (NUM_ENVS - 2)
@@ -248,6 +252,20 @@ def test_fall_and_timeout_reset_only_their_envs(task):
     assert task.root_pos_w[:2, 2].tolist() == pytest.approx([task.cfg.env.startHeight] * 2)
     assert (task.obs_buf[:2, task.obs_slices["prev_actions"]] == 0).all()
     assert (task.obs_buf[2:, task.obs_slices["prev_actions"]] == 1).all()
+
+
+def test_step_makes_no_host_sync(task):
+    from test_no_host_sync import host_syncs_forbidden  # the shared guard (tests/ is on sys.path under pytest)
+
+    task.reset()
+    task.step(torch.zeros(NUM_ENVS, 21))
+    _lay_down(task, 0)  # a fall and a time-out inside the guarded steps
+    task.progress_buf[1] = task.max_episode_length - 1
+    actions = torch.rand(NUM_ENVS, 21, generator=torch.Generator().manual_seed(2)) * 2.0 - 1.0
+    with host_syncs_forbidden():
+        for _ in range(3):
+            task.step(actions)
+    assert task.progress_buf[:2].tolist() == [2, 2]
 
 
 # -- a short training run and its playback (subprocesses, as a user runs them) ---------------------------------------

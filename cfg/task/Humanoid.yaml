@@ -23,5 +23,6 @@ sim:
   dt: 0.016666666666666666   # 1/60 s
   substeps: 2
   use_graph: true
+  capture_step: true
   nconmax: null
   njmax: null

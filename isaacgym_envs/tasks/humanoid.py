@@ -8,7 +8,9 @@ gears turn them into joint torques (N m). Everything is computed from qpos, qvel
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Mapping
 from dataclasses import dataclass, field
+from types import MappingProxyType
 
 import mujoco
 import torch
@@ -116,12 +118,13 @@ def compute_locomotion_reward(
     return {"total_reward": total, **components, "fallen": fallen, "done": fallen.clone()}
 
 
-def _layout_slices(layout: tuple[tuple[str, int], ...]) -> dict[str, slice]:
+def _layout_slices(layout: tuple[tuple[str, int], ...]) -> Mapping[str, slice]:
+    """Read-only name -> columns of consecutive (name, size) blocks."""
     slices, start = {}, 0
     for name, size in layout:
         slices[name] = slice(start, start + size)
         start += size
-    return slices
+    return MappingProxyType(slices)
 
 
 class Humanoid(VecTask):
@@ -148,7 +151,7 @@ class Humanoid(VecTask):
         ("gravity_b", 3),  # unit gravity direction in the torso frame ((0, 0, -1) when upright)
         ("prev_actions", 21),  # the clipped actions of the last step (0 after a reset)
     )
-    obs_slices: dict[str, slice] = _layout_slices(obs_layout)
+    obs_slices: Mapping[str, slice] = _layout_slices(obs_layout)
     num_obs = sum(size for _, size in obs_layout)
 
     def __init__(self, cfg: HumanoidTaskConfig, sim_device: str, rl_device: str, headless: bool = True,
@@ -174,13 +177,15 @@ class Humanoid(VecTask):
         self.dof_lower, self.dof_upper = limits[:, 0], limits[:, 1]
         self.default_dof_pos = torch.zeros(len(self.joint_names), device=dev).clamp(self.dof_lower, self.dof_upper)
         self._gravity_dir_w = torch.tensor([0.0, 0.0, -1.0], device=dev).expand(self.num_envs, 3)
+        self._start_pos_w = torch.tensor([0.0, 0.0, cfg.env.startHeight], device=dev).expand(self.num_envs, 3)
+        self._start_quat_w = torch.tensor([1.0, 0.0, 0.0, 0.0], device=dev).expand(self.num_envs, 4)
         self._reward_kwargs = dataclasses.asdict(cfg.env.reward)
 
     def create_model(self) -> mujoco.MjModel:
         return mujoco.MjModel.from_xml_path(str(ASSETS_DIR / "humanoid.xml"))
 
     def joint_torques(self) -> torch.Tensor:
-        """(N, 21) N m: the torques the motors applied to their joints in the last substep, `joint_names` order."""
+        """(N, 21) N m: the torques the motors applied this control step (ctrl is held over the substeps)."""
         return self.sim.actuator_force * self.actuator_gear
 
     def observation_terms(self) -> dict[str, torch.Tensor]:
@@ -205,19 +210,17 @@ class Humanoid(VecTask):
                                         self.joint_torques(), **self._reward_kwargs)
         self.reward_terms = {name: out[name] for name in REWARD_COMPONENTS}
         self.reward_terms["fall"] = torch.where(out["fallen"], FALL_REWARD, 0.0)  # so the terms sum to rew_buf
-        self.rew_buf = out["total_reward"]
-        self.reset_buf = out["done"]
+        self.rew_buf.copy_(out["total_reward"])
+        self.reset_buf.copy_(out["done"])
 
     def reset_idx(self, env_mask: torch.Tensor) -> None:
         cfg, n, dof = self.env_cfg, self.num_envs, len(self.joint_names)
         mask = env_mask.unsqueeze(-1)
-        start_pos = torch.tensor([0.0, 0.0, cfg.startHeight], device=self.device).expand(n, 3)
-        start_quat = torch.tensor([1.0, 0.0, 0.0, 0.0], device=self.device).expand(n, 4)
         noise = self.uniform(-cfg.resetPositionNoise, cfg.resetPositionNoise, (n, dof))
         dof_pos = torch.clamp(self.default_dof_pos + noise, self.dof_lower, self.dof_upper)
         dof_vel = self.uniform(-cfg.resetVelocityNoise, cfg.resetVelocityNoise, (n, dof))
-        self.root_pos_w.copy_(torch.where(mask, start_pos, self.root_pos_w))
-        self.root_quat_w.copy_(torch.where(mask, start_quat, self.root_quat_w))
+        self.root_pos_w.copy_(torch.where(mask, self._start_pos_w, self.root_pos_w))
+        self.root_quat_w.copy_(torch.where(mask, self._start_quat_w, self.root_quat_w))
         self.root_lin_vel_w.masked_fill_(mask, 0.0)
         self.root_ang_vel_b.masked_fill_(mask, 0.0)
         self.dof_pos.copy_(torch.where(mask, dof_pos, self.dof_pos))
