@@ -158,9 +158,10 @@ def main() -> None:
         used = (free_before - torch.cuda.mem_get_info()[0]) if device.startswith("cuda") else 0
         raw = raw_sim_rate(task, steps, device) / task.sim.substeps
         stepped = vec_task_rate(task, steps, device)
+        graph_mode = task.step_graph_mode
         row = {"num_envs": num_envs, "raw_env_steps_per_s": raw, "vectask_steps_per_s": stepped,
                "vectask_fraction_of_raw": stepped / raw, "gpu_bytes_per_world": used / num_envs,
-               "substeps": task.sim.substeps}
+               "substeps": task.sim.substeps, "step_graph_mode": graph_mode}
         mj_model = task.mj_model
         task.close()
         if device.startswith("cuda"):  # the same step without the whole-step CUDA graph, for comparison

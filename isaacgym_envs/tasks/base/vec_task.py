@@ -101,7 +101,9 @@ class VecTask:
         self._term_steps = torch.zeros((), device=dev)
         # Whole-step CUDA graph: captured after a few eager warm-up steps, replayed from `_actions_in`.
         self._capture_step = cfg.sim.capture_step and self.device.type == "cuda"
-        self._step_graph: torch.cuda.CUDAGraph | None = None
+        self._step_graphs: list | None = None  # CUDA graphs (and callables) replayed in order by `step`
+        self._warp_capture = None  # keeps Warp's allocations made inside the whole-step capture alive
+        self.step_graph_mode = "eager"
         self._eager_steps = 0
         self._actions_in = torch.zeros(n, self.num_actions, device=dev)
         self._obs_out: dict[str, torch.Tensor] = {}
@@ -134,11 +136,11 @@ class VecTask:
         The returned tensors are rewritten by the next step: consume (or copy) them before stepping again.
         """
         self._actions_in.copy_(actions)
-        if self._step_graph is not None:
-            self._step_graph.replay()
-        elif self._capture_step and self._eager_steps >= 3:
-            self._capture_whole_step()
-            self._step_graph.replay()
+        if self._step_graphs is None and self._capture_step and self._eager_steps >= 3:
+            self._capture_step_graphs()
+        if self._step_graphs is not None:
+            for graph in self._step_graphs:
+                graph.replay() if isinstance(graph, torch.cuda.CUDAGraph) else graph()
         else:
             self._step_body()
             self._eager_steps += 1
@@ -146,25 +148,58 @@ class VecTask:
         self.extras["time_outs"] = self.timeout_buf.to(out)
         return self._obs_out, self.rew_buf.to(out), self.reset_buf.to(out), self.extras
 
-    def _step_body(self) -> None:
+    def _pre_body(self) -> None:
         self.actions = torch.clamp(self._actions_in, -self.clip_actions, self.clip_actions)
         self.pre_physics_step(self.actions)
+
+    def _physics_body(self) -> None:
         for _ in range(self.control_freq_inv):
             self.sim.step()
+
+    def _post_body(self) -> None:
         self.post_physics_step()
         self._obs_out = self._obs_dict()
 
-    def _capture_whole_step(self) -> None:
-        graph = torch.cuda.CUDAGraph()
+    def _step_body(self) -> None:
+        self._pre_body()
+        self._physics_body()
+        self._post_body()
+
+    def _capture_step_graphs(self) -> None:
+        """Capture the step as one CUDA graph; else as torch graphs around the Warp physics graph; else stay eager.
+
+        The single graph tells Warp about torch's capture (`capture_begin(external=True)`) so that MuJoCo Warp's
+        temporary allocations inside `mjw.step` become graph allocations.
+        """
+        import warp as wp
+
         try:
-            with torch.cuda.graph(graph):
-                self._step_body()
-        except Exception as error:  # fall back to eager torch work around the captured physics
-            warnings.warn(f"capturing the whole step in a CUDA graph failed ({error}); stepping eagerly")
-            self._capture_step = False
-            self._step_body()
+            whole = torch.cuda.CUDAGraph()
+            with torch.cuda.graph(whole):
+                stream = wp.stream_from_torch(torch.cuda.current_stream(self.device))
+                wp.capture_begin(stream=stream, external=True)
+                try:
+                    self._step_body()
+                finally:
+                    self._warp_capture = wp.capture_end(stream=stream)
+            self._step_graphs = [whole]
+            self.step_graph_mode = "whole step"
             return
-        self._step_graph = graph
+        except Exception as error:
+            whole_error = error
+        try:
+            pre, post = torch.cuda.CUDAGraph(), torch.cuda.CUDAGraph()
+            with torch.cuda.graph(pre):
+                self._pre_body()
+            with torch.cuda.graph(post):
+                self._post_body()
+            self._step_graphs = [pre, self._physics_body, post]
+            self.step_graph_mode = "torch graphs around the physics graph"
+            warnings.warn(f"whole-step CUDA graph failed ({whole_error}); using {self.step_graph_mode}")
+        except Exception as error:
+            self._capture_step = False
+            self.step_graph_mode = "eager"
+            warnings.warn(f"CUDA graph capture of the step failed ({error}); stepping eagerly")
 
     def post_physics_step(self) -> None:
         self.progress_buf += 1
