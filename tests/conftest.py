@@ -43,3 +43,10 @@ def cartpole():
     task = make_task("Cartpole", 8)
     yield task
     task.close()
+
+
+@pytest.fixture(scope="session")
+def humanoid():
+    task = make_task("Humanoid", 4)
+    yield task
+    task.close()

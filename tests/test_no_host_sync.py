@@ -1,4 +1,6 @@
-"""Regression guard: the control step never synchronises host and device (no .item(), .cpu(), nonzero(), bool())."""
+"""Regression guard: the control step never synchronises host and device (no .item(), .cpu(), nonzero(), bool())
+and copies nothing from the host (no torch.tensor(...) of Python data): either would also break CUDA-graph capture.
+"""
 
 from __future__ import annotations
 
@@ -18,16 +20,19 @@ def host_syncs_forbidden():
 
     names = ["item", "cpu", "numpy", "tolist", "nonzero", "__bool__", "__int__", "__float__"]
     saved = {name: getattr(torch.Tensor, name) for name in names}
-    saved_nonzero = torch.nonzero
+    module_names = ["nonzero", "tensor", "as_tensor", "from_numpy"]
+    saved_module = {name: getattr(torch, name) for name in module_names}
     try:
         for name in names:
             setattr(torch.Tensor, name, forbid(name))
-        torch.nonzero = forbid("nonzero")
+        for name in module_names:
+            setattr(torch, name, forbid(name))
         yield
     finally:
         for name, fn in saved.items():
             setattr(torch.Tensor, name, fn)
-        torch.nonzero = saved_nonzero
+        for name, fn in saved_module.items():
+            setattr(torch, name, fn)
 
 
 def test_guard_catches_a_sync():
@@ -36,7 +41,7 @@ def test_guard_catches_a_sync():
             torch.zeros(2).sum().item()
 
 
-@pytest.mark.parametrize("fixture", ["ant", "cartpole"])
+@pytest.mark.parametrize("fixture", ["ant", "cartpole", "humanoid"])
 def test_step_makes_no_host_sync(fixture, request):
     task = request.getfixturevalue(fixture)
     task.reset()

@@ -105,6 +105,8 @@ class Ant(VecTask):
         self.dof_lower, self.dof_upper = limits[:, 0], limits[:, 1]
         self.default_dof_pos = torch.zeros(8, device=dev).clamp(self.dof_lower, self.dof_upper)
         self.target_pos_w = torch.tensor([cfg.env.targetDistance, 0.0, 0.0], device=dev)
+        self.start_pos_w = torch.tensor([0.0, 0.0, cfg.env.startHeight], device=dev).expand(self.num_envs, 3)
+        self.start_quat_w = torch.tensor([1.0, 0.0, 0.0, 0.0], device=dev).expand(self.num_envs, 4)
         self.potentials = torch.zeros(self.num_envs, device=dev)
         self.prev_potentials = torch.zeros(self.num_envs, device=dev)
         self._x_axis = torch.tensor([1.0, 0.0, 0.0], device=dev).expand(self.num_envs, 3)
@@ -177,13 +179,11 @@ class Ant(VecTask):
     def reset_idx(self, env_mask: torch.Tensor) -> None:
         cfg, n = self.env_cfg, self.num_envs
         mask = env_mask.unsqueeze(-1)
-        start_pos = torch.tensor([0.0, 0.0, cfg.startHeight], device=self.device).expand(n, 3)
-        start_quat = torch.tensor([1.0, 0.0, 0.0, 0.0], device=self.device).expand(n, 4)
         noise = self.uniform(-cfg.resetPositionNoise, cfg.resetPositionNoise, (n, 8))
         dof_pos = torch.clamp(self.default_dof_pos + noise, self.dof_lower, self.dof_upper)
         dof_vel = self.uniform(-cfg.resetVelocityNoise, cfg.resetVelocityNoise, (n, 8))
-        self.root_pos_w.copy_(torch.where(mask, start_pos, self.root_pos_w))
-        self.root_quat_w.copy_(torch.where(mask, start_quat, self.root_quat_w))
+        self.root_pos_w.copy_(torch.where(mask, self.start_pos_w, self.root_pos_w))
+        self.root_quat_w.copy_(torch.where(mask, self.start_quat_w, self.root_quat_w))
         self.root_lin_vel_w.masked_fill_(mask, 0.0)
         self.root_ang_vel_b.masked_fill_(mask, 0.0)
         self.dof_pos.copy_(torch.where(mask, dof_pos, self.dof_pos))

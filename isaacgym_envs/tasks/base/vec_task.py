@@ -165,6 +165,12 @@ class VecTask:
         self._physics_body()
         self._post_body()
 
+    def _new_graph(self) -> torch.cuda.CUDAGraph:
+        graph = torch.cuda.CUDAGraph()
+        # Each replay must draw fresh reset noise from the task's generator, not repeat the captured draw.
+        graph.register_generator_state(self.generator)
+        return graph
+
     def _capture_step_graphs(self) -> None:
         """Capture the step as one CUDA graph; else as torch graphs around the Warp physics graph; else stay eager.
 
@@ -174,7 +180,7 @@ class VecTask:
         import warp as wp
 
         try:
-            whole = torch.cuda.CUDAGraph()
+            whole = self._new_graph()
             with torch.cuda.graph(whole):
                 stream = wp.stream_from_torch(torch.cuda.current_stream(self.device))
                 wp.capture_begin(stream=stream, external=True)
@@ -188,7 +194,7 @@ class VecTask:
         except Exception as error:
             whole_error = error
         try:
-            pre, post = torch.cuda.CUDAGraph(), torch.cuda.CUDAGraph()
+            pre, post = self._new_graph(), self._new_graph()
             with torch.cuda.graph(pre):
                 self._pre_body()
             with torch.cuda.graph(post):
@@ -234,7 +240,8 @@ class VecTask:
         return obs
 
     def _as_mask(self, env_ids: torch.Tensor) -> torch.Tensor:
-        env_ids = torch.as_tensor(env_ids, device=self.device)
+        if not isinstance(env_ids, torch.Tensor):
+            env_ids = torch.as_tensor(env_ids, device=self.device)
         if env_ids.dtype == torch.bool:
             return env_ids
         mask = torch.zeros(self.num_envs, dtype=torch.bool, device=self.device)
