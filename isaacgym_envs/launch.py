@@ -10,6 +10,11 @@ import torch
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 
+import csv
+import math
+import time
+from dataclasses import dataclass, field
+
 from isaacgym_envs.config import ValidatedConfig, validate_config
 from isaacgym_envs.rl.checkpoints import check_checkpoint_matches, read_checkpoint_info
 from isaacgym_envs.rl.playback import PlaybackResult, play
@@ -48,13 +53,41 @@ def run_dir_of_job() -> str:
     return HydraConfig.get().runtime.output_dir
 
 
-def run_from_config(cfg: DictConfig) -> PlaybackResult | None:
+@dataclass
+class TrainResult:
+    """What a training job achieved; `history` has one row per epoch (also written to <run_dir>/metrics.csv)."""
+
+    run_dir: str
+    final_reward: float
+    best_reward: float
+    env_steps_per_s: float  # frames / training time, as rl_games' 'fps total'
+    wall_time_s: float
+    history: list[dict] = field(default_factory=list)
+
+
+def summarize_training(run_dir: str, history: list[dict], wall_time_s: float) -> TrainResult:
+    rewards = [row["episode/reward_mean"] for row in history if "episode/reward_mean" in row]
+    last = history[-1] if history else {}
+    fps = last.get("frame", 0) / last["time"] if last.get("time") else math.nan
+    if history:
+        keys = sorted({key for row in history for key in row}, key=lambda k: (k not in ("epoch", "frame", "time"), k))
+        with open(os.path.join(run_dir, "metrics.csv"), "w", newline="") as f:
+            writer = csv.DictWriter(f, fieldnames=keys)
+            writer.writeheader()
+            writer.writerows(history)
+    return TrainResult(run_dir=run_dir, final_reward=rewards[-1] if rewards else math.nan,
+                       best_reward=max(rewards) if rewards else math.nan, env_steps_per_s=fps,
+                       wall_time_s=wall_time_s, history=history)
+
+
+def run_from_config(cfg: DictConfig) -> PlaybackResult | TrainResult:
     config = validate_config(cfg)
     return run(config, run_dir_of_job(), resolved=OmegaConf.to_container(cfg, resolve=True))
 
 
-def run(config: ValidatedConfig, run_dir: str, resolved: dict | None = None) -> PlaybackResult | None:
+def run(config: ValidatedConfig, run_dir: str, resolved: dict | None = None) -> PlaybackResult | TrainResult:
     """Train (or resume, or play back) one policy; checkpoints and summaries go under `run_dir`."""
+    start = time.perf_counter()
     top = config.top
     sim_device = resolve_device(top.sim_device, "sim_device")
     rl_device = sim_device if top.rl_device == "auto" else resolve_device(top.rl_device, "rl_device")
@@ -85,7 +118,8 @@ def run(config: ValidatedConfig, run_dir: str, resolved: dict | None = None) -> 
                   f"mean episode reward {result.mean_reward:.2f}, mean episode length {result.mean_length:.1f}")
             return result
         runner.run({"train": True, "play": False, "checkpoint": top.checkpoint or None, "sigma": None})
+        result = summarize_training(run_dir, observer.history, time.perf_counter() - start)
         print(f"run dir: {run_dir}")
-        return None
+        return result
     finally:
         task.close()
