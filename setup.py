@@ -19,6 +19,7 @@ setup(
         "tensorboard",
         "wandb",
         "gymnasium",
+        "gymnasium-robotics",  # the ShadowHand task's Shadow Hand model (MIT), read from the installed package
     ],
     extras_require={
         "test": ["pytest>=8", "pytest-timeout"],

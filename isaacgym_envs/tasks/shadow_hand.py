@@ -14,44 +14,69 @@ which imports PettingZoo, is never imported) and edited at load time through `mu
 - `robot0:V_thbase` and `robot0:V_thhub`, 1 mm placeholder boxes in the visual group, inherit contype=1
   conaffinity=1 from `robot0:asset_class` and so collide with every hand capsule and the cube; they are made
   visual-only (contype=conaffinity=0), as their `V_` name and group say they are meant to be.
-- `meshCollision=False` (default): `robot0:C_forearm`, the only mesh collider (all finger and palm colliders are
-  already capsules and boxes; the 23 other meshes are visual-only), is replaced by a box of the same pose and the
-  mesh's bounding box, so every collision pair is primitive (box-box, capsule-box, capsule-capsule) and no
-  convex (GJK/EPA) kernel is compiled. Measured with MuJoCo Warp 4.0.0 / Warp 1.19 on the 2-core CPU device,
-  16 worlds, graph-captured control steps (see the report in the commit for the H100 figures): cold kernel
-  compile of the whole step 157 s with the mesh collider vs 126 s without; warm cache load 1.6 s vs 1.2 s; one
-  control step (8 substeps + forward) 30.1 ms vs 26.9 ms.
+- `meshCollision=False` (default): `robot0:C_forearm`, the only mesh collider (the finger and palm colliders are
+  already capsules and boxes; the 23 other meshes are visual-only), becomes a box of the same pose and of the
+  mesh's bounding box, and native CCD is disabled (`mjDSBL_NATIVECCD`): MuJoCo Warp 4.0 otherwise sends box-box
+  pairs (cube vs palm) through its convex GJK/EPA pipeline too; disabled, they use its primitive box-box collider,
+  as MuJoCo C always does. Every collision pair is then primitive and no convex kernel is compiled. Measured on
+  the 2-core CPU device (Warp 1.19, MuJoCo Warp 4.0.0), 16 worlds, 8 substeps: cold kernel compile up to the
+  first step 81 s as shipped, 71 s with the box forearm (box-box still convex), 68 s all-primitive; warm-cache
+  CPU time of one control step's physics (8 substeps + forward, same buffers) 34.0 ms, 31.9 ms and 29.6 ms.
+  In random rollouts (MuJoCo C, 10 episodes) the cube never touched the forearm: the box changes no in-hand contact.
 - Sensors added for the five fingertips (sites `robot0:S_<f>tip`): framepos, framequat, framelinvel and
   frameangvel, world frame, so fingertip poses and velocities are read by name from `sensordata`.
 
 Everything else (20 position actuators with their gains and force limits, 44 fixed tendons with the distal-joint
-couplings, the 19 finger-finger contact pairs, joint damping/armature/frictionloss, the 5 fingertip touch sensors,
-the cube of 5 cm and 71 g, Newton solver with 20 iterations) is used as shipped.
+couplings, the finger-finger contact pairs (19 declared, one twice), joint damping/armature/frictionloss, the 5
+fingertip touch sensors, the 5 cm 71 g cube, the Newton solver with 20 iterations) is used as shipped.
 
-Timestep: control at 60 Hz (`sim.dt` 1/60 s, one `sim.step()` per control step) with 8 substeps, a physics
-timestep of 2.08 ms, the closest to the shipped 2 ms that divides 1/60 s. Long random rollouts (random actions held
-for one control step, resets as in training) were checked for NaN and penetration depth at 4, 6, 8 and 10
-substeps; see `ShadowHand.yaml` for the measured numbers and why 8 was chosen.
+Timestep: control at 60 Hz (`sim.dt` 1/60 s) with 8 substeps, a 2.08 ms physics step (shipped: 2 ms; 1/60 s is
+not a multiple of it). Measured with random actions held for one control step and resets as in training, 16
+worlds x 600 control steps in MuJoCo Warp on the CPU device (penetration: the deepest contact of any world at each
+step, p99 / max; cost: CPU time of `sim.step()`, 16 worlds):
+
+    substeps  timestep  NaN  penetration p99 / max  solver iterations mean / max  cost
+    2         8.33 ms   0    8.2 / 9.9 mm           4.2 / 10                      10.6 ms
+    4         4.17 ms   0    7.2 / 8.6 mm           3.8 / 9                       15.7 ms
+    6         2.78 ms   0    7.0 / 8.1 mm           3.4 / 11                      22.8 ms
+    8         2.08 ms   0    6.4 / 7.3 mm           3.1 / 9                       29.8 ms
+    16        1.04 ms   0    6.5 / 7.1 mm           2.4 / 9                       55.4 ms
+
+None diverged; from 8 substeps on the penetration no longer shrinks with the timestep, so 8 is the cheapest
+converged setting (MuJoCo C, float64, one world x 20 episodes, agrees: p99 4.4 / 4.25 / 4.18 mm at 4 / 8 / 16).
+What remains, about 4 mm typical and 7 mm at worst, is the shipped contact softness (default solref, 20 ms) under
+the random actuator forces, mostly between the condim-1 ring and little finger capsules and between cube and
+palm; stiffer contacts would be a model change, not a timestep one. `task.sim.substeps=4` also never diverged
+and costs about half (+10% p99 penetration).
+
+Buffers: `nconmax` and `njmax` default to the model's worst case (`shadow_hand_buffer_sizes`: 100 contacts, 512
+rows per world), so no world can overflow however the hand moves; the rollouts above peaked at 12 contacts, 176
+broadphase candidates over 16 worlds and 92 rows. On the CPU these sizes cost about 20% of the physics time over
+a 2-3x-headroom rollout estimate (24 / 208); pass smaller `task.sim.nconmax` / `task.sim.njmax` to trade the
+guarantee for speed: worlds that overflow are counted on the device every step and reported per epoch
+(`sim/buffer_overflow_worlds`, with a warning).
 
 Stale data after a reset: `reset_idx` writes qpos/qvel of the reset worlds, but derived quantities (fingertip
 sensors, touch) are recomputed only by the next control step's forward pass. The object's pose and velocity are
 read from its free joint's qpos/qvel, which are always current; fingertip observations of a world that was just
-reset are those MuJoCo Warp's `reset_data` leaves (zeros) for one step.
+reset are the zeros the reset leaves in `sensordata`, for one step.
 """
 
 from __future__ import annotations
 
 import importlib.util
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import mujoco
+import mujoco_warp as mjw
 import numpy as np
 import torch
 import warp as wp
 
 from isaacgym_envs.config import EnvConfig, SimConfig, TaskConfig
+from isaacgym_envs.simulation import BufferSizes
 from isaacgym_envs.tasks.base.vec_task import VecTask
 from isaacgym_envs.utils.errors import ConfigError
 from isaacgym_envs.utils.rotations import quat_conjugate, quat_from_angle_axis, quat_mul, quat_rotate
@@ -183,11 +208,14 @@ def shadow_hand_spec(mesh_collision: bool = False) -> mujoco.MjSpec:
         geom.contype, geom.conaffinity = 0, 0
     if not mesh_collision:
         _replace_mesh_with_box(spec, "robot0:C_forearm")
-    for finger in FINGERTIPS:
-        for sensor_type, suffix in ((mujoco.mjtSensor.mjSENS_FRAMEPOS, "pos"),
-                                    (mujoco.mjtSensor.mjSENS_FRAMEQUAT, "quat"),
-                                    (mujoco.mjtSensor.mjSENS_FRAMELINVEL, "linvel"),
-                                    (mujoco.mjtSensor.mjSENS_FRAMEANGVEL, "angvel")):
+        # MuJoCo Warp sends box-box pairs (cube vs palm) through its convex (GJK/EPA) pipeline unless native CCD
+        # is disabled; disabled, they use the primitive box-box collider, as MuJoCo C always does.
+        spec.option.disableflags |= mujoco.mjtDisableBit.mjDSBL_NATIVECCD
+    for sensor_type, suffix in ((mujoco.mjtSensor.mjSENS_FRAMEPOS, "pos"),
+                                (mujoco.mjtSensor.mjSENS_FRAMEQUAT, "quat"),
+                                (mujoco.mjtSensor.mjSENS_FRAMELINVEL, "linvel"),
+                                (mujoco.mjtSensor.mjSENS_FRAMEANGVEL, "angvel")):
+        for finger in FINGERTIPS:  # one contiguous sensordata block per quantity
             spec.add_sensor(name=f"task:{finger}tip_{suffix}", type=sensor_type, objtype=mujoco.mjtObj.mjOBJ_SITE,
                             objname=f"robot0:S_{finger}tip")
     return spec
@@ -207,6 +235,47 @@ def _replace_mesh_with_box(spec: mujoco.MjSpec, geom_name: str) -> None:
     geom.pos = pos + center
     geom.quat = quat
     geom.alt.type = mujoco.mjtOrientation.mjORIENTATION_QUAT
+
+
+# Most contacts one call of MuJoCo Warp's primitive colliders writes for a geom pair (collision_primitive_core.py);
+# any other pair (convex meshes through GJK/EPA) is bounded by MuJoCo's per-pair limit, mjMAXCONPAIR.
+_MAX_PAIR_CONTACTS = {
+    frozenset({mujoco.mjtGeom.mjGEOM_CAPSULE}): 2,
+    frozenset({mujoco.mjtGeom.mjGEOM_CAPSULE, mujoco.mjtGeom.mjGEOM_BOX}): 2,
+    frozenset({mujoco.mjtGeom.mjGEOM_BOX}): 8,
+}
+_EQUALITY_ROWS = {mujoco.mjtEq.mjEQ_CONNECT: 3, mujoco.mjtEq.mjEQ_WELD: 6, mujoco.mjtEq.mjEQ_JOINT: 1,
+                  mujoco.mjtEq.mjEQ_TENDON: 1}
+
+
+def shadow_hand_buffer_sizes(mj_model: mujoco.MjModel) -> BufferSizes:
+    """Worst-case contacts (`nconmax`) and constraint rows (`njmax`) of one world, so neither buffer can overflow.
+
+    Every geom pair that MuJoCo Warp keeps after its contype/conaffinity, weld and parent-child filtering (the
+    explicit `<pair>`s included) is counted in contact at once, with its collider's most contacts; a contact takes
+    2 (condim - 1) rows with the pyramidal cone (condim with the elliptic one, 1 for condim 1). One row is added per
+    limited joint and tendon, per dof and tendon with frictionloss, and per equality row. `nconmax` also bounds the
+    broadphase candidate list, which MuJoCo Warp keeps in the same pooled buffer. Primitive model: 100 contacts
+    (38 candidate pairs), 512 rows.
+    """
+    with wp.ScopedDevice("cpu"):
+        model = mjw.put_model(mj_model)
+    pairs = model.nxn_geom_pair_filtered.numpy()
+    pair_ids = model.nxn_pairid_filtered.numpy()[:, 0]
+    elliptic = mj_model.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
+    contacts, contact_rows = 0, 0
+    for (geom1, geom2), pair_id in zip(pairs, pair_ids, strict=True):
+        types = frozenset({mujoco.mjtGeom(mj_model.geom_type[geom1]), mujoco.mjtGeom(mj_model.geom_type[geom2])})
+        most = _MAX_PAIR_CONTACTS.get(types, mujoco.mjMAXCONPAIR)
+        condim = int(mj_model.pair_dim[pair_id]) if pair_id >= 0 else int(
+            max(mj_model.geom_condim[geom1], mj_model.geom_condim[geom2]))
+        rows = 1 if condim == 1 else (condim if elliptic else 2 * (condim - 1))
+        contacts += most
+        contact_rows += most * rows
+    other_rows = int(mj_model.jnt_limited.sum() + mj_model.tendon_limited.sum()
+                     + (mj_model.dof_frictionloss > 0).sum() + (mj_model.tendon_frictionloss > 0).sum())
+    other_rows += sum(_EQUALITY_ROWS[mujoco.mjtEq(t)] for t in mj_model.eq_type)
+    return BufferSizes(nconmax=max(contacts, len(pairs)), njmax=contact_rows + other_rows)
 
 
 # -- reward ------------------------------------------------------------------------------------------------------
@@ -269,6 +338,10 @@ class ShadowHand(VecTask):
         self.obs_type = cfg.env.observationType
         self.num_obs = observation_size(self.obs_type)
         self.num_states = observation_size("full_state") if cfg.env.asymmetric_observations else 0
+        self._model = shadow_hand_spec(cfg.env.meshCollision).compile()
+        bound = shadow_hand_buffer_sizes(self._model)
+        cfg = replace(cfg, sim=replace(cfg.sim, nconmax=cfg.sim.nconmax or bound.nconmax,
+                                       njmax=cfg.sim.njmax or bound.njmax))
         super().__init__(cfg, sim_device, rl_device, headless, seed)
         m, sim, dev, n = self.mj_model, self.sim, self.device, self.num_envs
 
@@ -312,11 +385,13 @@ class ShadowHand(VecTask):
         self.successes = torch.zeros(n, device=dev)  # (N,) goals reached this episode
         self.prev_targets = torch.zeros(n, NUM_ACTIONS, device=dev)  # (N, 20) rad
         self.consecutive_successes = torch.zeros((), device=dev)
-        self._finished_episodes = torch.zeros((), device=dev)
+        self._finished_episodes = torch.zeros((), device=dev)  # since construction, for printNumSuccesses
         self._finished_successes = torch.zeros((), device=dev)
+        self._episodes_printed = 0
+        self._overflowed = torch.zeros(n, dtype=torch.bool, device=dev)  # buffer overflow since the last log
 
     def create_model(self) -> mujoco.MjModel:
-        return shadow_hand_spec(self.cfg.env.meshCollision).compile()
+        return self._model  # compiled in __init__, where the buffer sizes are derived from it
 
     # -- named views -------------------------------------------------------------------------------------------------
     def _sensor_slice(self, names: list[str]) -> torch.Tensor:
@@ -330,7 +405,8 @@ class ShadowHand(VecTask):
 
     def _sensor_view(self, suffix: str, dim: int) -> torch.Tensor:
         view = self._sensor_slice([f"task:{f}tip_{suffix}" for f in FINGERTIPS])
-        assert view.shape[1] == dim * len(FINGERTIPS)
+        if view.shape[1] != dim * len(FINGERTIPS):
+            raise ValueError(f"fingertip {suffix} sensors have {view.shape[1]} values, expected {dim * 5}")
         return view
 
     def _dof_pos_scaled(self) -> torch.Tensor:
@@ -385,14 +461,14 @@ class ShadowHand(VecTask):
         self.reward_terms, reached, fell = shadow_hand_reward(
             self.object_pos_w, self.object_quat_w, self.goal_pos_w, self.goal_quat_w, self.actions, cfg
         )
-        self.rew_buf = torch.stack(list(self.reward_terms.values())).sum(0)
+        torch.sum(torch.stack(list(self.reward_terms.values())), 0, out=self.rew_buf)
         self.successes += reached.float()
-        resets = fell
+        self.reset_buf.copy_(fell)
         if cfg.maxConsecutiveSuccesses > 0:
             self.progress_buf.masked_fill_(reached, 0)  # IsaacGymEnvs: each goal gets a full episodeLength
-            resets = resets | (self.successes >= cfg.maxConsecutiveSuccesses)
-        self.reset_buf = resets
+            self.reset_buf |= self.successes >= cfg.maxConsecutiveSuccesses
         self._resample_goals(reached)
+        self._overflowed |= self.sim.buffer_overflow()  # before resets clear the worlds' sticky overflow bits
 
     def _resample_goals(self, env_mask: torch.Tensor) -> None:
         """New random goal orientations in the worlds where `env_mask` (N,) is True; the goal position stays."""
@@ -437,15 +513,34 @@ class ShadowHand(VecTask):
         total = (self.successes * finished).sum()
         factor = self.env_cfg.successAveragingFactor
         updated = factor * total / count.clamp(min=1.0) + (1.0 - factor) * self.consecutive_successes
-        self.consecutive_successes = torch.where(count > 0, updated, self.consecutive_successes)
+        self.consecutive_successes.copy_(torch.where(count > 0, updated, self.consecutive_successes))
         self._finished_episodes += count
         self._finished_successes += total
-        if self.env_cfg.printNumSuccesses and count.item() > 0:
-            print(f"consecutive successes: {float(total / count):.2f} in the {int(count)} episodes just finished, "
-                  f"{float(self._finished_successes / self._finished_episodes):.2f} over all "
-                  f"{int(self._finished_episodes)}, running mean {float(self.consecutive_successes):.2f}")
+
+    def step(self, actions: torch.Tensor) -> tuple[dict[str, torch.Tensor], torch.Tensor, torch.Tensor, dict]:
+        result = super().step(actions)
+        if self.env_cfg.printNumSuccesses:  # outside the (captured) step body: it reads device counters
+            self._print_successes()
+        return result
+
+    def _print_successes(self) -> None:
+        episodes, successes, running = torch.stack(
+            [self._finished_episodes, self._finished_successes, self.consecutive_successes]).tolist()
+        if episodes > self._episodes_printed:
+            self._episodes_printed = int(episodes)
+            print(f"consecutive successes: {successes / episodes:.2f} per episode over {int(episodes)} finished "
+                  f"episodes (running mean {running:.2f})")
 
     def pop_log_scalars(self) -> dict[str, float]:
+        """The base's reward terms, plus `successes/consecutive_successes` and `sim/buffer_overflow_worlds`."""
         scalars = super().pop_log_scalars()
-        scalars["successes/consecutive_successes"] = float(self.consecutive_successes)
+        running, overflowed = torch.stack([self.consecutive_successes, self._overflowed.sum().float()]).tolist()
+        self._overflowed.zero_()
+        scalars["successes/consecutive_successes"] = running
+        scalars["sim/buffer_overflow_worlds"] = overflowed
+        if overflowed:
+            sizes = self.sim.buffer_sizes
+            print(f"warning: ShadowHand: {int(overflowed)} worlds overflowed their contact or constraint buffers "
+                  f"since the last epoch (nconmax={sizes.nconmax}, njmax={sizes.njmax}); their physics dropped "
+                  f"contacts or constraint rows: raise task.sim.nconmax / task.sim.njmax")
         return scalars

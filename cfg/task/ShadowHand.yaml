@@ -1,0 +1,41 @@
+# ShadowHand (schema: isaacgym_envs/tasks/shadow_hand.py ShadowHandTaskConfig; the model, its load-time edits and
+# the measurements behind these values are in that module's docstring).
+# observationType sizes: full_state 162, full_no_vel 77, openai 42 (layout: shadow_hand.observation_layout).
+name: ShadowHand
+env:
+  numEnvs: 16384
+  numActions: 20
+  episodeLength: 600            # control steps at 60 Hz (10 s)
+  controlFrequencyInv: 1
+  clipObservations: 5.0
+  clipActions: 1.0
+  observationType: full_state   # full_state (162) | full_no_vel (77) | openai (42)
+  asymmetric_observations: false  # true: `states` = full_state for the critic (the train config then needs a
+                                  # central_value_config: see cfg/train/ShadowHandPPO.yaml)
+  meshCollision: false          # true: keep the forearm's convex-mesh collider (slower to compile, same stepping)
+  actionsMovingAverage: 1.0
+  distRewardScale: -10.0
+  rotRewardScale: 1.0
+  rotEps: 0.1
+  actionPenaltyScale: -0.0002
+  reachGoalBonus: 250.0
+  fallPenalty: 0.0
+  successTolerance: 0.1         # rad
+  fallDistance: 0.24            # m
+  maxConsecutiveSuccesses: 0
+  successAveragingFactor: 0.1
+  printNumSuccesses: false      # true (e.g. with test=True): print consecutive successes as episodes finish
+  dofVelocityScale: 0.2
+  touchForceScale: 1.0
+  resetPositionNoise: 0.01
+  resetDofPosRandomInterval: 0.2
+  resetDofVelRandomInterval: 0.0
+  goalOffset: [0.0, 0.0, -0.04]
+  goalMarkerDisplacement: [-0.2, -0.06, 0.12]
+sim:
+  dt: 0.016666666666666666      # 60 Hz control
+  substeps: 8                   # 2.08 ms physics timestep (shipped: 2 ms); see the task docstring for the sweep
+  use_graph: true
+  capture_step: true
+  nconmax: null                 # null: the model's worst case (100 contacts per world)
+  njmax: null                   # null: the model's worst case (512 constraint rows per world)
