@@ -12,7 +12,7 @@ env:
   observationType: full_state   # full_state (162) | full_no_vel (77) | openai (42)
   asymmetric_observations: false  # true: `states` = full_state for the critic (the train config then needs a
                                   # central_value_config: see cfg/train/ShadowHandPPO.yaml)
-  meshCollision: false          # true: keep the forearm's convex-mesh collider (slower to compile, same stepping)
+  meshCollision: false          # true: keep the forearm's convex-mesh collider (slower to compile and step)
   actionsMovingAverage: 1.0
   distRewardScale: -10.0
   rotRewardScale: 1.0

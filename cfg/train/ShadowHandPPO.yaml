@@ -1,6 +1,7 @@
 # PPO for ShadowHand (IsaacGymEnvs ShadowHandPPO). minibatch_size: auto = num_envs * horizon_length / num_minibatches
 # (32768 at 16384 envs, as IsaacGymEnvs, and still valid for any other num_envs).
-# With task.env.asymmetric_observations=True the critic needs a central value network here as well, e.g.
+# With task.env.asymmetric_observations=True the critic needs a central value network here as well, e.g. (its
+# minibatch_size must divide num_envs * horizon_length: 32768 fits 16384 envs)
 #   '+train.params.config.central_value_config={minibatch_size:32768,mini_epochs:5,learning_rate:5e-4,
 #    lr_schedule:adaptive,schedule_type:standard,kl_threshold:0.016,clip_value:True,normalize_input:True,
 #    truncate_grads:True,network:{name:actor_critic,central_value:True,mlp:{units:[512,512,256,128],

@@ -353,6 +353,7 @@ class ShadowHand(VecTask):
         self.dof_vel = sim.qvel[:, self.joint_qvel_slice(joint_names)]  # (N, 24) rad/s
         limits = torch.tensor(m.jnt_range[[self._joint_id(j) for j in joint_names]], dtype=torch.float32, device=dev)
         self.dof_lower, self.dof_upper = limits[:, 0], limits[:, 1]  # (24,) rad
+        self.default_dof_pos = torch.zeros(NUM_DOFS, device=dev).clamp(self.dof_lower, self.dof_upper)  # (24,) rad
         actuated = self.actuated_joint_names()
         self.actuated_dof_ids = torch.tensor([joint_names.index(j) for j in actuated], device=dev)  # (20,)
         ctrl_range = torch.tensor(m.actuator_ctrlrange, dtype=torch.float32, device=dev)
@@ -479,7 +480,7 @@ class ShadowHand(VecTask):
         self.goal_marker_quat_w.copy_(self.goal_quat_w)
 
     def reset_idx(self, env_mask: torch.Tensor) -> None:
-        cfg, n, dev = self.env_cfg, self.num_envs, self.device
+        cfg, n = self.env_cfg, self.num_envs
         self._record_finished_episodes(env_mask)
         mask = env_mask.unsqueeze(-1)
 
@@ -490,9 +491,8 @@ class ShadowHand(VecTask):
         self.object_lin_vel_w.masked_fill_(mask, 0.0)
         self.object_ang_vel_b.masked_fill_(mask, 0.0)
 
-        default = torch.zeros(NUM_DOFS, device=dev).clamp(self.dof_lower, self.dof_upper)
         towards = self.uniform(0.0, 1.0, (n, NUM_DOFS)) * (self.dof_upper - self.dof_lower) + self.dof_lower
-        dof_pos = default + cfg.resetDofPosRandomInterval * (towards - default)
+        dof_pos = self.default_dof_pos + cfg.resetDofPosRandomInterval * (towards - self.default_dof_pos)
         dof_vel = self.uniform(-cfg.resetDofVelRandomInterval, cfg.resetDofVelRandomInterval, (n, NUM_DOFS))
         self.dof_pos.copy_(torch.where(mask, dof_pos, self.dof_pos))
         self.dof_vel.copy_(torch.where(mask, dof_vel, self.dof_vel))
