@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import json
 import os
 from typing import Any
 
@@ -67,7 +68,11 @@ class TaskObserver(AlgoObserver):
             scalars["episode/length_mean"] = float(self.algo.game_lengths.get_mean())
         for key, value in scalars.items():
             self.algo.writer.add_scalar(key, value, frame)
-        self.history.append({"epoch": epoch_num, "frame": frame, "time": total_time, **scalars})
+        row = {"epoch": epoch_num, "frame": frame, "time": total_time, **scalars}
+        self.history.append(row)
+        # Appended every epoch, so a killed or pre-empted run keeps its learning curve.
+        with open(os.path.join(self.algo.experiment_dir, "metrics.jsonl"), "a") as f:
+            f.write(json.dumps(row) + "\n")
 
 
 class A2CAgent(a2c_continuous.A2CAgent):
