@@ -33,6 +33,7 @@ class SimConfig:
     capture_step: bool = True  # on CUDA, capture the whole control step (torch + physics) in one CUDA graph
     nconmax: Optional[int] = None  # contacts per world; None: derived from a rollout of the model
     njmax: Optional[int] = None  # constraint rows per world (strict); None: derived from a rollout
+    max_unstable_fraction: float = 0.01  # stop when more world-steps than this blow up (NaN) or overflow per epoch
 
     def __post_init__(self) -> None:
         _positive("task.sim", dt=self.dt, substeps=self.substeps)
@@ -97,7 +98,8 @@ class TopLevelConfig:
             _positive("", num_envs=self.num_envs)
         if self.max_iterations is not None:
             _positive("", max_iterations=self.max_iterations)
-        _positive("", test_steps=self.test_steps)
+        _positive("", test_steps=self.test_steps, capture_video_freq=self.capture_video_freq,
+                  capture_video_len=self.capture_video_len)
 
 
 # Keys rl_games 1.6.5 reads from `train.params.config` (from its source), plus ours: `num_minibatches`.

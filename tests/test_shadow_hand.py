@@ -237,15 +237,19 @@ def test_random_rollout_stays_within_the_contact_and_constraint_buffers(hand, ca
         most_rows, most_contacts = max(most_rows, int(nefc.max())), max(most_contacts, int(nacon[0]))
     sizes = hand.sim.buffer_sizes
     assert most_rows <= sizes.njmax and most_contacts <= sizes.nconmax * NUM_ENVS
-    assert hand.pop_log_scalars()["sim/buffer_overflow_worlds"] == 0
+    assert hand.pop_log_scalars()["health/overflow_worlds"] == 0
 
-    hand.sim.overflow[3] |= int(mjw.OverflowType.NEFC)  # as MuJoCo Warp marks a world whose rows were dropped
-    hand.step(torch.zeros(NUM_ENVS, 20))
-    assert hand.pop_log_scalars()["sim/buffer_overflow_worlds"] == 1
-    assert "overflowed" in capsys.readouterr().out
-    hand.reset_envs(torch.tensor([False, False, False, True]))  # reset_data clears the world's overflow bits
-    hand.step(torch.zeros(NUM_ENVS, 20))
-    assert hand.pop_log_scalars()["sim/buffer_overflow_worlds"] == 0
+    hand.max_unstable_fraction = 1.0  # one overflowed world in 4 must be reported, not stop the run
+    try:
+        hand.sim.overflow[3] |= int(mjw.OverflowType.NEFC)  # as MuJoCo Warp marks a world whose rows were dropped
+        hand.step(torch.zeros(NUM_ENVS, 20))
+        assert hand.progress_buf[3] == 0  # the overflowed world was reset, which clears its sticky bits
+        assert hand.pop_log_scalars()["health/overflow_worlds"] == 1
+        assert "buffer overflow" in capsys.readouterr().out
+        hand.step(torch.zeros(NUM_ENVS, 20))
+        assert hand.pop_log_scalars()["health/overflow_worlds"] == 0
+    finally:
+        hand.max_unstable_fraction = hand.cfg.sim.max_unstable_fraction
 
 
 def test_step_makes_no_host_sync(hand):

@@ -54,7 +54,7 @@ rows per world), so no world can overflow however the hand moves; the rollouts a
 broadphase candidates over 16 worlds and 92 rows. On the CPU these sizes cost about 20% of the physics time over
 a 2-3x-headroom rollout estimate (24 / 208); pass smaller `task.sim.nconmax` / `task.sim.njmax` to trade the
 guarantee for speed: worlds that overflow are counted on the device every step and reported per epoch
-(`sim/buffer_overflow_worlds`, with a warning).
+(`health/overflow_worlds`, with a warning) and the overflowed worlds are reset by the base class.
 
 Stale data after a reset: `reset_idx` writes qpos/qvel of the reset worlds, but derived quantities (fingertip
 sensors, touch) are recomputed only by the next control step's forward pass. The object's pose and velocity are
@@ -389,7 +389,6 @@ class ShadowHand(VecTask):
         self._finished_episodes = torch.zeros((), device=dev)  # since construction, for printNumSuccesses
         self._finished_successes = torch.zeros((), device=dev)
         self._episodes_printed = 0
-        self._overflowed = torch.zeros(n, dtype=torch.bool, device=dev)  # buffer overflow since the last log
 
     def create_model(self) -> mujoco.MjModel:
         return self._model  # compiled in __init__, where the buffer sizes are derived from it
@@ -469,7 +468,6 @@ class ShadowHand(VecTask):
             self.progress_buf.masked_fill_(reached, 0)  # IsaacGymEnvs: each goal gets a full episodeLength
             self.reset_buf |= self.successes >= cfg.maxConsecutiveSuccesses
         self._resample_goals(reached)
-        self._overflowed |= self.sim.buffer_overflow()  # before resets clear the worlds' sticky overflow bits
 
     def _resample_goals(self, env_mask: torch.Tensor) -> None:
         """New random goal orientations in the worlds where `env_mask` (N,) is True; the goal position stays."""
@@ -532,15 +530,7 @@ class ShadowHand(VecTask):
                   f"episodes (running mean {running:.2f})")
 
     def pop_log_scalars(self) -> dict[str, float]:
-        """The base's reward terms, plus `successes/consecutive_successes` and `sim/buffer_overflow_worlds`."""
+        """The base's reward terms and health counts, plus `successes/consecutive_successes`."""
         scalars = super().pop_log_scalars()
-        running, overflowed = torch.stack([self.consecutive_successes, self._overflowed.sum().float()]).tolist()
-        self._overflowed.zero_()
-        scalars["successes/consecutive_successes"] = running
-        scalars["sim/buffer_overflow_worlds"] = overflowed
-        if overflowed:
-            sizes = self.sim.buffer_sizes
-            print(f"warning: ShadowHand: {int(overflowed)} worlds overflowed their contact or constraint buffers "
-                  f"since the last epoch (nconmax={sizes.nconmax}, njmax={sizes.njmax}); their physics dropped "
-                  f"contacts or constraint rows: raise task.sim.nconmax / task.sim.njmax")
+        scalars["successes/consecutive_successes"] = float(self.consecutive_successes)
         return scalars

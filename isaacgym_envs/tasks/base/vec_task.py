@@ -31,6 +31,10 @@ from isaacgym_envs.simulation import BufferSizes, Simulation, estimate_buffer_si
 from isaacgym_envs.utils.errors import ConfigError
 
 
+class SimulationUnstable(ConfigError):
+    """Too many worlds blew up or overflowed: the message names the task, the failure and the config knob."""
+
+
 class VecTask:
     """Batched MuJoCo Warp task with the IsaacGymEnvs `VecTask` contract, all buffers on `device`.
 
@@ -99,6 +103,10 @@ class VecTask:
         # Device-side sums of each reward term's batch mean, read once per epoch by `pop_log_scalars`.
         self._term_sums: dict[str, torch.Tensor] = {}
         self._term_steps = torch.zeros((), device=dev)
+        # Worlds reset for non-finite state/reward/obs and for contact/constraint buffer overflow, since the last log.
+        self._unstable_counts = torch.zeros(2, dtype=torch.long, device=dev)
+        self.max_unstable_fraction = cfg.sim.max_unstable_fraction
+        self.unstable_totals = [0, 0]  # [non-finite, overflowed] worlds reset over the task's life
         # Whole-step CUDA graph: captured after a few eager warm-up steps, replayed from `_actions_in`.
         self._capture_step = cfg.sim.capture_step and self.device.type == "cuda"
         self._step_graphs: list | None = None  # CUDA graphs (and callables) replayed in order by `step`
@@ -209,12 +217,25 @@ class VecTask:
 
     def post_physics_step(self) -> None:
         self.progress_buf += 1
+        overflowed = self.sim.buffer_overflow()  # read before resets clear the sticky bits
+        nonfinite = ~(torch.isfinite(self.sim.qpos).all(-1) & torch.isfinite(self.sim.qvel).all(-1))
         self.compute_reward()
+        nonfinite |= ~torch.isfinite(self.rew_buf)
+        unstable = nonfinite | overflowed
+        # Blown-up worlds end their episode as a truncation (the simulator's fault, not the policy's), reward 0.
+        self.rew_buf.masked_fill_(unstable, 0.0)
+        self.reset_buf &= ~unstable
         torch.logical_and(self.progress_buf >= self.max_episode_length, ~self.reset_buf, out=self.timeout_buf)
+        self.timeout_buf |= unstable
         self.reset_buf |= self.timeout_buf
+        for term in self.reward_terms.values():
+            term.masked_fill_(unstable, 0.0)
         self._accumulate_reward_terms()
         self.reset_envs(self.reset_buf)
         self.compute_observations()
+        obs_bad = ~torch.isfinite(self.obs_buf).all(-1)
+        torch.nan_to_num_(self.obs_buf, nan=0.0, posinf=0.0, neginf=0.0)
+        self._unstable_counts += torch.stack([(nonfinite | obs_bad).sum(), overflowed.sum()])
 
     def reset_envs(self, env_ids: torch.Tensor) -> None:
         """Start new episodes in the given worlds (bool mask (N,) or indices) without touching the others."""
@@ -261,15 +282,42 @@ class VecTask:
         self._term_steps += 1
 
     def pop_log_scalars(self) -> dict[str, float]:
-        """Per-step mean of each reward term since the last call (one host sync; call once per epoch)."""
+        """Per-step mean of each reward term and the `health/*` counts since the last call (call once per epoch).
+
+        Raises SimulationUnstable when more than `sim.max_unstable_fraction` of world-steps blew up or overflowed.
+        """
+        scalars = self._pop_health()
         if not self._term_sums:
-            return {}
+            return scalars
         names = list(self._term_sums)
         values = (torch.stack([self._term_sums[k] for k in names]) / self._term_steps.clamp(min=1)).tolist()
         for total in self._term_sums.values():  # zeroed in place: a captured step graph writes into these
             total.zero_()
         self._term_steps.zero_()
-        return {f"reward_terms/{k}": v for k, v in zip(names, values)}
+        return {**{f"reward_terms/{k}": v for k, v in zip(names, values)}, **scalars}
+
+    def _pop_health(self) -> dict[str, float]:
+        steps = max(float(self._term_steps), 1.0)
+        nonfinite, overflowed = self._unstable_counts.tolist()
+        self._unstable_counts.zero_()
+        self.unstable_totals = [self.unstable_totals[0] + nonfinite, self.unstable_totals[1] + overflowed]
+        world_steps = steps * self.num_envs
+        name = self.cfg.name
+        sizes = self.sim.buffer_sizes
+        for count, kind, knob in (
+            (overflowed, "contact/constraint buffer overflow",
+             f"raise task.sim.nconmax / task.sim.njmax (now {sizes.nconmax} / {sizes.njmax} per world)"),
+            (nonfinite, "non-finite state, reward or observation",
+             "lower task.sim.dt or raise task.sim.substeps, or check the task's action scaling"),
+        ):
+            if count:
+                print(f"warning: {name}: reset {count} worlds for {kind} since the last epoch")
+            if count / world_steps > self.max_unstable_fraction:
+                raise SimulationUnstable(
+                    f"{name}: {kind} in {count / world_steps:.2%} of world-steps over the last epoch "
+                    f"(limit task.sim.max_unstable_fraction={self.max_unstable_fraction}); {knob}"
+                )
+        return {"health/nonfinite_worlds": float(nonfinite), "health/overflow_worlds": float(overflowed)}
 
     # -- named views of the state, resolved once by name ------------------------------------------------------------
     def joint_qpos_slice(self, joint_names: list[str]) -> slice:

@@ -1,0 +1,73 @@
+"""Blow-up guard: non-finite or overflowed worlds are reset on the device, counted, and never reach training."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+import torch
+
+from isaacgym_envs.tasks.base.vec_task import SimulationUnstable
+
+
+def test_nan_in_chosen_worlds_resets_exactly_those(ant):
+    ant.reset()
+    ant.max_unstable_fraction = 1.0
+    try:
+        for _ in range(3):
+            ant.step(torch.zeros(ant.num_envs, 8))
+        ant.pop_log_scalars()
+        ant.root_lin_vel_w[[1, 6], 0] = float("nan")
+        obs, rew, done, extras = ant.step(torch.zeros(ant.num_envs, 8))
+        expected = torch.zeros(ant.num_envs, dtype=torch.bool)
+        expected[[1, 6]] = True
+        assert torch.equal(done, expected)
+        assert torch.equal(extras["time_outs"], expected)  # a blow-up is a truncation, not the policy's failure
+        assert torch.isfinite(obs["obs"]).all() and torch.isfinite(rew).all()
+        assert torch.isfinite(ant.sim.qvel).all()
+        assert (ant.progress_buf[expected] == 0).all() and (ant.progress_buf[~expected] == 4).all()
+        assert ant.pop_log_scalars()["health/nonfinite_worlds"] == 2.0
+    finally:
+        ant.max_unstable_fraction = ant.cfg.sim.max_unstable_fraction
+
+
+def test_too_many_blow_ups_stop_with_a_message_naming_the_knob(ant):
+    ant.reset()
+    ant.pop_log_scalars()
+    ant.root_lin_vel_w[:, 0] = float("nan")
+    ant.step(torch.zeros(ant.num_envs, 8))
+    with pytest.raises(SimulationUnstable, match=r"^Ant: non-finite state.*task.sim.max_unstable_fraction=0.01.*"
+                                                 r"task.sim.dt"):
+        ant.pop_log_scalars()
+
+
+def test_training_with_periodic_nan_injection_completes(tmp_path, monkeypatch):
+    from hydra import compose, initialize_config_dir
+
+    from isaacgym_envs.config import validate_config
+    from isaacgym_envs.launch import run
+    from isaacgym_envs.tasks.cartpole import Cartpole
+
+    from conftest import ROOT
+    from test_train import scalars
+
+    original = Cartpole.pre_physics_step
+    calls = {"n": 0}
+
+    def pre_physics_step_with_nan(self, actions):
+        original(self, actions)
+        calls["n"] += 1
+        if calls["n"] % 7 == 0:  # every 7th step, poison one world's velocity
+            self.sim.qvel[calls["n"] % self.num_envs, 1] = float("nan")
+
+    monkeypatch.setattr(Cartpole, "pre_physics_step", pre_physics_step_with_nan)
+    with initialize_config_dir(config_dir=str(ROOT / "cfg"), version_base="1.3"):
+        cfg = compose(config_name="config", overrides=[
+            "task=Cartpole", "num_envs=32", "max_iterations=4", "sim_device=cpu", "rl_device=cpu", "headless=True",
+            "train.params.config.save_best_after=1"])
+    result = run(validate_config(cfg), str(tmp_path / "run"))
+    injected = sum(row["health/nonfinite_worlds"] for row in result.history)
+    assert injected == calls["n"] // 7 > 0
+    logged = scalars(str(tmp_path / "run"))
+    for tag in ("losses/a_loss", "losses/c_loss", "reward_terms/alive"):
+        assert all(math.isfinite(v) for v in logged[tag]), tag
