@@ -20,6 +20,13 @@ setup(
         "wandb",
         "gymnasium",
         "gymnasium-robotics",  # the ShadowHand task's Shadow Hand model (MIT), read from the installed package
+        "rich",  # the live training progress bar
+        "matplotlib>=3.7",  # the end-of-run summary plot (summary.png)
+        "imageio>=2.31",  # capture_video MP4s, with imageio-ffmpeg's bundled ffmpeg
+        "imageio-ffmpeg",
+        "onnx",  # python -m isaacgym_envs.export
+        "onnxscript",  # torch.onnx's torch.export-based exporter
+        "onnxruntime",  # the export checks the ONNX actor against the torch policy
     ],
     extras_require={
         "test": ["pytest>=8", "pytest-timeout"],

@@ -16,9 +16,12 @@ import time
 from dataclasses import dataclass, field
 
 from isaacgym_envs.config import ValidatedConfig, validate_config
+from isaacgym_envs.render import RunDisplays
 from isaacgym_envs.rl.checkpoints import check_checkpoint_matches, read_checkpoint_info
 from isaacgym_envs.rl.playback import PlaybackResult, play
 from isaacgym_envs.rl.rlgames import RlGamesVecEnv, TaskObserver, build_rlgames_params, make_runner, register_task
+from isaacgym_envs.rl.summary_plot import plot_summary
+from isaacgym_envs.rl.wandb_logger import start_from_config as start_wandb
 from isaacgym_envs.tasks import task_class
 from isaacgym_envs.utils.errors import ConfigError
 
@@ -98,28 +101,33 @@ def run(config: ValidatedConfig, run_dir: str, resolved: dict | None = None) -> 
     os.makedirs(run_dir, exist_ok=True)
     if resolved is not None:
         OmegaConf.save(OmegaConf.create(resolved), os.path.join(run_dir, "config.yaml"))
-    if not top.headless:
-        print("note: the interactive viewer is not available in this build; running headless")
 
     task = task_class(config.task.name)(config.task, sim_device, rl_device, headless=True, seed=top.seed)
+    wandb_run = start_wandb(top, run_dir, resolved)  # None unless wandb_activate (offline without a key)
+    displays = RunDisplays.open(task, top, run_dir, wandb_run)  # capture_video clips, headless=False viewer
+    observer = TaskObserver(progress=not top.test, wandb=wandb_run)
     try:
         if top.checkpoint:
             check_checkpoint_matches(top.checkpoint, checkpoint_info, task.cfg.name, task.num_obs, task.num_actions)
-        register_task(task)
+        register_task(task, displays.on_step)
         params = build_rlgames_params(
             config.train, task_name=config.task.name, num_envs=task.num_envs, rl_device=rl_device, seed=top.seed,
             run_dir=run_dir, max_epochs=top.max_iterations, multi_gpu=top.multi_gpu,
         )
-        observer = TaskObserver()
         runner = make_runner(params, observer)
         if top.test:
-            result = play(runner, RlGamesVecEnv(task), top.checkpoint, top.test_steps)
+            result = play(runner, RlGamesVecEnv(task, displays.on_step), top.checkpoint, top.test_steps)
             print(f"playback: {result.episodes} episodes finished in {top.test_steps} steps x {task.num_envs} envs; "
                   f"mean episode reward {result.mean_reward:.2f}, mean episode length {result.mean_length:.1f}")
             return result
         runner.run({"train": True, "play": False, "checkpoint": top.checkpoint or None, "sigma": None})
         result = summarize_training(run_dir, observer.history, time.perf_counter() - start)
+        plot_summary(result.history, os.path.join(run_dir, "summary.png"), title=os.path.basename(run_dir))
         print(f"run dir: {run_dir}")
         return result
     finally:
+        displays.close()  # saves a clip still recording (and sends it to wandb)
+        observer.close()
+        if wandb_run is not None:
+            wandb_run.finish()
         task.close()

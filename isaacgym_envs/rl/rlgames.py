@@ -5,6 +5,7 @@ from __future__ import annotations
 import copy
 import json
 import os
+from collections.abc import Callable
 from typing import Any
 
 import torch
@@ -14,6 +15,8 @@ from rl_games.common.algo_observer import AlgoObserver
 from rl_games.torch_runner import Runner
 
 from isaacgym_envs.rl.checkpoints import atomic_torch_save
+from isaacgym_envs.rl.progress import TrainingProgress
+from isaacgym_envs.rl.wandb_logger import ScalarTee, WandbLogger
 from isaacgym_envs.tasks.base.vec_task import VecTask
 from isaacgym_envs.utils.errors import ConfigError
 
@@ -21,13 +24,20 @@ ENV_NAME = "mjwarp"
 
 
 class RlGamesVecEnv(vecenv.IVecEnv):
-    """Presents a VecTask to rl_games; tensors stay on the device."""
+    """Presents a VecTask to rl_games; tensors stay on the device.
 
-    def __init__(self, task: VecTask) -> None:
+    `on_step`, if given, runs after every control step (video capture, viewer sync); None costs nothing.
+    """
+
+    def __init__(self, task: VecTask, on_step: Callable[[], None] | None = None) -> None:
         self.task = task
+        self.on_step = on_step
 
     def step(self, actions: torch.Tensor):
-        return self.task.step(actions)
+        result = self.task.step(actions)
+        if self.on_step is not None:
+            self.on_step()
+        return result
 
     def reset(self):
         return self.task.reset()
@@ -43,22 +53,34 @@ class RlGamesVecEnv(vecenv.IVecEnv):
         return info
 
 
-def register_task(task: VecTask) -> None:
+def register_task(task: VecTask, on_step: Callable[[], None] | None = None) -> None:
     """Point rl_games' env registry at this run's task (rl_games' registries are global dicts: overwrite them)."""
     env_configurations.register(ENV_NAME, {"vecenv_type": "MJWARP", "env_creator": lambda **kwargs: task})
-    vecenv.register("MJWARP", lambda config_name, num_actors, **kwargs: RlGamesVecEnv(task))
+    vecenv.register("MJWARP", lambda config_name, num_actors, **kwargs: RlGamesVecEnv(task, on_step))
 
 
 class TaskObserver(AlgoObserver):
-    """Logs the task's per-term reward breakdown and episode means to rl_games' tensorboard writer each epoch."""
+    """Logs the task's per-term reward breakdown and episode means to rl_games' tensorboard writer each epoch.
 
-    def __init__(self) -> None:
+    With `progress`, also drives the progress display; with `wandb`, every tensorboard scalar also goes to wandb.
+    """
+
+    def __init__(self, progress: bool = False, wandb: WandbLogger | None = None) -> None:
         super().__init__()
         self.algo = None
         self.history: list[dict[str, float]] = []  # one row per epoch, for summaries and tests
+        self.show_progress = progress
+        self.progress: TrainingProgress | None = None
+        self.wandb = wandb
 
     def after_init(self, algo) -> None:
         self.algo = algo
+        if self.wandb is not None and algo.writer is not None:
+            algo.writer = ScalarTee(algo.writer, self.wandb)
+            self.wandb.frame_counter = lambda: algo.frame  # during a rollout: the step its epoch's scalars get
+        if self.show_progress and algo.writer is not None:  # rank 0 only (the others have no writer)
+            self.progress = TrainingProgress(algo.max_epochs, algo.max_frames)
+            self.progress.start()
 
     def after_print_stats(self, frame: int, epoch_num: int, total_time: float) -> None:
         task = self.algo.vec_env.task
@@ -68,11 +90,22 @@ class TaskObserver(AlgoObserver):
             scalars["episode/length_mean"] = float(self.algo.game_lengths.get_mean())
         for key, value in scalars.items():
             self.algo.writer.add_scalar(key, value, frame)
+        if self.progress is not None:
+            self.progress.update(epoch_num, self.algo.frame, self.algo.curr_frames, total_time,
+                                 scalars.get("episode/reward_mean", float("nan")),
+                                 scalars.get("episode/length_mean", float("nan")))
         row = {"epoch": epoch_num, "frame": frame, "time": total_time, **scalars}
         self.history.append(row)
         # Appended every epoch, so a killed or pre-empted run keeps its learning curve.
         with open(os.path.join(self.algo.experiment_dir, "metrics.jsonl"), "a") as f:
             f.write(json.dumps(row) + "\n")
+
+    def close(self) -> None:
+        """End of the run: stop the live progress bar (wandb is finished by its owner)."""
+        if self.progress is not None:
+            self.progress.close()
+        if self.wandb is not None:
+            self.wandb.frame_counter = None  # drop the agent reference
 
 
 class A2CAgent(a2c_continuous.A2CAgent):
