@@ -34,6 +34,9 @@ hydra:
   sweep:
     dir: runs/${experiment}_multirun_${now:%Y-%m-%d_%H-%M-%S-%f}
     subdir: ${hydra:job.num}_${hydra:job.override_dirname}
+  callbacks:
+    sweep_summary:  # multirun: summary.md/.csv and rewards.png in the sweep dir; exit 1 if a job failed
+      _target_: isaacgym_envs.sweep.SweepSummary
   job:
     chdir: false
     config:

@@ -9,6 +9,7 @@ import numpy as np
 import torch
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
+from rl_games.common import env_configurations, vecenv
 
 import csv
 import math
@@ -19,7 +20,9 @@ from isaacgym_envs.config import ValidatedConfig, validate_config
 from isaacgym_envs.render import RunDisplays
 from isaacgym_envs.rl.checkpoints import check_checkpoint_matches, read_checkpoint_info
 from isaacgym_envs.rl.playback import PlaybackResult, play
-from isaacgym_envs.rl.rlgames import RlGamesVecEnv, TaskObserver, build_rlgames_params, make_runner, register_task
+from isaacgym_envs.rl.rlgames import (
+    ENV_NAME, RlGamesVecEnv, TaskObserver, build_rlgames_params, make_runner, register_task,
+)
 from isaacgym_envs.rl.summary_plot import plot_summary
 from isaacgym_envs.rl.wandb_logger import start_from_config as start_wandb
 from isaacgym_envs.tasks import task_class
@@ -46,9 +49,10 @@ def seed_everything(seed: int, torch_deterministic: bool) -> None:
     torch.manual_seed(seed)
     if torch_deterministic:
         os.environ["CUBLAS_WORKSPACE_CONFIG"] = ":4096:8"
-        torch.backends.cudnn.benchmark = False
-        torch.backends.cudnn.deterministic = True
-        torch.use_deterministic_algorithms(True)
+    # Set both ways: an earlier job of a multirun in this process must not leave its choice behind.
+    torch.backends.cudnn.benchmark = not torch_deterministic
+    torch.backends.cudnn.deterministic = torch_deterministic
+    torch.use_deterministic_algorithms(torch_deterministic)
 
 
 def run_dir_of_job() -> str:
@@ -130,4 +134,18 @@ def run(config: ValidatedConfig, run_dir: str, resolved: dict | None = None) -> 
         observer.close()
         if wandb_run is not None:
             wandb_run.finish()
+        release_rlgames(observer)
         task.close()
+
+
+def release_rlgames(observer: TaskObserver) -> None:
+    """Close the agent's tensorboard writer (rl_games 1.6.5 never does: its thread, open event file and atexit hook
+    would outlive the job) and drop rl_games' references to this job's agent and task, so that the next job of a
+    multirun in this process starts with this one's device memory free."""
+    agent, observer.algo = observer.algo, None
+    close = getattr(getattr(agent, "writer", None), "close", None)
+    if close is not None:
+        close()
+    registered = env_configurations.configurations.pop(ENV_NAME, None)
+    if registered is not None:
+        vecenv.vecenv_config.pop(registered["vecenv_type"], None)
