@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import difflib
 from dataclasses import dataclass, field, fields, is_dataclass
-from typing import Any, Optional
+from typing import Any, Dict, List, Optional
 
 from omegaconf import DictConfig, OmegaConf
 from omegaconf.errors import ConfigKeyError, ValidationError
@@ -58,11 +58,123 @@ class EnvConfig:
                   clipActions=self.clipActions)
 
 
+# -- domain randomization (isaacgym_envs/randomization.py applies it; README_DR.md documents it) --------------------
+DISTRIBUTIONS = ("uniform", "loguniform", "gaussian")
+OPERATIONS = ("scaling", "additive")
+
+
+@dataclass
+class RandomParamConfig:
+    """One randomized quantity: its range, how it is drawn, how it combines with the nominal value, and when."""
+
+    enabled: bool = True  # false: not randomized and not batched (entries merge into the defaults, so switch off)
+    range: List[float] = field(default_factory=lambda: [1.0, 1.0])  # [low, high] of the factor or the offset
+    # uniform: U(low, high); loguniform: exp U(log low, log high) (low > 0); gaussian: mean (low + high) / 2,
+    # std (high - low) / 4, clipped to [low, high]
+    distribution: str = "uniform"
+    operation: str = "scaling"  # scaling: nominal x sample; additive: nominal + sample
+    resample_interval: int = 0  # 0: draw on that world's reset; N > 0: redraw every world every N control steps
+    schedule_steps: int = 0  # > 0: widen linearly from the nominal value (zero width) to `range` over N steps
+
+
+@dataclass
+class PushConfig:
+    """Random horizontal pushes through `xfrc_applied` (a world-frame force at the body's centre of mass)."""
+
+    enabled: bool = True
+    body: str = ""  # the pushed body; empty: the first body below the world (the torso / root)
+    force_range: List[float] = field(default_factory=lambda: [0.0, 50.0])  # N, magnitude ~ U(low, high)
+    interval: int = 200  # control steps between the end of one push and the next (per world, from its reset)
+    duration: int = 5  # control steps each push lasts
+
+
+@dataclass
+class ObservationNoiseConfig:
+    """Additive gaussian noise on the returned observations (never on the simulator state or the critic's states)."""
+
+    std: float = 0.0  # on every observation column
+    terms: Dict[str, float] = field(default_factory=dict)  # named term -> std, added to `std` (task's obs slices)
+    ranges: List[Any] = field(default_factory=list)  # [[start, stop, std], ...] column ranges, added too
+
+
+def _default_physics() -> dict[str, RandomParamConfig]:
+    """The issue's defaults: friction x U(0.5, 1.5), mass x U(0.8, 1.2), and moderate ranges for the rest."""
+    return {
+        "friction": RandomParamConfig(range=[0.5, 1.5]),
+        "mass": RandomParamConfig(range=[0.8, 1.2]),
+        "com": RandomParamConfig(range=[-0.01, 0.01], operation="additive"),
+        "damping": RandomParamConfig(range=[0.8, 1.2], distribution="loguniform"),
+        "armature": RandomParamConfig(range=[0.8, 1.2]),
+        "actuator_gain": RandomParamConfig(range=[0.9, 1.1], distribution="gaussian"),
+        "gravity": RandomParamConfig(range=[-0.3, 0.3], operation="additive", resample_interval=500),
+    }
+
+
+@dataclass
+class RandomizationConfig:
+    """Active only when the task's `randomize` is true. Only the physics fields named here are batched per world."""
+
+    # Name -> parameter. Named parameters: friction (geom sliding friction), mass (body mass, inertia scaled with
+    # it), com (body centre-of-mass offset, m), damping / armature (hinge and slide dofs), actuator_gain (gain and
+    # the matching position-servo bias), gravity (m/s^2, per axis, per world). Any other batchable MuJoCo Warp
+    # Model field (spec starting with '*') may be named directly, randomized element-wise. YAML entries merge into
+    # these defaults: switch one off with `task.randomization.physics.<name>.enabled=false`.
+    physics: Dict[str, RandomParamConfig] = field(default_factory=_default_physics)
+    push: PushConfig = field(default_factory=PushConfig)
+    observation_noise: ObservationNoiseConfig = field(default_factory=ObservationNoiseConfig)
+    action_noise_std: float = 0.01  # additive gaussian on the applied actions (after latency), then re-clipped
+    action_latency: int = 1  # control steps between the policy's action and its application (0: none)
+
+    def __post_init__(self) -> None:
+        key = "task.randomization"
+        for name, param in self.physics.items():
+            where = f"{key}.physics.{name}"
+            if len(param.range) != 2:
+                raise ConfigError(f"{where}.range={param.range} is not allowed: it must be [low, high]")
+            low, high = param.range
+            if low > high:
+                raise ConfigError(f"{where}.range={param.range} is not allowed: low must be <= high")
+            if param.distribution not in DISTRIBUTIONS:
+                raise ConfigError(f"{where}.distribution={param.distribution!r} is not allowed; allowed: "
+                                  f"{', '.join(DISTRIBUTIONS)}")
+            if param.operation not in OPERATIONS:
+                raise ConfigError(f"{where}.operation={param.operation!r} is not allowed; allowed: "
+                                  f"{', '.join(OPERATIONS)}")
+            if name in ("friction", "mass") and param.operation == "scaling" and low <= 0:
+                raise ConfigError(f"{where}.range={param.range} is not allowed: a scaling range for {name} must "
+                                  f"have low > 0 ({name} must stay positive)")
+            if param.distribution == "loguniform" and low <= 0:
+                raise ConfigError(f"{where}.range={param.range} is not allowed with distribution loguniform: "
+                                  f"low must be > 0")
+            if param.resample_interval < 0 or param.schedule_steps < 0:
+                raise ConfigError(f"{where}: resample_interval={param.resample_interval} and schedule_steps="
+                                  f"{param.schedule_steps} must be >= 0")
+        push = self.push
+        if len(push.force_range) != 2 or not 0 <= push.force_range[0] <= push.force_range[1]:
+            raise ConfigError(f"{key}.push.force_range={push.force_range} is not allowed: it must be [low, high] "
+                              f"with 0 <= low <= high (N)")
+        _positive(f"{key}.push", interval=push.interval, duration=push.duration)
+        noise = self.observation_noise
+        if noise.std < 0 or any(std < 0 for std in noise.terms.values()):
+            raise ConfigError(f"{key}.observation_noise: std values must be >= 0, got std={noise.std}, "
+                              f"terms={dict(noise.terms)}")
+        for entry in noise.ranges:
+            numbers = isinstance(entry, (list, tuple)) and all(isinstance(v, (int, float)) for v in entry)
+            if not numbers or len(entry) != 3 or entry[0] < 0 or entry[1] <= entry[0] or entry[2] < 0:
+                raise ConfigError(f"{key}.observation_noise.ranges entry {entry} is not allowed: it must be "
+                                  f"[start, stop, std] with 0 <= start < stop and std >= 0")
+        if self.action_noise_std < 0 or self.action_latency < 0:
+            raise ConfigError(f"{key}: action_noise_std={self.action_noise_std} and action_latency="
+                              f"{self.action_latency} must be >= 0")
+
+
 @dataclass
 class TaskConfig:
     name: str = ""
     env: EnvConfig = field(default_factory=EnvConfig)
     sim: SimConfig = field(default_factory=SimConfig)
+    randomize: bool = False  # domain randomization on/off; what it varies is `randomization`
+    randomization: RandomizationConfig = field(default_factory=RandomizationConfig)
 
 
 @dataclass
@@ -90,6 +202,7 @@ class TopLevelConfig:
     capture_video_freq: int = 1464
     capture_video_len: int = 100
     multi_gpu: bool = False
+    randomize: Optional[bool] = None  # alias of task.randomize (null: keep the task YAML's value)
     task: Any = None
     train: Any = None
 
@@ -189,6 +302,8 @@ def validate_config(cfg: DictConfig) -> ValidatedConfig:
     task_values = OmegaConf.to_container(cfg.task, resolve=True)
     if top.num_envs is not None:
         task_values.setdefault("env", {})["numEnvs"] = top.num_envs
+    if top.randomize is not None:
+        task_values["randomize"] = top.randomize
     task = merge_into_schema(cls.config_class, task_values, "task", f"cfg/task/{task_name}.yaml")
     check_train_config(cfg.train, task_name)
     train = OmegaConf.to_container(cfg.train, resolve=True)

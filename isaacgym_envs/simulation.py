@@ -133,7 +133,11 @@ class Simulation:
         buffer_sizes: BufferSizes | None = None,
         use_graph: bool = True,
         refresh_kinematics: bool = False,
+        batch_sizes: dict[str, int] | None = None,
     ) -> None:
+        """`batch_sizes`: Model fields (spec starting with '*') to hold per world, as for `mjw.put_model`; the key
+        "gravity" batches `opt.gravity`. None or empty: one shared model, as without randomization.
+        """
         if num_worlds <= 0:
             raise ConfigError(f"num_envs must be a positive integer, got {num_worlds}")
         if substeps <= 0:
@@ -148,7 +152,14 @@ class Simulation:
         self._graph = None
         self._use_graph = use_graph
         with wp.ScopedDevice(self.wp_device):
-            self.model = mjw.put_model(mj_model)
+            batch_sizes = dict(batch_sizes or {})
+            gravity_batch = batch_sizes.pop("gravity", 0)
+            try:
+                self.model = mjw.put_model(mj_model, batch_sizes=batch_sizes or None)
+            except ValueError as error:  # a field that cannot be batched: the message names it
+                raise ConfigError(f"cannot batch model fields {sorted(batch_sizes)}: {error}") from None
+            if gravity_batch:  # put_model keeps Option arrays shared; kernels read gravity[world % shape[0]]
+                self.model.opt.gravity = wp.array(np.tile(mj_model.opt.gravity, (gravity_batch, 1)), dtype=wp.vec3)
             # Iteration limits are routine with RL solver settings; buffer overflows are polled via `overflow`.
             self.model.opt.warn_overflow = int(_OVERFLOW.ALL) & ~int(_OVERFLOW.ITERATIONS | _OVERFLOW.LS_ITERATIONS)
             self.data = mjw.make_data(
@@ -166,6 +177,14 @@ class Simulation:
         self.xquat = wp.to_torch(self.data.xquat)
         self.xfrc_applied = wp.to_torch(self.data.xfrc_applied)
         self.overflow = wp.to_torch(self.data.overflow)
+
+    def model_field(self, name: str) -> torch.Tensor:
+        """Zero-copy torch view of a Model field ("gravity": `opt.gravity`), (batch, ...) with batch 1 if shared.
+
+        Write into it in place only (the captured graphs keep the array's pointer).
+        """
+        array = self.model.opt.gravity if name == "gravity" else getattr(self.model, name)
+        return wp.to_torch(array)
 
     # -- stepping ----------------------------------------------------------------------------------------------
     def _substeps(self) -> None:

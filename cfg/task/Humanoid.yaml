@@ -26,3 +26,27 @@ sim:
   capture_step: true
   nconmax: null
   njmax: null
+randomize: false                # true (or top-level randomize=True): apply `randomization` below; see README_DR.md
+randomization:                  # schema: isaacgym_envs/config.py RandomizationConfig; only the physics named are batched
+  physics:                      # name: {enabled: true, range: [low, high], distribution: uniform|loguniform|gaussian,
+                                #        operation: scaling|additive, resample_interval: 0 (on reset) | N steps,
+                                #        schedule_steps: 0 | N (widen from nominal to range over N control steps)}
+    friction: {enabled: true, range: [0.5, 1.5], distribution: uniform, operation: scaling}    # geom sliding friction
+    mass: {enabled: true, range: [0.8, 1.2], distribution: uniform, operation: scaling}        # body mass (inertia scaled with it)
+    com: {enabled: true, range: [-0.01, 0.01], distribution: uniform, operation: additive}     # m, body centre-of-mass offset
+    damping: {enabled: true, range: [0.8, 1.2], distribution: loguniform, operation: scaling}  # hinge/slide dof damping
+    armature: {enabled: true, range: [0.8, 1.2], distribution: uniform, operation: scaling}
+    actuator_gain: {enabled: true, range: [0.9, 1.1], distribution: gaussian, operation: scaling}
+    gravity: {enabled: true, range: [-0.3, 0.3], distribution: uniform, operation: additive, resample_interval: 500}  # m/s^2
+  push:                         # a horizontal force on `body` every `interval` control steps for `duration` steps
+    enabled: true
+    body: ''                    # empty: the first body below the world (torso)
+    force_range: [0.0, 50.0]    # N
+    interval: 200
+    duration: 5
+  observation_noise:            # additive gaussian on the returned observations
+    std: 0.0                    # every column
+    terms: {}                   # name -> std, names of Humanoid.obs_layout (joint_pos, joint_vel, root_quat_w, ...)
+    ranges: []                  # [[start, stop, std], ...] column ranges
+  action_noise_std: 0.01
+  action_latency: 1             # control steps

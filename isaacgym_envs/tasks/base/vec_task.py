@@ -19,6 +19,7 @@ place (`buf.copy_(...)`, `out=`), never by rebinding an attribute that a later s
 from __future__ import annotations
 
 import warnings
+from collections.abc import Mapping
 from typing import Any
 
 import gymnasium
@@ -26,6 +27,7 @@ import mujoco
 import numpy as np
 import torch
 
+from isaacgym_envs import randomization
 from isaacgym_envs.config import TaskConfig
 from isaacgym_envs.simulation import BufferSizes, Simulation, estimate_buffer_sizes
 from isaacgym_envs.utils.errors import ConfigError
@@ -88,6 +90,7 @@ class VecTask:
             buffer_sizes=sizes,
             use_graph=cfg.sim.use_graph,
             refresh_kinematics=self.refresh_kinematics,
+            batch_sizes=randomization.batch_sizes(cfg, self.mj_model, self.num_envs),
         )
         n, dev = self.num_envs, self.device
         self.obs_buf = torch.zeros(n, self.num_obs, device=dev)
@@ -115,6 +118,8 @@ class VecTask:
         self._eager_steps = 0
         self._actions_in = torch.zeros(n, self.num_actions, device=dev)
         self._obs_out: dict[str, torch.Tensor] = {}
+        # Domain randomization (`task.randomize`): None when off, so the plain step does no extra work.
+        self.randomizer = randomization.Randomizer(self) if cfg.randomize else None
 
         self.observation_space = gymnasium.spaces.Box(-np.inf, np.inf, (self.num_obs,), np.float32)
         self.state_space = gymnasium.spaces.Box(-np.inf, np.inf, (self.num_states,), np.float32)
@@ -158,7 +163,10 @@ class VecTask:
 
     def _pre_body(self) -> None:
         self.actions = torch.clamp(self._actions_in, -self.clip_actions, self.clip_actions)
-        self.pre_physics_step(self.actions)
+        if self.randomizer is not None:  # pushes, action latency and noise (self.actions stays the policy's)
+            self.pre_physics_step(self.randomizer.pre_step(self.actions))
+        else:
+            self.pre_physics_step(self.actions)
 
     def _physics_body(self) -> None:
         for _ in range(self.control_freq_inv):
@@ -166,6 +174,8 @@ class VecTask:
 
     def _post_body(self) -> None:
         self.post_physics_step()
+        if self.randomizer is not None:
+            self.randomizer.noise_observations(self.obs_buf)
         self._obs_out = self._obs_dict()
 
     def _step_body(self) -> None:
@@ -241,6 +251,8 @@ class VecTask:
         """Start new episodes in the given worlds (bool mask (N,) or indices) without touching the others."""
         mask = self._as_mask(env_ids)
         self.sim.reset_worlds(mask)
+        if self.randomizer is not None:  # physics drawn on reset, push timers, action history
+            self.randomizer.reset(mask)
         self.reset_idx(mask)
         self.progress_buf.masked_fill_(mask, 0)
         self.actions.masked_fill_(mask.unsqueeze(-1), 0.0)
@@ -250,6 +262,8 @@ class VecTask:
         self.reset_envs(self._all_envs)
         self.reset_buf.zero_()
         self.compute_observations()
+        if self.randomizer is not None:
+            self.randomizer.noise_observations(self.obs_buf)
         self._obs_out = self._obs_dict()
         return self._obs_out
 
@@ -287,6 +301,8 @@ class VecTask:
         Raises SimulationUnstable when more than `sim.max_unstable_fraction` of world-steps blew up or overflowed.
         """
         scalars = self._pop_health()
+        if self.randomizer is not None:
+            scalars.update(self.randomizer.log_scalars())
         if not self._term_sums:
             return scalars
         names = list(self._term_sums)
@@ -318,6 +334,10 @@ class VecTask:
                     f"(limit task.sim.max_unstable_fraction={self.max_unstable_fraction}); {knob}"
                 )
         return {"health/nonfinite_worlds": float(nonfinite), "health/overflow_worlds": float(overflowed)}
+
+    def observation_slices(self) -> Mapping[str, slice]:
+        """Named columns of `obs_buf` (for per-term observation noise); tasks with a named layout set `obs_slices`."""
+        return getattr(self, "obs_slices", {})
 
     # -- named views of the state, resolved once by name ------------------------------------------------------------
     def joint_qpos_slice(self, joint_names: list[str]) -> slice:
