@@ -30,7 +30,9 @@ import mujoco
 import torch
 
 from isaacgym_envs.config import RandomizationConfig, RandomParamConfig, TaskConfig
-from isaacgym_envs.simulation import mjw  # MuJoCo Warp, imported after Warp's quiet initialisation
+from isaacgym_envs.simulation import (
+    mjw,  # MuJoCo Warp, imported after Warp's quiet initialisation
+)
 from isaacgym_envs.utils.errors import ConfigError
 
 if TYPE_CHECKING:
@@ -94,7 +96,7 @@ def active_physics(cfg: RandomizationConfig) -> dict[str, RandomParamConfig]:
 
 
 def _check_named(name: str, param: RandomParamConfig, mj_model: mujoco.MjModel) -> None:
-    low, high = param.range
+    low = param.range[0]
     if name in _ADDITIVE_ONLY and param.operation != "additive":
         raise ConfigError(f"{_key(name)}.operation={param.operation!r} is not allowed: {name} is an offset, "
                           f"use additive")

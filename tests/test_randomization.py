@@ -11,7 +11,9 @@ import dataclasses
 import mujoco
 import pytest
 import torch
+from conftest import ROOT
 from hydra import compose, initialize_config_dir
+from test_no_host_sync import host_syncs_forbidden
 
 from isaacgym_envs import ASSETS_DIR
 from isaacgym_envs.config import (
@@ -25,9 +27,6 @@ from isaacgym_envs.config import (
 from isaacgym_envs.randomization import batch_sizes
 from isaacgym_envs.tasks import task_class
 from isaacgym_envs.utils.errors import ConfigError
-
-from conftest import ROOT
-from test_no_host_sync import host_syncs_forbidden
 
 N = 6
 LATENCY = 2
@@ -216,19 +215,19 @@ def ant_model() -> mujoco.MjModel:
 
 
 @pytest.mark.parametrize(("physics", "message"), [
-    ({"fricton": {"range": [0.5, 1.5]}}, "task.randomization.physics.fricton: unknown parameter. Did you mean "
-                                         "'friction'?"),
-    ({"friction": {"range": [1.5, 0.5]}}, "task.randomization.physics.friction.range=[1.5, 0.5] is not allowed: "
-                                          "low must be <= high"),
-    ({"mass": {"range": [-0.2, 1.2]}}, "task.randomization.physics.mass.range=[-0.2, 1.2] is not allowed: a "
-                                       "scaling range for mass must have low > 0"),
-    ({"mass": {"range": [-0.05, 0.0], "operation": "additive"}}, "task.randomization.physics.mass.range=[-0.05, "
-                                                                 "0.0] (additive) is not allowed: it makes mass"),
-    ({"geom_type": {"range": [0.0, 1.0]}}, "task.randomization.physics.geom_type: Model field 'geom_type' cannot "
-                                           "be batched per world"),
+    ({"fricton": {"range": [0.5, 1.5]}}, ("task.randomization.physics.fricton: unknown parameter. Did you mean "
+                                         "'friction'?")),
+    ({"friction": {"range": [1.5, 0.5]}}, ("task.randomization.physics.friction.range=[1.5, 0.5] is not allowed: "
+                                          "low must be <= high")),
+    ({"mass": {"range": [-0.2, 1.2]}}, ("task.randomization.physics.mass.range=[-0.2, 1.2] is not allowed: a "
+                                       "scaling range for mass must have low > 0")),
+    ({"mass": {"range": [-0.05, 0.0], "operation": "additive"}}, ("task.randomization.physics.mass.range=[-0.05, "
+                                                                 "0.0] (additive) is not allowed: it makes mass")),
+    ({"geom_type": {"range": [0.0, 1.0]}}, ("task.randomization.physics.geom_type: Model field 'geom_type' cannot "
+                                           "be batched per world")),
     ({"com": {"range": [-0.01, 0.01]}}, "task.randomization.physics.com.operation='scaling' is not allowed"),
-    ({"damping": {"range": [0.5, 1.0], "distribution": "normal"}}, "task.randomization.physics.damping."
-                                                                   "distribution='normal' is not allowed"),
+    ({"damping": {"range": [0.5, 1.0], "distribution": "normal"}}, ("task.randomization.physics.damping."
+                                                                   "distribution='normal' is not allowed")),
 ])
 def test_bad_configs_stop_with_one_line_naming_the_parameter(ant_model, physics, message):
     with pytest.raises(ConfigError) as info:
