@@ -216,7 +216,9 @@ def test_step_reward_uses_applied_torques_and_config_weights(task):
     torch.testing.assert_close(task.reward_terms["alive_bonus"], torch.full((NUM_ENVS,), 3.0))
     torch.testing.assert_close(torch.stack(list(task.reward_terms.values())).sum(0), rew)
     logged = task.pop_log_scalars()
-    assert set(logged) == {f"reward_terms/{name}" for name in task.reward_terms}
+    logged_terms = {key for key in logged if key.startswith("reward_terms/")}
+    assert logged_terms == {f"reward_terms/{name}" for name in task.reward_terms}
+    assert logged["health/nonfinite_worlds"] == 0 and logged["health/overflow_worlds"] == 0
 
 
 def test_reset_pose_noise_and_zero_action_standing(task):
