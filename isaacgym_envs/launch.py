@@ -2,8 +2,16 @@
 
 from __future__ import annotations
 
+import contextlib
+import csv
+import glob
+import math
 import os
 import random
+import signal
+import threading
+import time
+from dataclasses import dataclass, field
 
 import numpy as np
 import torch
@@ -11,17 +19,12 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 from rl_games.common import env_configurations, vecenv
 
-import csv
-import math
-import time
-from dataclasses import dataclass, field
-
 from isaacgym_envs.config import ValidatedConfig, validate_config
 from isaacgym_envs.render import RunDisplays
 from isaacgym_envs.rl.checkpoints import check_checkpoint_matches, read_checkpoint_info
 from isaacgym_envs.rl.playback import PlaybackResult, play
 from isaacgym_envs.rl.rlgames import (
-    ENV_NAME, RlGamesVecEnv, TaskObserver, build_rlgames_params, make_runner, register_task,
+    ENV_NAME, RlGamesVecEnv, TaskObserver, TrainingInterrupted, build_rlgames_params, make_runner, register_task,
 )
 from isaacgym_envs.rl.summary_plot import plot_summary
 from isaacgym_envs.rl.wandb_logger import start_from_config as start_wandb
@@ -87,6 +90,32 @@ def summarize_training(run_dir: str, history: list[dict], wall_time_s: float) ->
                        wall_time_s=wall_time_s, history=history)
 
 
+def latest_checkpoint(runs_dir: str, experiment: str, exclude: str) -> str | None:
+    """The newest .pth under <runs_dir>/<experiment>_*/nn/ (runs other than `exclude`), for `checkpoint=auto`."""
+    pattern = os.path.join(runs_dir, glob.escape(experiment) + "_*", "nn", "*.pth")
+    found = [p for p in glob.glob(pattern) if os.path.abspath(os.path.dirname(os.path.dirname(p))) != exclude]
+    return max(found, key=os.path.getmtime) if found else None
+
+
+@contextlib.contextmanager
+def stop_on_first_interrupt(observer: TaskObserver):
+    """First Ctrl-C: finish the epoch, save a checkpoint, stop cleanly. A second Ctrl-C interrupts at once."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def request_stop(signum, frame):
+        print("\nCtrl-C: saving a checkpoint at the end of this epoch (press again to abort without saving)")
+        observer.stop_requested = True
+        signal.signal(signal.SIGINT, previous)
+
+    previous = signal.signal(signal.SIGINT, request_stop)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+
+
 def run_from_config(cfg: DictConfig) -> PlaybackResult | TrainResult:
     config = validate_config(cfg)
     return run(config, run_dir_of_job(), resolved=OmegaConf.to_container(cfg, resolve=True))
@@ -100,7 +129,15 @@ def run(config: ValidatedConfig, run_dir: str, resolved: dict | None = None) -> 
     rl_device = sim_device if top.rl_device == "auto" else resolve_device(top.rl_device, "rl_device")
     if top.test and not top.checkpoint:
         raise ConfigError("test=True needs checkpoint=PATH (a .pth under runs/<run>/nn/)")
-    checkpoint_info = read_checkpoint_info(top.checkpoint) if top.checkpoint else None
+    if top.checkpoint == "auto":  # resume the newest checkpoint of this experiment, or start fresh
+        found = latest_checkpoint(os.path.dirname(os.path.abspath(run_dir)), top.experiment, os.path.abspath(run_dir))
+        if found is None and top.test:
+            raise ConfigError(f"checkpoint=auto found no checkpoint of experiment '{top.experiment}' under runs/")
+        print(f"checkpoint=auto: {'resuming ' + found if found else 'no earlier checkpoint, starting fresh'}")
+        checkpoint = found or ""
+    else:
+        checkpoint = top.checkpoint
+    checkpoint_info = read_checkpoint_info(checkpoint) if checkpoint else None
     seed_everything(top.seed, top.torch_deterministic)
     os.makedirs(run_dir, exist_ok=True)
     if resolved is not None:
@@ -111,8 +148,8 @@ def run(config: ValidatedConfig, run_dir: str, resolved: dict | None = None) -> 
     displays = RunDisplays.open(task, top, run_dir, wandb_run)  # capture_video clips, headless=False viewer
     observer = TaskObserver(progress=not top.test, wandb=wandb_run)
     try:
-        if top.checkpoint:
-            check_checkpoint_matches(top.checkpoint, checkpoint_info, task.cfg.name, task.num_obs, task.num_actions)
+        if checkpoint:
+            check_checkpoint_matches(checkpoint, checkpoint_info, task.cfg.name, task.num_obs, task.num_actions)
         register_task(task, displays.on_step)
         params = build_rlgames_params(
             config.train, task_name=config.task.name, num_envs=task.num_envs, rl_device=rl_device, seed=top.seed,
@@ -120,11 +157,15 @@ def run(config: ValidatedConfig, run_dir: str, resolved: dict | None = None) -> 
         )
         runner = make_runner(params, observer)
         if top.test:
-            result = play(runner, RlGamesVecEnv(task, displays.on_step), top.checkpoint, top.test_steps)
+            result = play(runner, RlGamesVecEnv(task, displays.on_step), checkpoint, top.test_steps)
             print(f"playback: {result.episodes} episodes finished in {top.test_steps} steps x {task.num_envs} envs; "
                   f"mean episode reward {result.mean_reward:.2f}, mean episode length {result.mean_length:.1f}")
             return result
-        runner.run({"train": True, "play": False, "checkpoint": top.checkpoint or None, "sigma": None})
+        try:
+            with stop_on_first_interrupt(observer):
+                runner.run({"train": True, "play": False, "checkpoint": checkpoint or None, "sigma": None})
+        except TrainingInterrupted as stop:
+            print(f"interrupted: saved checkpoint {stop.checkpoint}")
         result = summarize_training(run_dir, observer.history, time.perf_counter() - start)
         plot_summary(result.history, os.path.join(run_dir, "summary.png"), title=os.path.basename(run_dir))
         print(f"run dir: {run_dir}")

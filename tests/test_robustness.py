@@ -54,3 +54,42 @@ def test_same_seed_cpu_runs_match_exactly(tmp_path):
         curves.append([(row.get("episode/reward_mean"), row["reward_terms/pole_angle"]) for row in rows])
     assert len(curves[0]) == 5
     assert curves[0] == curves[1]
+
+
+def test_sigint_saves_a_checkpoint_and_exits_0(tmp_path):
+    import os
+    import signal
+
+    run_dir = tmp_path / "interrupted"
+    env = dict(os.environ, PYTHONUNBUFFERED="1")
+    proc = subprocess.Popen(
+        [sys.executable, "train.py", "task=Cartpole", "num_envs=16", "max_iterations=100000", "sim_device=cpu",
+         "rl_device=cpu", "headless=True", f"hydra.run.dir={run_dir}"],
+        cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+    )
+    lines = []
+    for line in proc.stdout:  # wait until training is under way
+        lines.append(line)
+        if line.startswith("fps step:") and "epoch: 3/" in line:
+            proc.send_signal(signal.SIGINT)
+            break
+    out, _ = proc.communicate(timeout=120)
+    output = "".join(lines) + out
+    assert proc.returncode == 0, output[-3000:]
+    saved = [line for line in output.splitlines() if line.startswith("interrupted: saved checkpoint ")]
+    assert saved, output[-3000:]
+    path = saved[0].removeprefix("interrupted: saved checkpoint ")
+    state = torch.load(path, weights_only=False)
+    assert state["epoch"] >= 3 and "model" in state
+
+
+def test_checkpoint_auto_resumes_the_newest_run_of_the_experiment(tmp_path):
+    runs = tmp_path / "runs"
+    first = run_train("task=Cartpole", "num_envs=16", "max_iterations=2", "experiment=preempted",
+                      f"hydra.run.dir={runs / 'preempted_1'}")
+    assert first.returncode == 0, first.stderr[-3000:]
+    again = run_train("task=Cartpole", "num_envs=16", "max_iterations=4", "experiment=preempted", "checkpoint=auto",
+                      f"hydra.run.dir={runs / 'preempted_2'}")
+    assert again.returncode == 0, again.stderr[-3000:]
+    assert f"checkpoint=auto: resuming {runs / 'preempted_1' / 'nn'}" in again.stdout
+    assert "epoch: 3/4" in again.stdout and "epoch: 1/4" not in again.stdout

@@ -59,6 +59,14 @@ def register_task(task: VecTask, on_step: Callable[[], None] | None = None) -> N
     vecenv.register("MJWARP", lambda config_name, num_actors, **kwargs: RlGamesVecEnv(task, on_step))
 
 
+class TrainingInterrupted(Exception):
+    """Raised at an epoch boundary after Ctrl-C; `checkpoint` is the file saved just before."""
+
+    def __init__(self, checkpoint: str) -> None:
+        super().__init__(checkpoint)
+        self.checkpoint = checkpoint
+
+
 class TaskObserver(AlgoObserver):
     """Logs the task's per-term reward breakdown and episode means to rl_games' tensorboard writer each epoch.
 
@@ -72,6 +80,7 @@ class TaskObserver(AlgoObserver):
         self.show_progress = progress
         self.progress: TrainingProgress | None = None
         self.wandb = wandb
+        self.stop_requested = False  # set by the Ctrl-C handler: save and stop at the end of this epoch
 
     def after_init(self, algo) -> None:
         self.algo = algo
@@ -99,6 +108,10 @@ class TaskObserver(AlgoObserver):
         # Appended every epoch, so a killed or pre-empted run keeps its learning curve.
         with open(os.path.join(self.algo.experiment_dir, "metrics.jsonl"), "a") as f:
             f.write(json.dumps(row) + "\n")
+        if self.stop_requested:
+            path = os.path.join(self.algo.nn_dir, f"{self.algo.config['name']}_interrupted_ep_{epoch_num}")
+            self.algo.save(path)
+            raise TrainingInterrupted(path + ".pth")
 
     def close(self) -> None:
         """End of the run: stop the live progress bar (wandb is finished by its owner)."""
