@@ -115,6 +115,10 @@ def test_offline_wandb_run_has_the_scalars_and_videos(trained):
     assert [row["_step"] for row in rows if "losses/a_loss" in row] == [0, 256, 512]  # env steps, 16 envs x 16
     videos = [row["videos/train"] for row in rows if "videos/train" in row]
     assert len(videos) == TRAIN_EPOCHS and all(video["_type"] == "video-file" for video in videos)
+    run_file = glob.glob(str(run_dir / "wandb" / "offline-run-*" / "run-*.wandb"))[0]
+    run_record = next(r.run for r in wandb_records(run_file) if r.WhichOneof("record_type") == "run")
+    config = {item.key: json.loads(item.value_json) for item in run_record.config.update}
+    assert config["num_envs"] == 16 and config["task"]["name"] == "Cartpole"  # the resolved run config
     media = glob.glob(str(run_dir / "wandb" / "offline-run-*" / "files" / "media" / "videos" / "**" / "*.mp4"),
                       recursive=True)
     assert len(media) == len(glob.glob(str(run_dir / "videos" / "*.mp4"))) > 0
@@ -265,3 +269,20 @@ def test_check_reports_buffer_overflow(capsys):
     assert code == 1, out
     assert "PROBLEMS" in out and "constraint rows exceeded njmax=4" in out
     assert "contact/constraint buffer" in out.split("PROBLEMS")[1]
+
+
+def test_wandb_without_network_falls_back_to_offline(tmp_path, monkeypatch, capsys):
+    """An API key but no reachable server (a refused port): the online start gives up and the run logs offline."""
+    from isaacgym_envs.rl.wandb_logger import WandbLogger
+
+    monkeypatch.delenv("WANDB_MODE", raising=False)
+    monkeypatch.setenv("WANDB_API_KEY", "x" * 40)
+    monkeypatch.setenv("WANDB_BASE_URL", "http://127.0.0.1:9")
+    monkeypatch.setenv("WANDB_CONFIG_DIR", str(tmp_path / "wandb_config"))
+    logger = WandbLogger.start(run_dir=str(tmp_path), config={"seed": 1}, project="ci", init_timeout_s=3)
+    assert logger is not None and logger.offline
+    logger.log({"a": 1.0}, step=0)
+    logger.finish()
+    out = capsys.readouterr().out
+    assert "wandb could not start online" in out and "wandb sync " in out
+    assert [row["a"] for row in wandb_history(tmp_path)] == [1.0]
