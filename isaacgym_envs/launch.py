@@ -20,6 +20,7 @@ from omegaconf import DictConfig, OmegaConf
 from rl_games.common import env_configurations, vecenv
 
 from isaacgym_envs.config import ValidatedConfig, validate_config
+from isaacgym_envs.distributed import assign_rank
 from isaacgym_envs.render import RunDisplays
 from isaacgym_envs.rl.checkpoints import check_checkpoint_matches, read_checkpoint_info
 from isaacgym_envs.rl.playback import PlaybackResult, play
@@ -125,8 +126,12 @@ def run(config: ValidatedConfig, run_dir: str, resolved: dict | None = None) -> 
     """Train (or resume, or play back) one policy; checkpoints and summaries go under `run_dir`."""
     start = time.perf_counter()
     top = config.top
-    sim_device = resolve_device(top.sim_device, "sim_device")
-    rl_device = sim_device if top.rl_device == "auto" else resolve_device(top.rl_device, "rl_device")
+    ranks = assign_rank(top.seed, top.multi_gpu)  # under torchrun: this rank's GPU and seed
+    if top.multi_gpu:
+        sim_device = rl_device = ranks.device
+    else:
+        sim_device = resolve_device(top.sim_device, "sim_device")
+        rl_device = sim_device if top.rl_device == "auto" else resolve_device(top.rl_device, "rl_device")
     if top.test and not top.checkpoint:
         raise ConfigError("test=True needs checkpoint=PATH (a .pth under runs/<run>/nn/)")
     if top.checkpoint == "auto":  # resume the newest checkpoint of this experiment, or start fresh
@@ -138,12 +143,12 @@ def run(config: ValidatedConfig, run_dir: str, resolved: dict | None = None) -> 
     else:
         checkpoint = top.checkpoint
     checkpoint_info = read_checkpoint_info(checkpoint) if checkpoint else None
-    seed_everything(top.seed, top.torch_deterministic)
+    seed_everything(ranks.seed, top.torch_deterministic)
     os.makedirs(run_dir, exist_ok=True)
-    if resolved is not None:
+    if resolved is not None and ranks.is_logger:
         OmegaConf.save(OmegaConf.create(resolved), os.path.join(run_dir, "config.yaml"))
 
-    task = task_class(config.task.name)(config.task, sim_device, rl_device, headless=True, seed=top.seed)
+    task = task_class(config.task.name)(config.task, sim_device, rl_device, headless=True, seed=ranks.seed)
     wandb_run = start_wandb(top, run_dir, resolved)  # None unless wandb_activate (offline without a key)
     displays = RunDisplays.open(task, top, run_dir, wandb_run)  # capture_video clips, headless=False viewer
     observer = TaskObserver(progress=not top.test, wandb=wandb_run)

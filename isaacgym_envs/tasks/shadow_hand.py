@@ -337,6 +337,7 @@ class ShadowHand(VecTask):
         self.env_cfg: ShadowHandEnvConfig = cfg.env
         self.obs_type = cfg.env.observationType
         self.num_obs = observation_size(self.obs_type)
+        self.obs_slices = observation_layout(self.obs_type)  # named terms, e.g. for per-term observation noise
         self.num_states = observation_size("full_state") if cfg.env.asymmetric_observations else 0
         self._model = shadow_hand_spec(cfg.env.meshCollision).compile()
         bound = shadow_hand_buffer_sizes(self._model)
