@@ -74,7 +74,13 @@ def test_bad_checkpoints_give_one_line_errors(tmp_path):
     truncated.write_bytes(b"PK\x03\x04 not a whole file")
     foreign = tmp_path / "foreign.pth"
     torch.save({"hello": 1}, foreign)
+    other_task = tmp_path / "ant.pth"
+    torch.save({"model": {}, "task_info": {"name": "Ant", "num_obs": 60, "num_actions": 8}}, other_task)
+    other_size = tmp_path / "bigger.pth"
+    torch.save({"model": {}, "task_info": {"name": "Cartpole", "num_obs": 5, "num_actions": 1}}, other_size)
     cases = {
+        str(other_task): "was made for task Ant, not Cartpole",
+        str(other_size): "expects 5 observations and 1 actions; task Cartpole has 4 and 1",
         str(tmp_path / "missing.pth"): "not found",
         str(truncated): "is not a readable checkpoint",
         str(foreign): "is not an rl_games checkpoint",
