@@ -80,8 +80,10 @@ class VecTask:
                 f"{cfg.name} model; allowed: {self.mj_model.nu}"
             )
         self.num_actions = self.mj_model.nu
-        sizes = estimate_buffer_sizes(self.mj_model)
-        sizes = BufferSizes(nconmax=cfg.sim.nconmax or sizes.nconmax, njmax=cfg.sim.njmax or sizes.njmax)
+        sizes = BufferSizes(nconmax=cfg.sim.nconmax, njmax=cfg.sim.njmax)
+        if sizes.nconmax is None or sizes.njmax is None:  # derive what the config leaves open
+            derived = estimate_buffer_sizes(self.mj_model)
+            sizes = BufferSizes(nconmax=sizes.nconmax or derived.nconmax, njmax=sizes.njmax or derived.njmax)
         self.sim = Simulation(
             self.mj_model,
             self.num_envs,
@@ -162,7 +164,7 @@ class VecTask:
         return self._obs_out, self.rew_buf.to(out), self.reset_buf.to(out), self.extras
 
     def _pre_body(self) -> None:
-        self.actions = torch.clamp(self._actions_in, -self.clip_actions, self.clip_actions)
+        torch.clamp(self._actions_in, -self.clip_actions, self.clip_actions, out=self.actions)
         if self.randomizer is not None:  # pushes, action latency and noise (self.actions stays the policy's)
             self.pre_physics_step(self.randomizer.pre_step(self.actions))
         else:
