@@ -1,6 +1,8 @@
 """Check on a GPU that the graph-captured step computes what the eager step computes (same seed, same actions).
 
-    python benchmarks/check_step_graph.py task=Ant num_envs=1024 steps=30
+    python benchmarks/check_step_graph.py task=Ant num_envs=1024 steps=30 [whole=1]
+
+whole=1 checks the experimental single graph for the whole step (task.sim.whole_step_graph) instead.
 """
 
 from __future__ import annotations
@@ -14,8 +16,9 @@ import torch  # noqa: E402
 from throughput import make_task  # noqa: E402
 
 
-def rollout(task_name: str, num_envs: int, steps: int, capture: bool) -> tuple[list[torch.Tensor], str]:
-    task = make_task(task_name, num_envs, "cuda:0", capture_step=capture)
+def rollout(task_name: str, num_envs: int, steps: int, capture: bool,
+            whole: bool = False) -> tuple[list[torch.Tensor], str]:
+    task = make_task(task_name, num_envs, "cuda:0", capture_step=capture, whole_step_graph=whole)
     gen = torch.Generator(device="cuda:0").manual_seed(0)
     task.reset()
     out = []
@@ -32,7 +35,7 @@ def main() -> None:
     args = dict(a.split("=", 1) for a in sys.argv[1:])
     name, n, steps = args.get("task", "Ant"), int(args.get("num_envs", 1024)), int(args.get("steps", 30))
     eager, _ = rollout(name, n, steps, capture=False)
-    graphed, mode = rollout(name, n, steps, capture=True)
+    graphed, mode = rollout(name, n, steps, capture=True, whole=args.get("whole") == "1")
     for i in (0, 4, 9, steps - 1):
         diff = (eager[i] - graphed[i]).abs().max().item()
         print(f"step {i + 1}: max |eager - graph| = {diff:.2e}")

@@ -52,12 +52,13 @@ def timed(fn, repeats: int, device: str) -> float:
     return (time.perf_counter() - start) / repeats
 
 
-def make_task(name: str, num_envs: int, device: str, capture_step: bool = True):
+def make_task(name: str, num_envs: int, device: str, capture_step: bool = True, whole_step_graph: bool = False):
     from isaacgym_envs.config import merge_into_schema
     from isaacgym_envs.tasks import task_class
 
     cls = task_class(name)
-    values = {"env": {"numEnvs": num_envs}, "sim": {"capture_step": capture_step}}
+    values = {"env": {"numEnvs": num_envs},
+              "sim": {"capture_step": capture_step, "whole_step_graph": whole_step_graph}}
     cfg = merge_into_schema(cls.config_class, values, "task", "benchmark")
     return cls(cfg, device, device, headless=True, seed=0)
 
@@ -195,7 +196,7 @@ def main() -> None:
 
 def print_table(result: dict) -> None:
     print(f"\n{result['task']} on {result['card']} (commit {result['commit']}); env steps/s "
-          f"(VecTask: whole-step CUDA graph; no graph: physics graph only)")
+          f"(VecTask: step graphs; no graph: physics graph only)")
     print(f"{'num_envs':>9} {'raw mjw':>12} {'VecTask':>12} {'% raw':>6} {'no graph':>12} {'PPO total':>12} "
           f"{'PPO step':>12} {'KiB/world':>10}")
     for row in result["rows"]:

@@ -30,7 +30,8 @@ class SimConfig:
     dt: float = 1.0 / 60.0  # seconds simulated per `sim.step()`; the MuJoCo timestep is dt / substeps
     substeps: int = 2  # physics steps per `sim.step()`, replayed as one graph
     use_graph: bool = True  # capture the substeps in a Warp graph (CUDA and CPU)
-    capture_step: bool = True  # on CUDA, capture the whole control step (torch + physics) in one CUDA graph
+    capture_step: bool = True  # on CUDA, capture the torch work around the physics graph in CUDA graphs
+    whole_step_graph: bool = False  # experimental: try one CUDA graph for the whole step (not yet checked on a GPU)
     nconmax: Optional[int] = None  # contacts per world; None: derived from a rollout of the model
     njmax: Optional[int] = None  # constraint rows per world (strict); None: derived from a rollout
     max_unstable_fraction: float = 0.01  # stop when more world-steps than this blow up (NaN) or overflow per epoch

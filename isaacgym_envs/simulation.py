@@ -151,6 +151,8 @@ class Simulation:
         self.buffer_sizes = buffer_sizes or estimate_buffer_sizes(mj_model)
         self._graph = None
         self._use_graph = use_graph
+        # The Warp Stream registered with `wp.capture_begin(external=True)` while torch captures a whole step.
+        self.capture_stream: wp.Stream | None = None
         with wp.ScopedDevice(self.wp_device):
             batch_sizes = dict(batch_sizes or {})
             gravity_batch = batch_sizes.pop("gravity", 0)
@@ -212,7 +214,7 @@ class Simulation:
 
     def _torch_stream(self) -> wp.ScopedStream:
         """Run Warp work on torch's current (capturing) stream, with no cross-stream events inside the capture."""
-        stream = wp.stream_from_torch(torch.cuda.current_stream(self.torch_device))
+        stream = self.capture_stream or wp.stream_from_torch(torch.cuda.current_stream(self.torch_device))
         return wp.ScopedStream(stream, sync_enter=False, sync_exit=False)
 
     def _capture(self) -> None:

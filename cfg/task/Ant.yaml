@@ -26,6 +26,7 @@ sim:
   substeps: 2
   use_graph: true
   capture_step: true
+  whole_step_graph: false
   nconmax: null
   njmax: null
 randomize: false                # true (or top-level randomize=True): apply `randomization` below; see README_DR.md

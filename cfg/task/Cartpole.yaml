@@ -20,5 +20,6 @@ sim:
   substeps: 2
   use_graph: true
   capture_step: true
+  whole_step_graph: false
   nconmax: null
   njmax: null

@@ -37,6 +37,7 @@ sim:
   substeps: 8                   # 2.08 ms physics timestep (shipped: 2 ms); see the task docstring for the sweep
   use_graph: true
   capture_step: true
+  whole_step_graph: false
   nconmax: null                 # null: the model's worst case (100 contacts per world)
   njmax: null                   # null: the model's worst case (512 constraint rows per world)
 randomize: false                # true (or top-level randomize=True): apply `randomization` below; see README_DR.md

@@ -11,8 +11,8 @@ A task subclass implements:
 physics steps, graph-captured) -> `post_physics_step` (progress, reward, time-outs, masked resets, observations).
 Resets take a boolean mask rather than indices so the step never waits on the host (`nonzero()` would).
 
-On CUDA the whole step (actions in -> physics -> reward -> resets -> observations) is captured once in a CUDA graph
-and replayed (`sim.capture_step`), so a control step costs one launch. For that, hooks must update task state in
+On CUDA the torch work before and after the physics is captured in CUDA graphs around the Warp physics graph
+(`sim.capture_step`), so a control step costs three launches (one with the experimental `sim.whole_step_graph`). For that, hooks must update task state in
 place (`buf.copy_(...)`, `out=`), never by rebinding an attribute that a later step reads.
 """
 
@@ -192,27 +192,32 @@ class VecTask:
         return graph
 
     def _capture_step_graphs(self) -> None:
-        """Capture the step as one CUDA graph; else as torch graphs around the Warp physics graph; else stay eager.
+        """Capture the step as torch CUDA graphs around the Warp physics graph (three launches per step).
 
-        The single graph tells Warp about torch's capture (`capture_begin(external=True)`) so that MuJoCo Warp's
-        temporary allocations inside `mjw.step` become graph allocations.
+        With `sim.whole_step_graph` it first tries one graph for the whole step, telling Warp about torch's capture
+        (`capture_begin(external=True)`, on the very Stream object the physics then launches on: Warp finds the
+        capture of its conditional solver loops by that object) so MuJoCo Warp's temporaries become graph
+        allocations. That path is experimental: not yet checked on a GPU against eager stepping.
         """
         import warp as wp
 
-        try:
-            whole = self._new_graph()
-            with torch.cuda.graph(whole):
-                stream = wp.stream_from_torch(torch.cuda.current_stream(self.device))
-                wp.capture_begin(stream=stream, external=True)
-                try:
-                    self._step_body()
-                finally:
-                    self._warp_capture = wp.capture_end(stream=stream)
-            self._step_graphs = [whole]
-            self.step_graph_mode = "whole step"
-            return
-        except Exception as error:
-            whole_error = error
+        if self.cfg.sim.whole_step_graph:
+            try:
+                whole = self._new_graph()
+                with torch.cuda.graph(whole):
+                    stream = wp.stream_from_torch(torch.cuda.current_stream(self.device))
+                    wp.capture_begin(stream=stream, external=True)
+                    self.sim.capture_stream = stream
+                    try:
+                        self._step_body()
+                    finally:
+                        self.sim.capture_stream = None
+                        self._warp_capture = wp.capture_end(stream=stream)
+                self._step_graphs = [whole]
+                self.step_graph_mode = "whole step"
+                return
+            except Exception as error:
+                warnings.warn(f"whole-step CUDA graph failed ({error}); capturing around the physics instead")
         try:
             pre, post = self._new_graph(), self._new_graph()
             with torch.cuda.graph(pre):
@@ -221,7 +226,6 @@ class VecTask:
                 self._post_body()
             self._step_graphs = [pre, self._physics_body, post]
             self.step_graph_mode = "torch graphs around the physics graph"
-            warnings.warn(f"whole-step CUDA graph failed ({whole_error}); using {self.step_graph_mode}")
         except Exception as error:
             self._capture_step = False
             self.step_graph_mode = "eager"
