@@ -30,7 +30,7 @@ setup(
     ],
     extras_require={
         "test": ["pytest>=8", "pytest-timeout"],
-        "sweep": [  # README_SWEEP.md: scale-out and search for `train.py -m`
+        "sweep": [  # README "Sweeps": scale-out and search for `train.py -m`
             "hydra-ray-launcher>=1.2.2",  # hydra/launcher=ray_per_gpu (brings ray[default]<3)
             "hydra-submitit-launcher>=1.2.0",  # hydra/launcher=slurm_per_gpu
             "hydra-optuna-sweeper>=1.3.0",  # hydra/sweeper=optuna_ppo (brings optuna 2.10: it pins optuna<3)

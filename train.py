@@ -1,7 +1,7 @@
 """Train or play back a policy: `python train.py task=Ant num_envs=4096 headless=True`.
 
 Compose (Hydra) -> validate -> build the task -> register it with rl_games -> train, resume or play.
-Sweeps: `python train.py -m task=Ant train.params.config.learning_rate=3e-4,1e-3 seed=1,2,3` (README_SWEEP.md).
+Sweeps: `python train.py -m task=Ant train.params.config.learning_rate=3e-4,1e-3 seed=1,2,3` (README "Sweeps").
 """
 
 from __future__ import annotations

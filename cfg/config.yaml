@@ -17,7 +17,7 @@ test: false                   # true: play `checkpoint` back for `test_steps` co
 checkpoint: ''                # with test: the policy; without test: resume training from it
 test_steps: 1000
 multi_gpu: false
-randomize: null               # true/false: overrides task.randomize (domain randomization, README_DR.md)
+randomize: null               # true/false: overrides task.randomize (domain randomization, README "Domain randomization")
 
 wandb_activate: false
 wandb_project: isaacgym_envs

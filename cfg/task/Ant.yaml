@@ -29,7 +29,7 @@ sim:
   whole_step_graph: false
   nconmax: null
   njmax: null
-randomize: false                # true (or top-level randomize=True): apply `randomization` below; see README_DR.md
+randomize: false                # true (or top-level randomize=True): apply `randomization` below; see README "Domain randomization"
 randomization:                  # schema: isaacgym_envs/config.py RandomizationConfig; only the physics named are batched
   physics:                      # name: {enabled: true, range: [low, high], distribution: uniform|loguniform|gaussian,
                                 #        operation: scaling|additive, resample_interval: 0 (on reset) | N steps,

@@ -40,7 +40,7 @@ sim:
   whole_step_graph: false
   nconmax: null                 # null: the model's worst case (100 contacts per world)
   njmax: null                   # null: the model's worst case (512 constraint rows per world)
-randomize: false                # true (or top-level randomize=True): apply `randomization` below; see README_DR.md
+randomize: false                # true (or top-level randomize=True): apply `randomization` below; see README "Domain randomization"
 randomization:                  # schema: isaacgym_envs/config.py RandomizationConfig; only the physics named are batched
   physics:                      # name: {enabled: true, range: [low, high], distribution: uniform|loguniform|gaussian,
                                 #        operation: scaling|additive, resample_interval: 0 (on reset) | N steps,
@@ -60,7 +60,7 @@ randomization:                  # schema: isaacgym_envs/config.py RandomizationC
     duration: 2
   observation_noise:            # additive gaussian on the returned observations (not on the critic's states)
     std: 0.002                  # every column
-    terms: {}                   # per-term names need ShadowHand.observation_slices() (see README_DR.md)
+    terms: {}                   # per-term std by name: the terms of observation_layout(observationType)
     ranges: []                  # [[start, stop, std], ...] column ranges
   action_noise_std: 0.01
   action_latency: 1             # control steps
