@@ -149,10 +149,12 @@ def run(config: ValidatedConfig, run_dir: str, resolved: dict | None = None) -> 
         OmegaConf.save(OmegaConf.create(resolved), os.path.join(run_dir, "config.yaml"))
 
     task = task_class(config.task.name)(config.task, sim_device, rl_device, headless=True, seed=ranks.seed)
-    wandb_run = start_wandb(top, run_dir, resolved)  # None unless wandb_activate (offline without a key)
-    displays = RunDisplays.open(task, top, run_dir, wandb_run)  # capture_video clips, headless=False viewer
-    observer = TaskObserver(progress=not top.test, wandb=wandb_run)
+    wandb_run = displays = None
+    observer = TaskObserver(progress=not top.test)
     try:
+        wandb_run = start_wandb(top, run_dir, resolved)  # None unless wandb_activate (offline without a key)
+        observer.wandb = wandb_run
+        displays = RunDisplays.open(task, top, run_dir, wandb_run)  # capture_video clips, headless=False viewer
         if checkpoint:
             check_checkpoint_matches(checkpoint, checkpoint_info, task.cfg.name, task.num_obs, task.num_actions)
         register_task(task, displays.on_step)
@@ -176,7 +178,8 @@ def run(config: ValidatedConfig, run_dir: str, resolved: dict | None = None) -> 
         print(f"run dir: {run_dir}")
         return result
     finally:
-        displays.close()  # saves a clip still recording (and sends it to wandb)
+        if displays is not None:
+            displays.close()  # saves a clip still recording (and sends it to wandb)
         observer.close()
         if wandb_run is not None:
             wandb_run.finish()
