@@ -29,7 +29,7 @@ setup(
         "onnxruntime",  # the export checks the ONNX actor against the torch policy
     ],
     extras_require={
-        "test": ["pytest>=8", "pytest-timeout"],
+        "test": ["pytest>=8", "pytest-timeout", "ruff"],
         "sweep": [  # README "Sweeps": scale-out and search for `train.py -m`
             "hydra-ray-launcher>=1.2.2",  # hydra/launcher=ray_per_gpu (brings ray[default]<3)
             "hydra-submitit-launcher>=1.2.0",  # hydra/launcher=slurm_per_gpu

@@ -171,7 +171,8 @@ def main() -> None:
             eager.close()
         del task, mem_before
         if epochs > 0:
-            train = training_rate(args["task"], num_envs, epochs, device, ROOT / "runs" / f"bench_{args['task']}_{num_envs}")
+            run_dir = ROOT / "runs" / f"bench_{args['task']}_{num_envs}"
+            train = training_rate(args["task"], num_envs, epochs, device, run_dir)
             row["train"] = train
         rows.append(row)
         print(json.dumps(row), flush=True)

@@ -59,7 +59,7 @@ class EnvConfig:
                   clipActions=self.clipActions)
 
 
-# -- domain randomization (isaacgym_envs/randomization.py applies it; README "Domain randomization" documents it) --------------------
+# -- domain randomization (isaacgym_envs/randomization.py applies it; README "Domain randomization" documents it)
 DISTRIBUTIONS = ("uniform", "loguniform", "gaussian")
 OPERATIONS = ("scaling", "additive")
 

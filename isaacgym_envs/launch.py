@@ -25,7 +25,13 @@ from isaacgym_envs.render import RunDisplays
 from isaacgym_envs.rl.checkpoints import check_checkpoint_matches, read_checkpoint_info
 from isaacgym_envs.rl.playback import PlaybackResult, play
 from isaacgym_envs.rl.rlgames import (
-    ENV_NAME, RlGamesVecEnv, TaskObserver, TrainingInterrupted, build_rlgames_params, make_runner, register_task,
+    ENV_NAME,
+    RlGamesVecEnv,
+    TaskObserver,
+    TrainingInterrupted,
+    build_rlgames_params,
+    make_runner,
+    register_task,
 )
 from isaacgym_envs.rl.summary_plot import plot_summary
 from isaacgym_envs.rl.wandb_logger import start_from_config as start_wandb

@@ -65,7 +65,8 @@ def estimate_buffer_sizes(mj_model: mujoco.MjModel, steps: int = 300, seed: int 
     max_con, max_efc = 0, 0
     for _ in range(steps):
         if mj_model.nu:
-            data.ctrl[:] = rng.uniform(low, high) if mj_model.actuator_ctrllimited.any() else rng.uniform(-1, 1, mj_model.nu)
+            limited = mj_model.actuator_ctrllimited.any()
+            data.ctrl[:] = rng.uniform(low, high) if limited else rng.uniform(-1, 1, mj_model.nu)
         mujoco.mj_step(mj_model, data)
         max_con, max_efc = max(max_con, data.ncon), max(max_efc, data.nefc)
     return BufferSizes(nconmax=max(16, 2 * max_con + 8), njmax=max(32, 3 * max_efc + 16))

@@ -11,9 +11,7 @@ import dataclasses
 import mujoco
 import pytest
 import torch
-from conftest import ROOT
 from hydra import compose, initialize_config_dir
-from test_no_host_sync import host_syncs_forbidden
 
 from isaacgym_envs import ASSETS_DIR
 from isaacgym_envs.config import (
@@ -27,6 +25,9 @@ from isaacgym_envs.config import (
 from isaacgym_envs.randomization import batch_sizes
 from isaacgym_envs.tasks import task_class
 from isaacgym_envs.utils.errors import ConfigError
+
+from conftest import ROOT
+from test_no_host_sync import host_syncs_forbidden
 
 N = 6
 LATENCY = 2
@@ -112,8 +113,9 @@ MODEL_FIELDS = ("geom_friction", "body_mass", "body_inertia", "dof_damping", "gr
 
 
 def snapshot(task) -> dict:
-    state = {**{name: field(task, name) for name in MODEL_FIELDS},"qpos": task.sim.qpos.clone(), "qvel": task.sim.qvel.clone(), "ctrl": task.sim.ctrl.clone(),
-             "generator": task.generator.get_state(), "progress": task.progress_buf.clone()}
+    state = {name: field(task, name) for name in MODEL_FIELDS}
+    state.update(qpos=task.sim.qpos.clone(), qvel=task.sim.qvel.clone(), ctrl=task.sim.ctrl.clone(),
+                 generator=task.generator.get_state(), progress=task.progress_buf.clone())
     state.update({k: v.clone() for k, v in task.randomizer.state_tensors().items()})
     return state
 
@@ -257,7 +259,8 @@ def test_task_yaml_examples_are_off_by_default_and_validate(task):
     for override in ("task.randomize=True", "randomize=True"):
         cfg = validate_config(compose_cfg(f"task={task}", override)).task
         assert cfg.randomize is True and cfg.randomization.push.enabled
-    dropped = validate_config(compose_cfg(f"task={task}", "randomize=True", "task.randomization.physics.com.enabled=false")).task
+    no_com = "task.randomization.physics.com.enabled=false"
+    dropped = validate_config(compose_cfg(f"task={task}", "randomize=True", no_com)).task
     assert not dropped.randomization.physics["com"].enabled
     if task != "ShadowHand":  # (its model comes from gymnasium-robotics; its YAML uses no task-specific names)
         model = mujoco.MjModel.from_xml_path(str(ASSETS_DIR / f"{task.lower()}.xml"))

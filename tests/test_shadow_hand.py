@@ -15,7 +15,6 @@ import pytest
 import torch
 import warp as wp
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
-from test_no_host_sync import host_syncs_forbidden
 
 from isaacgym_envs.config import merge_into_schema
 from isaacgym_envs.tasks.shadow_hand import (
@@ -33,6 +32,8 @@ from isaacgym_envs.tasks.shadow_hand import (
 )
 from isaacgym_envs.utils.errors import ConfigError
 from isaacgym_envs.utils.rotations import quat_conjugate, quat_from_angle_axis, quat_mul
+
+from test_no_host_sync import host_syncs_forbidden
 
 ROOT = Path(__file__).resolve().parent.parent
 NUM_ENVS = 4

@@ -24,9 +24,10 @@ import pytest
 import torch
 from omegaconf import OmegaConf
 
-from conftest import ROOT, run_train
 from isaacgym_envs import sweep
 from isaacgym_envs.utils.errors import ConfigError
+
+from conftest import ROOT, run_train
 
 TINY_CARTPOLE = ("task=Cartpole", "max_iterations=2", "train.params.config.save_best_after=1")
 ON_CPU = ("sim_device=cpu", "rl_device=cpu", "headless=True")

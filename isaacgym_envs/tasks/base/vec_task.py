@@ -12,8 +12,9 @@ physics steps, graph-captured) -> `post_physics_step` (progress, reward, time-ou
 Resets take a boolean mask rather than indices so the step never waits on the host (`nonzero()` would).
 
 On CUDA the torch work before and after the physics is captured in CUDA graphs around the Warp physics graph
-(`sim.capture_step`), so a control step costs three launches (one with the experimental `sim.whole_step_graph`). For that, hooks must update task state in
-place (`buf.copy_(...)`, `out=`), never by rebinding an attribute that a later step reads.
+(`sim.capture_step`), so a control step costs three launches (one with the experimental `sim.whole_step_graph`).
+For that, hooks must update task state in place (`buf.copy_(...)`, `out=`), never by rebinding an attribute that a
+later step reads.
 """
 
 from __future__ import annotations
