@@ -13,7 +13,17 @@ from omegaconf import DictConfig
 
 from isaacgym_envs import sweep
 from isaacgym_envs.launch import run_from_config
+from isaacgym_envs.tasks import task_class
 from isaacgym_envs.utils.errors import ConfigError
+
+
+def check_task_arguments(argv: list[str]) -> None:
+    """Reject an unknown `task=` before Hydra does (its message spans many lines and lists search paths)."""
+    for arg in argv:
+        key, _, value = arg.partition("=")
+        if key in ("task", "+task") and "(" not in value:  # plain names or a comma list, not a sweeper expression
+            for name in value.split(","):
+                task_class(name)
 
 
 @hydra.main(version_base="1.3", config_path="cfg", config_name="config")
@@ -30,6 +40,11 @@ def main(cfg: DictConfig) -> float | None:
 
 
 if __name__ == "__main__":
+    try:
+        check_task_arguments(sys.argv[1:])
+    except ConfigError as error:
+        print(f"error: {error}", file=sys.stderr)
+        sys.exit(2)
     try:
         main()
     finally:

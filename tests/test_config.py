@@ -85,9 +85,9 @@ def test_train_py_prints_one_line_and_exits_2():
 
 def test_train_py_unknown_task():
     proc = run_train("task=Antt")
-    assert proc.returncode != 0
-    assert "Antt" in proc.stderr
-    assert "Traceback" not in proc.stderr
+    assert proc.returncode == 2
+    expected = "error: Unknown task 'Antt'. Available: Ant, Cartpole, Humanoid, ShadowHand"
+    assert proc.stderr.strip().splitlines() == [expected]
 
 
 @pytest.mark.parametrize("num_envs", [1, 7, 64, 100, 4096, 12345])
