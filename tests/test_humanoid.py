@@ -204,6 +204,7 @@ def test_observation_layout_names_simulator_quantities(task):
 
 def test_step_reward_uses_applied_torques_and_config_weights(task):
     task.reset()
+    task.pop_log_scalars()  # start this test's epoch of logged scalars
     actions = torch.linspace(-1.5, 1.5, NUM_ENVS * 21).reshape(NUM_ENVS, 21)  # some beyond the clip range
     _, rew, done, extras = task.step(actions)
     applied = torch.clamp(actions, -1.0, 1.0) * torch.tensor(task.mj_model.actuator_gear[:, 0], dtype=torch.float32)
@@ -216,6 +217,8 @@ def test_step_reward_uses_applied_torques_and_config_weights(task):
     torch.testing.assert_close(task.reward_terms["alive_bonus"], torch.full((NUM_ENVS,), 3.0))
     torch.testing.assert_close(torch.stack(list(task.reward_terms.values())).sum(0), rew)
     logged = task.pop_log_scalars()
+    vx_error = (task.root_lin_vel_w[:, 0] - task.cfg.env.reward.target_velocity).abs().mean()  # nobody fell
+    assert logged["tracking/vx_abs_error"] == pytest.approx(float(vx_error), rel=1e-5)
     logged_terms = {key for key in logged if key.startswith("reward_terms/")}
     assert logged_terms == {f"reward_terms/{name}" for name in task.reward_terms}
     assert logged["health/nonfinite_worlds"] == 0 and logged["health/overflow_worlds"] == 0

@@ -180,6 +180,9 @@ class Humanoid(VecTask):
         self._start_pos_w = torch.tensor([0.0, 0.0, cfg.env.startHeight], device=dev).expand(self.num_envs, 3)
         self._start_quat_w = torch.tensor([1.0, 0.0, 0.0, 0.0], device=dev).expand(self.num_envs, 4)
         self._reward_kwargs = dataclasses.asdict(cfg.env.reward)
+        # Sum over steps of the mean |vx - target| of standing worlds, and the step count: `tracking/vx_abs_error`.
+        self._vx_error_sum = torch.zeros((), device=dev)
+        self._vx_error_steps = torch.zeros((), device=dev)
 
     def create_model(self) -> mujoco.MjModel:
         return mujoco.MjModel.from_xml_path(str(ASSETS_DIR / "humanoid.xml"))
@@ -212,6 +215,19 @@ class Humanoid(VecTask):
         self.reward_terms["fall"] = torch.where(out["fallen"], FALL_REWARD, 0.0)  # so the terms sum to rew_buf
         self.rew_buf.copy_(out["total_reward"])
         self.reset_buf.copy_(out["done"])
+        standing = (~out["fallen"]).float()
+        vx_error = (self.root_lin_vel_w[:, 0] - self.env_cfg.reward.target_velocity).abs()
+        self._vx_error_sum += (vx_error * standing).sum() / standing.sum().clamp(min=1.0)
+        self._vx_error_steps += 1
+
+    def pop_log_scalars(self) -> dict[str, float]:
+        """The base's scalars plus `tracking/vx_abs_error`: mean |vx - target velocity| (m/s) of standing worlds."""
+        scalars = super().pop_log_scalars()
+        total, steps = torch.stack([self._vx_error_sum, self._vx_error_steps]).tolist()
+        self._vx_error_sum.zero_()
+        self._vx_error_steps.zero_()
+        scalars["tracking/vx_abs_error"] = total / max(steps, 1.0)
+        return scalars
 
     def reset_idx(self, env_mask: torch.Tensor) -> None:
         cfg, n, dof = self.env_cfg, self.num_envs, len(self.joint_names)
