@@ -177,9 +177,7 @@ class VecTask:
 
     def _post_body(self) -> None:
         self.post_physics_step()
-        if self.randomizer is not None:
-            self.randomizer.noise_observations(self.obs_buf)
-        self._obs_out = self._obs_dict()
+        self._publish_observations()
 
     def _step_body(self) -> None:
         self._pre_body()
@@ -269,12 +267,16 @@ class VecTask:
         self.reset_envs(self._all_envs)
         self.reset_buf.zero_()
         self.compute_observations()
-        if self.randomizer is not None:
-            self.randomizer.noise_observations(self.obs_buf)
-        self._obs_out = self._obs_dict()
+        self._publish_observations()
         return self._obs_out
 
     # -- helpers ---------------------------------------------------------------------------------------------------
+    def _publish_observations(self) -> None:
+        """`obs_buf` -> the returned obs dict: observation noise (when randomizing), clipping, the RL device."""
+        if self.randomizer is not None:
+            self.randomizer.noise_observations(self.obs_buf)
+        self._obs_out = self._obs_dict()
+
     def _obs_dict(self) -> dict[str, torch.Tensor]:
         obs = {"obs": torch.clamp(self.obs_buf, -self.clip_obs, self.clip_obs).to(self.rl_device)}
         if self.num_states > 0:
