@@ -52,13 +52,18 @@ def timed(fn, repeats: int, device: str) -> float:
     return (time.perf_counter() - start) / repeats
 
 
-def make_task(name: str, num_envs: int, device: str, capture_step: bool = True, whole_step_graph: bool = False):
+def make_task(name: str, num_envs: int, device: str, randomize: bool = False, **sim: bool):
+    """The task as `cfg/task/<name>.yaml` configures it, with `num_envs` worlds and `task.sim` overrides `sim`."""
+    from omegaconf import OmegaConf
+
     from isaacgym_envs.config import merge_into_schema
     from isaacgym_envs.tasks import task_class
 
     cls = task_class(name)
-    values = {"env": {"numEnvs": num_envs},
-              "sim": {"capture_step": capture_step, "whole_step_graph": whole_step_graph}}
+    values = OmegaConf.to_container(OmegaConf.load(ROOT / "cfg" / "task" / f"{name}.yaml"), resolve=True)
+    values.setdefault("env", {})["numEnvs"] = num_envs
+    values.setdefault("sim", {}).update(sim)
+    values["randomize"] = randomize
     cfg = merge_into_schema(cls.config_class, values, "task", "benchmark")
     return cls(cfg, device, device, headless=True, seed=0)
 
@@ -104,12 +109,13 @@ def mujoco_c_rate(mj_model: mujoco.MjModel, substeps: int, steps: int) -> tuple[
     return nworld * steps / seconds, threads
 
 
-def training_rate(task_name: str, num_envs: int, epochs: int, device: str, run_dir: Path) -> dict:
+def training_rate(task_name: str, num_envs: int, epochs: int, device: str, run_dir: Path,
+                  overrides: tuple[str, ...] = ()) -> dict:
     """Env steps/s of rl_games PPO training (rl_games' own 'fps total'), over `epochs` epochs after the first."""
     cmd = [sys.executable, str(ROOT / "train.py"), f"task={task_name}", f"num_envs={num_envs}",
            f"max_iterations={epochs}", "headless=True", f"sim_device={device}", f"rl_device={device}",
            f"hydra.run.dir={run_dir}", "train.params.config.save_best_after=100000",
-           "train.params.config.save_frequency=0"]
+           "train.params.config.save_frequency=0", *overrides]
     proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
     if proc.returncode != 0:
         return {"error": proc.stderr[-2000:]}

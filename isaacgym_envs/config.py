@@ -32,6 +32,9 @@ class SimConfig:
     use_graph: bool = True  # capture the substeps in a Warp graph (CUDA and CPU)
     capture_step: bool = True  # on CUDA, capture the torch work around the physics graph in CUDA graphs
     whole_step_graph: bool = False  # experimental: try one CUDA graph for the whole step (not yet checked on a GPU)
+    deterministic: bool = False  # MuJoCo Warp's bit-reproducible GPU mode (m.opt.deterministic): sorted contacts,
+    #                              canonical constraint rows, ordered atomics; costs speed (README "Reproducibility")
+    compile_step: bool = False  # torch.compile the torch work before/after the physics (fused kernels; compiles once)
     nconmax: Optional[int] = None  # contacts per world; None: derived from a rollout of the model
     njmax: Optional[int] = None  # constraint rows per world (strict); None: derived from a rollout
     max_unstable_fraction: float = 0.01  # stop when more world-steps than this blow up (NaN) or overflow per epoch

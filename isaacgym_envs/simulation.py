@@ -135,6 +135,7 @@ class Simulation:
         use_graph: bool = True,
         refresh_kinematics: bool = False,
         batch_sizes: dict[str, int] | None = None,
+        deterministic: bool = False,
     ) -> None:
         """`batch_sizes`: Model fields (spec starting with '*') to hold per world, as for `mjw.put_model`; the key
         "gravity" batches `opt.gravity`. None or empty: one shared model, as without randomization.
@@ -165,6 +166,7 @@ class Simulation:
                 self.model.opt.gravity = wp.array(np.tile(mj_model.opt.gravity, (gravity_batch, 1)), dtype=wp.vec3)
             # Iteration limits are routine with RL solver settings; buffer overflows are polled via `overflow`.
             self.model.opt.warn_overflow = int(_OVERFLOW.ALL) & ~int(_OVERFLOW.ITERATIONS | _OVERFLOW.LS_ITERATIONS)
+            self.model.opt.deterministic = bool(deterministic)  # before the first capture: it selects kernels
             self.data = mjw.make_data(
                 mj_model, nworld=num_worlds, nconmax=self.buffer_sizes.nconmax, njmax=self.buffer_sizes.njmax
             )
@@ -196,6 +198,7 @@ class Simulation:
         if self.refresh_kinematics:
             mjw.forward(self.model, self.data)
 
+    @torch.compiler.disable
     def step(self) -> None:
         """Advance all worlds by `substeps` physics steps (one launch when graph-captured)."""
         with wp.ScopedDevice(self.wp_device):
@@ -235,11 +238,13 @@ class Simulation:
                 gc.enable()
         self._graph = capture.graph
 
+    @torch.compiler.disable
     def forward(self) -> None:
         """Recompute derived quantities (kinematics, sensors) from qpos/qvel for every world."""
         with wp.ScopedDevice(self.wp_device):
             mjw.forward(self.model, self.data)
 
+    @torch.compiler.disable  # a Warp launch: `sim.compile_step` compiles the torch code around it, not this
     def reset_worlds(self, mask: torch.Tensor) -> None:
         """Reset the worlds where `mask` (num_worlds,) is True to the model defaults (qpos0, zero velocity, ...).
 

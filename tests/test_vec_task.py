@@ -102,3 +102,31 @@ def test_seeded_cpu_rollouts_are_identical():
         rollouts.append(task.obs_buf.clone())
         task.close()
     assert torch.equal(rollouts[0], rollouts[1])
+
+
+def test_compiled_step_matches_eager_step_through_resets():
+    """`sim.compile_step` fuses the torch work of the step; it must not change what the step computes."""
+    from isaacgym_envs.config import merge_into_schema
+    from isaacgym_envs.tasks import task_class
+
+    cls = task_class("Cartpole")
+    tasks = []
+    for compiled in (False, True):
+        values = {"env": {"numEnvs": 8, "episodeLength": 6}, "sim": {"compile_step": compiled}}
+        tasks.append(cls(merge_into_schema(cls.config_class, values, "task", "test"), "cpu", "cpu", seed=0))
+    eager, compiled = tasks
+    eager.reset()
+    compiled.reset()
+    actions = torch.rand(15, 8, 1, generator=torch.Generator().manual_seed(0)) * 2 - 1
+    resets = 0
+    for step_actions in actions:
+        obs_e, rew_e, done_e, _ = eager.step(step_actions)
+        obs_e, rew_e, done_e = obs_e["obs"].clone(), rew_e.clone(), done_e.clone()
+        obs_c, rew_c, done_c, _ = compiled.step(step_actions)
+        torch.testing.assert_close(obs_c["obs"], obs_e, atol=1e-5, rtol=1e-5)
+        torch.testing.assert_close(rew_c, rew_e, atol=1e-5, rtol=1e-5)
+        assert torch.equal(done_c, done_e)
+        resets += int(done_e.sum())
+    assert resets >= 8  # every world timed out at least once
+    for task in tasks:
+        task.close()

@@ -27,6 +27,8 @@ sim:
   use_graph: true
   capture_step: true
   whole_step_graph: false
+  compile_step: false
+  deterministic: false
   nconmax: null
   njmax: null
 randomize: false                # true (or top-level randomize=True): apply `randomization` below; see README "Domain randomization"

@@ -21,5 +21,7 @@ sim:
   use_graph: true
   capture_step: true
   whole_step_graph: false
+  compile_step: false
+  deterministic: false
   nconmax: null
   njmax: null

@@ -38,6 +38,8 @@ sim:
   use_graph: true
   capture_step: true
   whole_step_graph: false
+  compile_step: false
+  deterministic: false
   nconmax: null                 # null: the model's worst case (100 contacts per world)
   njmax: null                   # null: the model's worst case (512 constraint rows per world)
 randomize: false                # true (or top-level randomize=True): apply `randomization` below; see README "Domain randomization"

@@ -97,6 +97,7 @@ class TaskObserver(AlgoObserver):
         if self.algo.game_rewards.current_size > 0:
             scalars["episode/reward_mean"] = float(self.algo.game_rewards.get_mean()[0])
             scalars["episode/length_mean"] = float(self.algo.game_lengths.get_mean())
+        scalars.update(gpu_memory_scalars(task.device))
         for key, value in scalars.items():
             self.algo.writer.add_scalar(key, value, frame)
         if self.progress is not None:
@@ -119,6 +120,15 @@ class TaskObserver(AlgoObserver):
             self.progress.close()
         if self.wandb is not None:
             self.wandb.frame_counter = None  # drop the agent reference
+
+
+def gpu_memory_scalars(device: torch.device) -> dict[str, float]:
+    """Device memory in use (MiB) for leak watching: all of the card's (Warp allocates outside torch) and torch's."""
+    if device.type != "cuda":
+        return {}
+    free, total = torch.cuda.mem_get_info(device)
+    return {"gpu/device_used_mib": (total - free) / 2**20,
+            "gpu/torch_reserved_mib": torch.cuda.memory_reserved(device) / 2**20}
 
 
 class A2CAgent(a2c_continuous.A2CAgent):

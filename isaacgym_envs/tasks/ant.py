@@ -10,7 +10,7 @@ import torch
 from isaacgym_envs import ASSETS_DIR
 from isaacgym_envs.config import EnvConfig, SimConfig, TaskConfig
 from isaacgym_envs.tasks.base.vec_task import VecTask
-from isaacgym_envs.utils.rotations import euler_xyz_from_quat, normalize_angle, quat_rotate, quat_rotate_inverse
+from isaacgym_envs.utils.rotations import euler_xyz_from_quat, normalize_angle, quat_rotate_inverse
 
 
 @dataclass
@@ -70,7 +70,9 @@ def ant_reward(
         "energy_cost": -cfg.energyCost * (actions * dof_vel_scaled).abs().sum(-1),
         "joints_at_limit_cost": -cfg.jointsAtLimitCost * (dof_pos_scaled.abs() > 0.99).float().sum(-1),
     }
-    terms = {name: value * alive for name, value in terms.items()}
+    names = list(terms)
+    scaled = torch.stack(list(terms.values())) * alive  # one multiply for every term
+    terms = dict(zip(names, scaled.unbind(0)))
     terms["death"] = cfg.deathCost * fallen.float()
     return terms, fallen
 
@@ -109,35 +111,38 @@ class Ant(VecTask):
         self.start_quat_w = torch.tensor([1.0, 0.0, 0.0, 0.0], device=dev).expand(self.num_envs, 4)
         self.potentials = torch.zeros(self.num_envs, device=dev)
         self.prev_potentials = torch.zeros(self.num_envs, device=dev)
-        self._x_axis = torch.tensor([1.0, 0.0, 0.0], device=dev).expand(self.num_envs, 3)
-        self._z_axis = torch.tensor([0.0, 0.0, 1.0], device=dev).expand(self.num_envs, 3)
 
     def create_model(self) -> mujoco.MjModel:
         return mujoco.MjModel.from_xml_path(str(ASSETS_DIR / "ant.xml"))
 
-    # -- named quantities --------------------------------------------------------------------------------------------
-    def _to_target_xy(self) -> torch.Tensor:
-        to_target = self.target_pos_w - self.root_pos_w
-        return torch.cat([to_target[:, :2], torch.zeros_like(to_target[:, 2:])], dim=-1)
+    # -- named quantities (closed forms: each small torch op is a kernel launch, the cost that dominates at 4096) --
+    def _to_target_xy(self) -> tuple[torch.Tensor, torch.Tensor]:
+        """(N, 2) horizontal torso-to-target vector and its length (N,)."""
+        to_target = self.target_pos_w[:2] - self.root_pos_w[:, :2]
+        return to_target, torch.linalg.norm(to_target, dim=-1)
 
     def _potential(self) -> torch.Tensor:
-        return -torch.linalg.norm(self._to_target_xy(), dim=-1) / self.dt
+        return self._to_target_xy()[1] * (-1.0 / self.dt)
 
     def _dof_pos_scaled(self) -> torch.Tensor:
         return 2.0 * (self.dof_pos - self.dof_lower) / (self.dof_upper - self.dof_lower) - 1.0
 
-    def _heading_and_up(self) -> tuple[torch.Tensor, torch.Tensor]:
-        to_target = self._to_target_xy()
-        target_dir = to_target / torch.linalg.norm(to_target, dim=-1, keepdim=True).clamp(min=1e-6)
-        heading_vec = quat_rotate(self.root_quat_w, self._x_axis)
-        up_vec = quat_rotate(self.root_quat_w, self._z_axis)
-        return (heading_vec * target_dir).sum(-1), up_vec[:, 2]
+    def _heading_and_up(self, to_target: torch.Tensor, distance: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """Cosine between the torso's x axis and the target direction (in the ground plane), and the world z
+        component of the torso's z axis: columns x and z of the rotation matrix of `root_quat_w`.
+        """
+        w, x, y, z = self.root_quat_w.unbind(-1)
+        heading_x = 1.0 - 2.0 * (y * y + z * z)
+        heading_y = 2.0 * (x * y + w * z)
+        heading_proj = (heading_x * to_target[:, 0] + heading_y * to_target[:, 1]) / distance.clamp(min=1e-6)
+        up_proj = 1.0 - 2.0 * (x * x + y * y)
+        return heading_proj, up_proj
 
     # -- hooks -------------------------------------------------------------------------------------------------------
     def compute_observations(self) -> None:
-        heading_proj, up_proj = self._heading_and_up()
+        to_target, distance = self._to_target_xy()
+        heading_proj, up_proj = self._heading_and_up(to_target, distance)
         roll, _, yaw = euler_xyz_from_quat(self.root_quat_w)
-        to_target = self._to_target_xy()
         angle_to_target = normalize_angle(torch.atan2(to_target[:, 1], to_target[:, 0]) - yaw)
         cfg = self.env_cfg
         torch.cat(
@@ -161,8 +166,9 @@ class Ant(VecTask):
 
     def compute_reward(self) -> None:
         self.prev_potentials.copy_(self.potentials)
-        self.potentials.copy_(self._potential())
-        heading_proj, up_proj = self._heading_and_up()
+        to_target, distance = self._to_target_xy()
+        torch.mul(distance, -1.0 / self.dt, out=self.potentials)
+        heading_proj, up_proj = self._heading_and_up(to_target, distance)
         self.reward_terms, terminated = ant_reward(
             self.potentials - self.prev_potentials,
             up_proj,

@@ -94,6 +94,7 @@ class VecTask:
             use_graph=cfg.sim.use_graph,
             refresh_kinematics=self.refresh_kinematics,
             batch_sizes=randomization.batch_sizes(cfg, self.mj_model, self.num_envs),
+            deterministic=cfg.sim.deterministic,
         )
         n, dev = self.num_envs, self.device
         self.obs_buf = torch.zeros(n, self.num_obs, device=dev)
@@ -106,8 +107,9 @@ class VecTask:
         self.reward_terms: dict[str, torch.Tensor] = {}
         self.extras: dict[str, Any] = {}
         self._all_envs = torch.ones(n, dtype=torch.bool, device=dev)
-        # Device-side sums of each reward term's batch mean, read once per epoch by `pop_log_scalars`.
-        self._term_sums: dict[str, torch.Tensor] = {}
+        # Device-side sums of each reward term's batch mean (in `_term_names` order), read once per epoch.
+        self._term_names: list[str] = []
+        self._term_sums = torch.zeros(0, device=dev)
         self._term_steps = torch.zeros((), device=dev)
         # Worlds reset for non-finite state/reward/obs and for contact/constraint buffer overflow, since the last log.
         self._unstable_counts = torch.zeros(2, dtype=torch.long, device=dev)
@@ -121,6 +123,9 @@ class VecTask:
         self._eager_steps = 0
         self._actions_in = torch.zeros(n, self.num_actions, device=dev)
         self._obs_out: dict[str, torch.Tensor] = {}
+        if cfg.sim.compile_step:  # fuse the many small torch ops around the physics; the first step compiles
+            self._pre_body = torch.compile(self._pre_body, dynamic=False)
+            self._post_body = torch.compile(self._post_body, dynamic=False)
         # Domain randomization (`task.randomize`): None when off, so the plain step does no extra work.
         self.randomizer = randomization.Randomizer(self) if cfg.randomize else None
 
@@ -231,11 +236,13 @@ class VecTask:
             warnings.warn(f"CUDA graph capture of the step failed ({error}); stepping eagerly")
 
     def post_physics_step(self) -> None:
+        # Written for few kernels: each small op is a ~2 us launch even inside a CUDA graph, which at 4096 worlds
+        # is what separates a step from the raw simulator's rate.
         self.progress_buf += 1
         overflowed = self.sim.buffer_overflow()  # read before resets clear the sticky bits
-        nonfinite = ~(torch.isfinite(self.sim.qpos).all(-1) & torch.isfinite(self.sim.qvel).all(-1))
         self.compute_reward()
-        nonfinite |= ~torch.isfinite(self.rew_buf)
+        # A sum is non-finite exactly when some element is (or, harmlessly, when finite values overflow float32).
+        nonfinite = ~torch.isfinite(self.sim.qpos.sum(-1) + self.sim.qvel.sum(-1) + self.rew_buf)
         unstable = nonfinite | overflowed
         # Blown-up worlds end their episode as a truncation (the simulator's fault, not the policy's), reward 0.
         self.rew_buf.masked_fill_(unstable, 0.0)
@@ -243,14 +250,12 @@ class VecTask:
         torch.logical_and(self.progress_buf >= self.max_episode_length, ~self.reset_buf, out=self.timeout_buf)
         self.timeout_buf |= unstable
         self.reset_buf |= self.timeout_buf
-        for term in self.reward_terms.values():
-            term.masked_fill_(unstable, 0.0)
-        self._accumulate_reward_terms()
+        self._accumulate_reward_terms(unstable)
         self.reset_envs(self.reset_buf)
         self.compute_observations()
-        obs_bad = ~torch.isfinite(self.obs_buf).all(-1)
+        obs_bad = ~torch.isfinite(self.obs_buf.sum(-1))
         torch.nan_to_num_(self.obs_buf, nan=0.0, posinf=0.0, neginf=0.0)
-        self._unstable_counts += torch.stack([(nonfinite | obs_bad).sum(), overflowed.sum()])
+        self._unstable_counts += torch.stack([nonfinite | obs_bad, overflowed]).sum(-1)
 
     def reset_envs(self, env_ids: torch.Tensor) -> None:
         """Start new episodes in the given worlds (bool mask (N,) or indices) without touching the others."""
@@ -296,12 +301,18 @@ class VecTask:
         """Uniform samples in [low, high) from the task's seeded generator."""
         return torch.rand(shape, device=self.device, generator=self.generator) * (high - low) + low
 
-    def _accumulate_reward_terms(self) -> None:
-        for name, value in self.reward_terms.items():
-            mean = value.float().mean()
-            if name not in self._term_sums:  # allocated during the eager warm-up steps, before any capture
-                self._term_sums[name] = torch.zeros((), device=self.device)
-            self._term_sums[name] += mean
+    def _accumulate_reward_terms(self, unstable: torch.Tensor) -> None:
+        """Zero the terms of blown-up worlds (so they still sum to `rew_buf`) and add each term's batch mean."""
+        if not self.reward_terms:
+            self._term_steps += 1
+            return
+        names = list(self.reward_terms)
+        terms = torch.stack(list(self.reward_terms.values())).float().masked_fill_(unstable, 0.0)  # (T, N)
+        self.reward_terms = dict(zip(names, terms.unbind(0)))
+        if names != self._term_names:  # allocated during the eager warm-up steps, before any capture
+            self._term_names = names
+            self._term_sums = torch.zeros(len(names), device=self.device)
+        self._term_sums += terms.mean(-1)
         self._term_steps += 1
 
     def pop_log_scalars(self) -> dict[str, float]:
@@ -312,14 +323,12 @@ class VecTask:
         scalars = self._pop_health()
         if self.randomizer is not None:
             scalars.update(self.randomizer.log_scalars())
-        if not self._term_sums:
+        if not self._term_names:
             return scalars
-        names = list(self._term_sums)
-        values = (torch.stack([self._term_sums[k] for k in names]) / self._term_steps.clamp(min=1)).tolist()
-        for total in self._term_sums.values():  # zeroed in place: a captured step graph writes into these
-            total.zero_()
+        values = (self._term_sums / self._term_steps.clamp(min=1)).tolist()
+        self._term_sums.zero_()  # zeroed in place: a captured step graph writes into these
         self._term_steps.zero_()
-        return {**{f"reward_terms/{k}": v for k, v in zip(names, values)}, **scalars}
+        return {**{f"reward_terms/{k}": v for k, v in zip(self._term_names, values)}, **scalars}
 
     def _pop_health(self) -> dict[str, float]:
         steps = max(float(self._term_steps), 1.0)
