@@ -122,7 +122,10 @@ def training_rate(task_name: str, num_envs: int, epochs: int, device: str, run_d
     lines = [line for line in proc.stdout.splitlines() if line.startswith("fps step:")]
     totals = [float(line.split("fps total:")[1].split()[0]) for line in lines[1:]]  # epoch 1 includes capture
     steps = [float(line.split("fps step:")[1].split()[0]) for line in lines[1:]]
-    return {"fps_total": float(np.median(totals)), "fps_step": float(np.median(steps)), "epochs": epochs}
+    # Rollout share: env steps / wall time of play_steps (env + policy; rl_games syncs every step there).
+    play = [float(line.split("fps step and policy inference:")[1].split()[0]) for line in lines[1:]]
+    return {"fps_total": float(np.median(totals)), "fps_step": float(np.median(steps)),
+            "fps_step_and_inference": float(np.median(play)), "epochs": epochs}
 
 
 def card_name(device: str) -> str:
