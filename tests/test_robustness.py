@@ -6,6 +6,7 @@ import json
 import subprocess
 import sys
 
+import numpy as np
 import torch
 
 from isaacgym_envs.rl.checkpoints import atomic_torch_save, read_checkpoint_info
@@ -93,3 +94,24 @@ def test_checkpoint_auto_resumes_the_newest_run_of_the_experiment(tmp_path):
     assert again.returncode == 0, again.stderr[-3000:]
     assert f"checkpoint=auto: resuming {runs / 'preempted_1' / 'nn'}" in again.stdout
     assert "epoch: 3/4" in again.stdout and "epoch: 1/4" not in again.stdout
+
+
+def test_rl_games_loads_checkpoints_onto_the_cpu(tmp_path, monkeypatch):
+    """A checkpoint saved from a GPU must play back on a CPU-only machine: rl_games' loader maps tensors to CPU."""
+    from rl_games.algos_torch import torch_ext
+
+    import isaacgym_envs.rl.rlgames  # noqa: F401  (installs the loader)
+
+    path = tmp_path / "policy.pth"
+    torch.save({"model": {"w": torch.ones(2)}, "epoch": np.int64(3)}, path)
+    seen = {}
+    real_load = torch.load
+
+    def spy(*args, **kwargs):
+        seen.update(kwargs)
+        return real_load(*args, **kwargs)
+
+    monkeypatch.setattr(torch, "load", spy)
+    state = torch_ext.load_checkpoint(str(path))
+    assert seen["map_location"] == "cpu"
+    assert torch.equal(state["model"]["w"], torch.ones(2)) and state["epoch"] == 3

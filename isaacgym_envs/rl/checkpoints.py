@@ -56,3 +56,23 @@ def check_checkpoint_matches(path: str, info: dict | None, task_name: str, num_o
             f"checkpoint={path!r} expects {info.get('num_obs')} observations and {info.get('num_actions')} actions; "
             f"task {task_name} has {num_obs} and {num_actions}"
         )
+
+
+def load_to_cpu(filename: str) -> Any:
+    """rl_games' `torch_ext.safe_load` with `map_location="cpu"`: a checkpoint trained on a GPU plays back or resumes
+    on a machine without one (rl_games 1.6.5 loads tensors onto the device they were saved from). Weights and
+    optimizer state are copied onto the model's device by `load_state_dict` afterwards.
+    """
+    import numpy as np
+
+    allowed = {"numpy.core.multiarray.scalar": np.core.multiarray.scalar, "numpy.dtype": np.dtype}
+    with torch.serialization.safe_globals(allowed):
+        return torch.load(filename, map_location="cpu", weights_only=False)
+
+
+def install_cpu_loading() -> None:
+    """Route rl_games' checkpoint loading (players and agents alike) through `load_to_cpu`."""
+    from rl_games.algos_torch import torch_ext
+
+    torch_ext.safe_load = load_to_cpu
+

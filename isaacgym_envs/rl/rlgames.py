@@ -14,13 +14,14 @@ from rl_games.common import env_configurations, vecenv
 from rl_games.common.algo_observer import AlgoObserver
 from rl_games.torch_runner import Runner
 
-from isaacgym_envs.rl.checkpoints import atomic_torch_save
+from isaacgym_envs.rl.checkpoints import atomic_torch_save, install_cpu_loading
 from isaacgym_envs.rl.progress import TrainingProgress
 from isaacgym_envs.rl.wandb_logger import ScalarTee, WandbLogger
 from isaacgym_envs.tasks.base.vec_task import VecTask
 from isaacgym_envs.utils.errors import ConfigError
 
 ENV_NAME = "mjwarp"
+install_cpu_loading()  # GPU-trained checkpoints load on CPU-only machines
 
 
 class RlGamesVecEnv(vecenv.IVecEnv):
