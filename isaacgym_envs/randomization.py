@@ -127,10 +127,18 @@ class _Physics:
     nominal: torch.Tensor  # (*shape,) the model's value
     elements: torch.Tensor  # (*shape,) bool: which entries are randomized (others keep the nominal value)
     drawn: torch.Tensor  # (N, *shape) the last drawn factor (scaling) or offset (additive), for logging
+    every_element: bool  # elements is all True: no per-element masking needed
 
     def value(self, sample: torch.Tensor) -> torch.Tensor:
         new = self.nominal * sample if self.cfg.operation == "scaling" else self.nominal + sample
-        return torch.where(self.elements, new, self.nominal)
+        return new if self.every_element else torch.where(self.elements, new, self.nominal)
+
+    def ratio_to_nominal(self, sample: torch.Tensor, value: torch.Tensor) -> torch.Tensor:
+        """value / nominal (1 where the nominal is 0 or the element is not randomized); for scaling: the sample."""
+        if self.cfg.operation == "scaling":
+            return torch.where(self.elements & (self.nominal != 0), sample, 1.0)
+        nonzero = self.nominal != 0
+        return torch.where(nonzero, value / torch.where(nonzero, self.nominal, 1.0), 1.0)
 
 
 class Randomizer:
@@ -191,7 +199,7 @@ class Randomizer:
             self._mass_inertia = (inertia, inertia[0].clone())
         identity = 1.0 if param.operation == "scaling" else 0.0
         drawn = torch.full((n, *nominal.shape), identity, device=dev)
-        return _Physics(name, param, target, nominal, elements, drawn)
+        return _Physics(name, param, target, nominal, elements, drawn, bool(elements.all()))
 
     @staticmethod
     def _observation_std(task: VecTask) -> torch.Tensor | None:
@@ -224,6 +232,8 @@ class Randomizer:
 
     def _draw(self, param: RandomParamConfig, shape: tuple[int, ...]) -> torch.Tensor:
         low, high = self._range(param)
+        if param.distribution == "uniform" and isinstance(low, float):  # one kernel (this runs every step)
+            return torch.empty(shape, device=self.device).uniform_(low, high, generator=self.generator)
         u = torch.rand(shape, device=self.device, generator=self.generator)
         if param.distribution == "uniform":
             return low + u * (high - low)
@@ -235,20 +245,23 @@ class Randomizer:
         return ((low + high) / 2 + gauss * (high - low) / 4).clamp(low, high)
 
     def _resample(self, p: _Physics, mask: torch.Tensor) -> None:
-        """Draw new values of `p` for the worlds where `mask` (N,) is True; the others keep theirs."""
+        """Draw new values of `p` for the worlds where `mask` (N,) is True; the others keep theirs.
+
+        Runs every control step for on-reset parameters (masked, so the step never waits on the host): the
+        `where(..., out=x)` writes in place, saving a copy kernel each.
+        """
         sample = self._draw(p.cfg, tuple(p.drawn.shape))
         world = mask.view(-1, *([1] * (p.drawn.dim() - 1)))
-        p.drawn.copy_(torch.where(world, sample, p.drawn))
+        torch.where(world, sample, p.drawn, out=p.drawn)
         value = p.value(sample)
         if self._servo_bias is not None and p.name == "actuator_gain":
-            ratio = torch.where(p.nominal != 0, value / torch.where(p.nominal != 0, p.nominal, 1.0), 1.0)
             bias, bias_nominal = self._servo_bias
-            bias.copy_(torch.where(world, bias_nominal * ratio, bias))
+            torch.where(world, bias_nominal * p.ratio_to_nominal(sample, value), bias, out=bias)
         if p.name == "mass":
             inertia, inertia_nominal = self._mass_inertia
-            ratio = torch.where(p.nominal > 0, value / torch.where(p.nominal > 0, p.nominal, 1.0), 1.0)
-            inertia.copy_(torch.where(world.unsqueeze(-1), inertia_nominal * ratio.unsqueeze(-1), inertia))
-        p.target.copy_(torch.where(world, value, p.target))
+            ratio = p.ratio_to_nominal(sample, value).unsqueeze(-1)
+            torch.where(world.unsqueeze(-1), inertia_nominal * ratio, inertia, out=inertia)
+        torch.where(world, value, p.target, out=p.target)
 
     # -- hooks called by VecTask -------------------------------------------------------------------------------------
     def reset(self, mask: torch.Tensor) -> None:
@@ -285,11 +298,11 @@ class Randomizer:
         """Start a push of random horizontal direction and magnitude in the worlds where `mask` (N,) is True."""
         low, high = self.cfg.push.force_range
         n = self.num_envs
-        magnitude = torch.rand(n, device=self.device, generator=self.generator) * (high - low) + low
-        angle = torch.rand(n, device=self.device, generator=self.generator) * (2 * math.pi)
+        magnitude = torch.empty(n, device=self.device).uniform_(low, high, generator=self.generator)
+        angle = torch.empty(n, device=self.device).uniform_(0.0, 2 * math.pi, generator=self.generator)
         force = torch.stack([magnitude * torch.cos(angle), magnitude * torch.sin(angle), torch.zeros_like(angle)], -1)
-        self.push_force.copy_(torch.where(mask.unsqueeze(-1), force, self.push_force))
-        self.push_left.copy_(torch.where(mask, self.cfg.push.duration, self.push_left))
+        torch.where(mask.unsqueeze(-1), force, self.push_force, out=self.push_force)
+        self.push_left.masked_fill_(mask, self.cfg.push.duration)
         self.push_since.masked_fill_(mask, 0)
         self.push_count += mask.sum()
 
