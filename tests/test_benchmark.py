@@ -25,3 +25,39 @@ def test_throughput_benchmark_writes_its_table_and_json(tmp_path):
         assert row["train"]["fps_total"] > 0
     assert result["mujoco_c"]["env_steps_per_s"] > 0
     assert {"mujoco", "mujoco_warp", "warp", "torch"} <= set(result["versions"])
+
+
+def test_step_variants_benchmark_runs_each_variant(tmp_path):
+    proc = subprocess.run(
+        [sys.executable, "benchmarks/step_variants.py", "task=Cartpole", "num_envs=8", "steps=5", "repeat_steps=5",
+         "variants=default,randomize,deterministic", "device=cpu", f"out={tmp_path}"],
+        cwd=ROOT, capture_output=True, text=True, timeout=600,
+    )
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    (path,) = tmp_path.glob("Cartpole_*_variants.json")
+    rows = json.loads(path.read_text())["rows"]
+    assert [r["variant"] for r in rows] == ["default", "randomize", "deterministic"]
+    assert all(r["env_steps_per_s"] > 0 for r in rows)
+    assert all(r["repeatable"] for r in rows)  # Warp's CPU device is deterministic
+    bad = subprocess.run([sys.executable, "benchmarks/step_variants.py", "variants=default,fast"], cwd=ROOT,
+                         capture_output=True, text=True, timeout=120)
+    assert bad.returncode != 0 and "unknown variant(s) ['fast']" in bad.stderr
+
+
+def test_summarize_run_finds_threshold_epochs(tmp_path):
+    rows = [{"epoch": e, "frame": 100 * e, "time": 2.0 * e, "episode/length_mean": 300.0 * e,
+             "tracking/vx_abs_error": 1.0 / e, "health/nonfinite_worlds": float(e == 2)} for e in range(1, 6)]
+    metrics = tmp_path / "metrics.jsonl"
+    metrics.write_text("".join(json.dumps(r) + "\n" for r in rows))
+    (tmp_path / "train.log").write_text("fps total: 10 epoch: 1\nfps total: 30 epoch: 2\nfps total: 50 epoch: 3\n")
+    proc = subprocess.run(
+        [sys.executable, "benchmarks/summarize_run.py", str(metrics), "episode/length_mean>=900",
+         "tracking/vx_abs_error<0.3", "--log", str(tmp_path / "train.log")],
+        cwd=ROOT, capture_output=True, text=True, timeout=60,
+    )
+    assert proc.returncode == 0, proc.stderr
+    summary = json.loads(proc.stdout)
+    assert summary["first_each"]["episode/length_mean>=900"]["epoch"] == 3
+    assert summary["first_all"] == {"epoch": 4, "time_s": 8.0, "frame": 400}
+    assert summary["health_totals"]["health/nonfinite_worlds"] == 1.0
+    assert summary["fps_total_median"] == 40.0  # the first epoch (capture, compilation) is left out
