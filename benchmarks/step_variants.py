@@ -5,8 +5,9 @@
 
 Variants: default (the shipped config), eager (no step graphs), whole (task.sim.whole_step_graph), compile
 (task.sim.compile_step), compile_whole (both), randomize (the task YAML's randomization), deterministic
-(task.sim.deterministic). Each row also says whether two rollouts of the same seed and actions came out
-bit-identical (`repeatable`), which is what `deterministic` buys on a GPU.
+(task.sim.deterministic), deterministic_eager (the same without the step's torch graphs). Each row also says
+whether two rollouts of the same seed and actions came out bit-identical (`repeatable`), which is what
+`deterministic` buys on a GPU.
 Writes JSON to benchmarks/results/<task>_<card>_variants.json.
 """
 
@@ -31,6 +32,8 @@ VARIANTS = {
     "compile_whole": {"compile_step": True, "whole_step_graph": True},
     "randomize": {"randomize": True},
     "deterministic": {"deterministic": True},
+    # Without the step's torch CUDA graphs: tells whether a non-repeatable rollout comes from the physics or the graphs.
+    "deterministic_eager": {"deterministic": True, "capture_step": False},
 }
 
 

@@ -118,6 +118,14 @@ def _reset_worlds_kernel(
     overflow[world] = 0
 
 
+# What `Simulation.step` recomputes after the substeps, since `mjw.step` leaves derived quantities describing the
+# state before the last integration: "none"; "kinematics": body/site poses (xpos, xquat, site_xpos, ...), cvel and
+# the position/velocity-stage sensors of frames, joints and subtree quantities (sensors that need collision,
+# transmission, tendon velocities or accelerations, e.g. touch, keep the last substep's values); "forward": all
+# of it, through a full `mjw.forward` (about one more substep's cost).
+REFRESH_MODES = ("none", "kinematics", "forward")
+
+
 class Simulation:
     """Owns MuJoCo Warp `Model`/`Data` for `num_worlds` worlds on one Warp device.
 
@@ -133,7 +141,7 @@ class Simulation:
         substeps: int,
         buffer_sizes: BufferSizes | None = None,
         use_graph: bool = True,
-        refresh_kinematics: bool = False,
+        refresh: str = "none",
         batch_sizes: dict[str, int] | None = None,
         deterministic: bool = False,
     ) -> None:
@@ -147,7 +155,9 @@ class Simulation:
         self.mj_model = mj_model
         self.num_worlds = num_worlds
         self.substeps = substeps
-        self.refresh_kinematics = refresh_kinematics
+        if refresh not in REFRESH_MODES:
+            raise ValueError(f"refresh={refresh!r} is not allowed; allowed: {', '.join(REFRESH_MODES)}")
+        self.refresh = refresh
         self.wp_device = wp.get_device(device)
         self.torch_device = torch.device(device)
         self.buffer_sizes = buffer_sizes or estimate_buffer_sizes(mj_model)
@@ -193,10 +203,16 @@ class Simulation:
 
     # -- stepping ----------------------------------------------------------------------------------------------
     def _substeps(self) -> None:
+        m, d = self.model, self.data
         for _ in range(self.substeps):
-            mjw.step(self.model, self.data)
-        if self.refresh_kinematics:
-            mjw.forward(self.model, self.data)
+            mjw.step(m, d)
+        if self.refresh == "kinematics":  # a fraction of a forward pass: no collision, constraints or solve
+            mjw.fwd_kinematics(m, d)
+            mjw.sensor_pos(m, d)
+            mjw.com_vel(m, d)
+            mjw.sensor_vel(m, d)
+        elif self.refresh == "forward":
+            mjw.forward(m, d)
 
     @torch.compiler.disable
     def step(self) -> None:

@@ -133,7 +133,7 @@ class Humanoid(VecTask):
     """
 
     config_class = HumanoidTaskConfig
-    refresh_kinematics = False  # observations and reward need only qpos, qvel and actuator forces
+    refresh_after_physics = "none"  # observations and reward need only qpos, qvel and actuator forces
     joint_names = [
         "abdomen_z", "abdomen_y", "abdomen_x",
         "right_shoulder_x", "right_shoulder_y", "right_elbow",

@@ -56,8 +56,13 @@ a 2-3x-headroom rollout estimate (24 / 208); pass smaller `task.sim.nconmax` / `
 guarantee for speed: worlds that overflow are counted on the device every step and reported per epoch
 (`health/overflow_worlds`, with a warning) and the overflowed worlds are reset by the base class.
 
+Current fingertip data: after the substeps the simulation recomputes kinematics, velocities and the frame sensors
+(`refresh_after_physics = "kinematics"`), not a whole forward pass: the touch sensors keep the contact forces of the
+last substep (2.08 ms earlier). Measured on the 2-core CPU device, 16 worlds, one control step: 32.1 ms without a
+refresh, 32.5 ms with this one, 36.7 ms with a full `mjw.forward` (the previous choice; about one more substep).
+
 Stale data after a reset: `reset_idx` writes qpos/qvel of the reset worlds, but derived quantities (fingertip
-sensors, touch) are recomputed only by the next control step's forward pass. The object's pose and velocity are
+sensors, touch) are recomputed only by the next control step's refresh. The object's pose and velocity are
 read from its free joint's qpos/qvel, which are always current; fingertip observations of a world that was just
 reset are the zeros the reset leaves in `sensordata`, for one step.
 """
@@ -330,7 +335,8 @@ class ShadowHand(VecTask):
     """
 
     config_class = ShadowHandTaskConfig
-    refresh_kinematics = True  # fingertip sensors must describe the state after the substeps
+    # Fingertip frame sensors describe the state after the substeps; touch keeps the last substep's contact forces.
+    refresh_after_physics = "kinematics"
 
     def __init__(self, cfg: ShadowHandTaskConfig, sim_device: str, rl_device: str, headless: bool = True,
                  seed: int = 0) -> None:

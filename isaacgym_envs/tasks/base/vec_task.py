@@ -55,9 +55,9 @@ class VecTask:
     num_obs: int
     num_actions: int
     num_states: int = 0
-    # Tasks whose observations need kinematics/sensors of the *current* state (not only qpos/qvel) set this: one
-    # extra `mjw.forward` per control step, inside the captured graph.
-    refresh_kinematics: bool = False
+    # Tasks whose observations need poses, velocities or sensors of the *current* state (not only qpos/qvel) set
+    # this to "kinematics" or "forward" (`simulation.REFRESH_MODES`); it runs inside the captured graph.
+    refresh_after_physics: str = "none"
 
     def __init__(self, cfg: TaskConfig, sim_device: str, rl_device: str, headless: bool = True, seed: int = 0) -> None:
         self.cfg = cfg
@@ -92,7 +92,7 @@ class VecTask:
             cfg.sim.substeps,
             buffer_sizes=sizes,
             use_graph=cfg.sim.use_graph,
-            refresh_kinematics=self.refresh_kinematics,
+            refresh=self.refresh_after_physics,
             batch_sizes=randomization.batch_sizes(cfg, self.mj_model, self.num_envs),
             deterministic=cfg.sim.deterministic,
         )
