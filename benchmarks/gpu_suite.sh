@@ -1,0 +1,34 @@
+#!/bin/bash
+# The GPU measurements still open, in one go (about 9 minutes on an H100 with a cold kernel cache; run it where
+# `python` has the project's requirements). Results land in $1 (default benchmarks/results), logs in $1/suite.log.
+#
+#     bash benchmarks/gpu_suite.sh [out_dir] [ant|humanoid|shadowhand ...]
+set -u
+out=${1:-benchmarks/results}
+shift || true
+parts=${*:-ant humanoid shadowhand}
+mkdir -p "$out"
+log=$out/suite.log
+start=$(date +%s)
+step() { echo "== $(( $(date +%s) - start )) s: $*" | tee -a "$log"; timeout 300 "$@" >> "$log" 2>&1 || echo "   failed: $*" | tee -a "$log"; }
+for part in $parts; do
+  case $part in
+    ant)
+      step python benchmarks/check_step_graph.py task=Ant num_envs=1024 steps=30 whole=1
+      step python benchmarks/check_step_graph.py task=Ant num_envs=1024 steps=30 compile=1
+      step python benchmarks/step_variants.py task=Ant num_envs=4096 variants=default,eager,whole,compile,compile_whole out="$out"
+      step python benchmarks/throughput.py task=Ant num_envs=4096,16384 epochs=6 out="$out"
+      step python benchmarks/train_variants.py task=Ant num_envs=4096 epochs=6 \
+        variants=default,torch_compile,mixed_precision,compile_step,whole_step out="$out" ;;
+    humanoid)
+      step python benchmarks/step_variants.py task=Humanoid num_envs=4096 \
+        variants=default,randomize,deterministic,deterministic_eager,whole,compile out="$out"
+      step python benchmarks/throughput.py task=Humanoid num_envs=4096 epochs=6 out="$out" ;;
+    shadowhand)
+      step python benchmarks/throughput.py task=ShadowHand num_envs=16384 epochs=6 out="$out"
+      step python benchmarks/step_variants.py task=ShadowHand num_envs=16384 variants=default,compile out="$out" ;;
+    *) echo "unknown part '$part'; allowed: ant humanoid shadowhand" >&2; exit 2 ;;
+  esac
+done
+echo "== $(( $(date +%s) - start )) s: done" | tee -a "$log"
+grep -E "^ *(step [0-9]|[A-Za-z]+: step graph mode|default|eager|whole|compile|randomize|deterministic|torch_compile|mixed)| 4096 | 16384 |MuJoCo C|first env" "$log"
