@@ -111,10 +111,9 @@ def compute_locomotion_reward(
         "height_reward": height_weight * torch.exp(-5.0 * (torso_height - target_height).abs()),
         "angular_penalty": -angular_penalty_weight * torch.linalg.vector_norm(angular_velocity, dim=-1),
     }
-    components = {name: torch.where(fallen, 0.0, value) for name, value in components.items()}
-    total = (components["alive_bonus"] + components["velocity_reward"] + components["energy_penalty"]
-             + components["height_reward"] + components["angular_penalty"])
-    total = torch.where(fallen, FALL_REWARD, total)
+    stacked = torch.where(fallen, 0.0, torch.stack(list(components.values())))  # (5, N): one op for every term
+    total = torch.where(fallen, FALL_REWARD, stacked.sum(0))
+    components = dict(zip(components, stacked.unbind(0)))
     return {"total_reward": total, **components, "fallen": fallen, "done": fallen.clone()}
 
 
