@@ -15,6 +15,7 @@ RESULTS = Path(__file__).resolve().parent / "results"
 
 
 def card_slug(card: str) -> str:
+    """As `throughput.card_slug` (not imported: that module loads the simulator)."""
     return card.replace(" ", "_").replace("/", "_").replace("(", "").replace(")", "").replace(",", "")
 
 

@@ -22,7 +22,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import torch  # noqa: E402
 
-from throughput import ROOT, card_name, commit, make_task, timed  # noqa: E402
+import throughput  # noqa: E402
+from throughput import ROOT, card_name, commit, make_task, timed, write_result  # noqa: E402
 
 VARIANTS = {
     "default": {},
@@ -38,13 +39,9 @@ VARIANTS = {
 
 
 def parse_args(argv: list[str]) -> dict:
-    args = {"task": "Humanoid", "num_envs": "4096", "variants": "default,randomize,deterministic", "steps": "300",
-            "repeat_steps": "100", "device": "auto", "out": str(ROOT / "benchmarks" / "results")}
-    for item in argv:
-        key, _, value = item.partition("=")
-        if key not in args:
-            sys.exit(f"error: unknown argument {key!r}; allowed: {', '.join(args)}")
-        args[key] = value
+    args = throughput.parse_args(argv, {
+        "task": "Humanoid", "num_envs": "4096", "variants": "default,randomize,deterministic", "steps": "300",
+        "repeat_steps": "100", "device": "auto", "out": str(ROOT / "benchmarks" / "results")})
     unknown = [v for v in args["variants"].split(",") if v not in VARIANTS]
     if unknown:
         sys.exit(f"error: unknown variant(s) {unknown}; allowed: {', '.join(VARIANTS)}")
@@ -85,8 +82,6 @@ def measure(task_name: str, num_envs: int, device: str, variant: str, steps: int
 def main() -> None:
     args = parse_args(sys.argv[1:])
     device = args["device"]
-    if device == "auto":
-        device = "cuda:0" if torch.cuda.is_available() else "cpu"
     num_envs, steps, repeat_steps = int(args["num_envs"]), int(args["steps"]), int(args["repeat_steps"])
     rows = []
     for variant in args["variants"].split(","):
@@ -107,12 +102,7 @@ def main() -> None:
               f"{r['setup_s']:>8.1f} {str(r['repeatable']):>10}  {r['step_graph_mode']}")
     result = {"task": args["task"], "num_envs": num_envs, "device": device, "card": card_name(device),
               "commit": commit(), "steps": steps, "rows": rows}
-    out = Path(args["out"])
-    out.mkdir(parents=True, exist_ok=True)
-    card = result["card"].replace(" ", "_").replace("/", "_").replace("(", "").replace(")", "").replace(",", "")
-    path = out / f"{args['task']}_{card}_variants.json"
-    path.write_text(json.dumps(result, indent=2))
-    print(f"wrote {path}")
+    write_result(result, args["out"], "_variants")
 
 
 if __name__ == "__main__":

@@ -28,14 +28,17 @@ import torch  # noqa: E402
 import warp as wp  # noqa: E402
 
 
-def parse_args(argv: list[str]) -> dict:
-    args = {"task": "Ant", "num_envs": "4096", "epochs": "10", "device": "auto", "steps": "200", "cpu_steps": "200",
-            "out": str(ROOT / "benchmarks" / "results")}
+def parse_args(argv: list[str], defaults: dict[str, str] | None = None) -> dict:
+    """key=value arguments over `defaults` (this script's when None); an unknown key exits with the allowed ones."""
+    args = dict(defaults or {"task": "Ant", "num_envs": "4096", "epochs": "10", "device": "auto", "steps": "200",
+                             "cpu_steps": "200", "out": str(ROOT / "benchmarks" / "results")})
     for item in argv:
         key, _, value = item.partition("=")
         if key not in args:
             sys.exit(f"error: unknown argument {key!r}; allowed: {', '.join(args)}")
         args[key] = value
+    if args.get("device") == "auto":
+        args["device"] = "cuda:0" if torch.cuda.is_available() else "cpu"
     return args
 
 
@@ -128,6 +131,21 @@ def training_rate(task_name: str, num_envs: int, epochs: int, device: str, run_d
             "fps_step_and_inference": float(np.median(play)), "epochs": epochs}
 
 
+def card_slug(card: str) -> str:
+    """A card name as a file-name part: "NVIDIA H100 80GB HBM3" -> "NVIDIA_H100_80GB_HBM3"."""
+    return card.replace(" ", "_").replace("/", "_").replace("(", "").replace(")", "").replace(",", "")
+
+
+def write_result(result: dict, out_dir: str, suffix: str = "") -> Path:
+    """Write `result` (with "task" and "card") as <out_dir>/<task>_<card><suffix>.json and say where."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / f"{result['task']}_{card_slug(result['card'])}{suffix}.json"
+    path.write_text(json.dumps(result, indent=2))
+    print(f"wrote {path}")
+    return path
+
+
 def card_name(device: str) -> str:
     if device.startswith("cuda"):
         return torch.cuda.get_device_name(torch.device(device))
@@ -147,8 +165,6 @@ def commit() -> str:
 def main() -> None:
     args = parse_args(sys.argv[1:])
     device = args["device"]
-    if device == "auto":
-        device = "cuda:0" if torch.cuda.is_available() else "cpu"
     sizes = [int(n) for n in args["num_envs"].split(",")]
     steps, epochs = int(args["steps"]), int(args["epochs"])
     rows = []
@@ -196,12 +212,7 @@ def main() -> None:
         "rows": rows,
     }
     print_table(result)
-    out = Path(args["out"])
-    out.mkdir(parents=True, exist_ok=True)
-    card = result["card"].replace(" ", "_").replace("/", "_").replace("(", "").replace(")", "").replace(",", "")
-    path = out / f"{args['task']}_{card}.json"
-    path.write_text(json.dumps(result, indent=2))
-    print(f"wrote {path}")
+    write_result(result, args["out"])
 
 
 def print_table(result: dict) -> None:

@@ -17,9 +17,8 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-import torch  # noqa: E402
 
-from throughput import ROOT, card_name, commit, training_rate  # noqa: E402
+from throughput import ROOT, card_name, commit, parse_args, training_rate, write_result  # noqa: E402
 
 VARIANTS = {
     "default": (),
@@ -32,20 +31,13 @@ VARIANTS = {
 
 
 def main() -> None:
-    args = {"task": "Ant", "num_envs": "4096", "epochs": "10", "device": "auto",
-            "variants": "default,torch_compile,mixed_precision,compile_step",
-            "out": str(ROOT / "benchmarks" / "results")}
-    for item in sys.argv[1:]:
-        key, _, value = item.partition("=")
-        if key not in args:
-            sys.exit(f"error: unknown argument {key!r}; allowed: {', '.join(args)}")
-        args[key] = value
+    args = parse_args(sys.argv[1:], {"task": "Ant", "num_envs": "4096", "epochs": "10", "device": "auto",
+                                     "variants": "default,torch_compile,mixed_precision,compile_step",
+                                     "out": str(ROOT / "benchmarks" / "results")})
     unknown = [v for v in args["variants"].split(",") if v not in VARIANTS]
     if unknown:
         sys.exit(f"error: unknown variant(s) {unknown}; allowed: {', '.join(VARIANTS)}")
     device = args["device"]
-    if device == "auto":
-        device = "cuda:0" if torch.cuda.is_available() else "cpu"
     num_envs, epochs = int(args["num_envs"]), int(args["epochs"])
     rows = []
     for variant in args["variants"].split(","):
@@ -66,12 +58,7 @@ def main() -> None:
         print(f"{r['variant']:>16} {r['fps_total']:>12,.0f} {r['fps_total'] / base:>8.1%}  (run {r['wall_s']:.0f} s)")
     result = {"task": args["task"], "num_envs": num_envs, "device": device, "card": card_name(device),
               "commit": commit(), "epochs": epochs, "rows": rows}
-    out = Path(args["out"])
-    out.mkdir(parents=True, exist_ok=True)
-    card = result["card"].replace(" ", "_").replace("/", "_").replace("(", "").replace(")", "").replace(",", "")
-    path = out / f"{args['task']}_{card}_train_variants.json"
-    path.write_text(json.dumps(result, indent=2))
-    print(f"wrote {path}")
+    write_result(result, args["out"], "_train_variants")
 
 
 if __name__ == "__main__":
