@@ -1,4 +1,4 @@
-"""The throughput benchmark runs end to end on the CPU at tiny sizes (a check that it works, not a timing)."""
+"""The benchmark scripts run end to end on the CPU at tiny sizes (a check that they work, not a timing)."""
 
 from __future__ import annotations
 
@@ -9,12 +9,15 @@ import sys
 from conftest import ROOT
 
 
+def run_script(script: str, *args: str, timeout: float = 600) -> subprocess.CompletedProcess:
+    """`python benchmarks/<script> <args>` from the project root."""
+    return subprocess.run([sys.executable, f"benchmarks/{script}", *args], cwd=ROOT, capture_output=True, text=True,
+                          timeout=timeout)
+
+
 def test_throughput_benchmark_writes_its_table_and_json(tmp_path):
-    proc = subprocess.run(
-        [sys.executable, "benchmarks/throughput.py", "task=Cartpole", "num_envs=4,8", "epochs=2", "steps=5",
-         "cpu_steps=5", "device=cpu", f"out={tmp_path}"],
-        cwd=ROOT, capture_output=True, text=True, timeout=600,
-    )
+    proc = run_script("throughput.py", "task=Cartpole", "num_envs=4,8", "epochs=2", "steps=5", "cpu_steps=5",
+                      "device=cpu", f"out={tmp_path}")
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert "raw mjw" in proc.stdout and "MuJoCo C rollout" in proc.stdout
     (path,) = tmp_path.glob("Cartpole_*.json")
@@ -28,19 +31,15 @@ def test_throughput_benchmark_writes_its_table_and_json(tmp_path):
 
 
 def test_step_variants_benchmark_runs_each_variant(tmp_path):
-    proc = subprocess.run(
-        [sys.executable, "benchmarks/step_variants.py", "task=Cartpole", "num_envs=8", "steps=5", "repeat_steps=5",
-         "variants=default,randomize,deterministic", "device=cpu", f"out={tmp_path}"],
-        cwd=ROOT, capture_output=True, text=True, timeout=600,
-    )
+    proc = run_script("step_variants.py", "task=Cartpole", "num_envs=8", "steps=5", "repeat_steps=5",
+                      "variants=default,randomize,deterministic", "device=cpu", f"out={tmp_path}")
     assert proc.returncode == 0, proc.stderr[-3000:]
     (path,) = tmp_path.glob("Cartpole_*_variants.json")
     rows = json.loads(path.read_text())["rows"]
     assert [r["variant"] for r in rows] == ["default", "randomize", "deterministic"]
     assert all(r["env_steps_per_s"] > 0 for r in rows)
     assert all(r["repeatable"] for r in rows)  # Warp's CPU device is deterministic
-    bad = subprocess.run([sys.executable, "benchmarks/step_variants.py", "variants=default,fast"], cwd=ROOT,
-                         capture_output=True, text=True, timeout=120)
+    bad = run_script("step_variants.py", "variants=default,fast", timeout=120)
     assert bad.returncode != 0 and "unknown variant(s) ['fast']" in bad.stderr
 
 
@@ -50,11 +49,8 @@ def test_summarize_run_finds_threshold_epochs(tmp_path):
     metrics = tmp_path / "metrics.jsonl"
     metrics.write_text("".join(json.dumps(r) + "\n" for r in rows))
     (tmp_path / "train.log").write_text("fps total: 10 epoch: 1\nfps total: 30 epoch: 2\nfps total: 50 epoch: 3\n")
-    proc = subprocess.run(
-        [sys.executable, "benchmarks/summarize_run.py", str(metrics), "episode/length_mean>=900",
-         "tracking/vx_abs_error<0.3", "--log", str(tmp_path / "train.log")],
-        cwd=ROOT, capture_output=True, text=True, timeout=60,
-    )
+    proc = run_script("summarize_run.py", str(metrics), "episode/length_mean>=900", "tracking/vx_abs_error<0.3",
+                      "--log", str(tmp_path / "train.log"), timeout=60)
     assert proc.returncode == 0, proc.stderr
     summary = json.loads(proc.stdout)
     assert summary["first_each"]["episode/length_mean>=900"]["epoch"] == 3
