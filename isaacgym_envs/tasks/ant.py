@@ -92,23 +92,10 @@ class Ant(VecTask):
                  seed: int = 0) -> None:
         super().__init__(cfg, sim_device, rl_device, headless, seed)
         self.env_cfg: AntEnvConfig = cfg.env
-        qpos, qvel, dev = self.sim.qpos, self.sim.qvel, self.device
-        root = self.mj_model.jnt_qposadr[self._joint_id("root")]
-        root_dof = self.mj_model.jnt_dofadr[self._joint_id("root")]
-        self.root_pos_w = qpos[:, root:root + 3]  # (N, 3) m, world frame
-        self.root_quat_w = qpos[:, root + 3:root + 7]  # (N, 4) wxyz, body -> world
-        self.root_lin_vel_w = qvel[:, root_dof:root_dof + 3]  # (N, 3) m/s, world frame (MuJoCo free joint)
-        self.root_ang_vel_b = qvel[:, root_dof + 3:root_dof + 6]  # (N, 3) rad/s, body frame (MuJoCo free joint)
-        self.dof_pos = qpos[:, self.joint_qpos_slice(self.joint_names)]  # (N, 8) rad
-        self.dof_vel = qvel[:, self.joint_qvel_slice(self.joint_names)]  # (N, 8) rad/s
+        dev = self.device
+        self.bind_floating_base("root", self.joint_names, cfg.env.startHeight)  # root_*, dof_* (8 joints), start_*
         self.foot_wrenches = self.sim.sensordata  # (N, 24): [force 3, torque 3] per foot, site frame
-        limits = torch.tensor(self.mj_model.jnt_range[[self._joint_id(n) for n in self.joint_names]],
-                              dtype=torch.float32, device=dev)
-        self.dof_lower, self.dof_upper = limits[:, 0], limits[:, 1]
-        self.default_dof_pos = torch.zeros(8, device=dev).clamp(self.dof_lower, self.dof_upper)
         self.target_pos_w = torch.tensor([cfg.env.targetDistance, 0.0, 0.0], device=dev)
-        self.start_pos_w = torch.tensor([0.0, 0.0, cfg.env.startHeight], device=dev).expand(self.num_envs, 3)
-        self.start_quat_w = torch.tensor([1.0, 0.0, 0.0, 0.0], device=dev).expand(self.num_envs, 4)
         self.potentials = torch.zeros(self.num_envs, device=dev)
         self.prev_potentials = torch.zeros(self.num_envs, device=dev)
 
@@ -183,17 +170,7 @@ class Ant(VecTask):
         torch.sum(torch.stack(list(self.reward_terms.values())), 0, out=self.rew_buf)
 
     def reset_idx(self, env_mask: torch.Tensor) -> None:
-        cfg, n = self.env_cfg, self.num_envs
-        mask = env_mask.unsqueeze(-1)
-        noise = self.uniform(-cfg.resetPositionNoise, cfg.resetPositionNoise, (n, 8))
-        dof_pos = torch.clamp(self.default_dof_pos + noise, self.dof_lower, self.dof_upper)
-        dof_vel = self.uniform(-cfg.resetVelocityNoise, cfg.resetVelocityNoise, (n, 8))
-        self.root_pos_w.copy_(torch.where(mask, self.start_pos_w, self.root_pos_w))
-        self.root_quat_w.copy_(torch.where(mask, self.start_quat_w, self.root_quat_w))
-        self.root_lin_vel_w.masked_fill_(mask, 0.0)
-        self.root_ang_vel_b.masked_fill_(mask, 0.0)
-        self.dof_pos.copy_(torch.where(mask, dof_pos, self.dof_pos))
-        self.dof_vel.copy_(torch.where(mask, dof_vel, self.dof_vel))
+        self.reset_floating_base(env_mask, self.env_cfg.resetPositionNoise, self.env_cfg.resetVelocityNoise)
         potential = self._potential()
         self.potentials.copy_(torch.where(env_mask, potential, self.potentials))
         self.prev_potentials.copy_(torch.where(env_mask, potential, self.prev_potentials))

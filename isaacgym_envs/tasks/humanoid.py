@@ -159,25 +159,12 @@ class Humanoid(VecTask):
         self.env_cfg: HumanoidEnvConfig = cfg.env
         if self.actuated_joint_names() != self.joint_names:
             raise ValueError(f"humanoid.xml actuators drive {self.actuated_joint_names()}, expected {self.joint_names}")
-        qpos, qvel, dev = self.sim.qpos, self.sim.qvel, self.device
-        root = self.mj_model.jnt_qposadr[self._joint_id("root")]
-        root_dof = self.mj_model.jnt_dofadr[self._joint_id("root")]
-        self.root_pos_w = qpos[:, root:root + 3]  # (N, 3) m, world frame
-        self.root_quat_w = qpos[:, root + 3:root + 7]  # (N, 4) wxyz, body -> world
-        self.root_lin_vel_w = qvel[:, root_dof:root_dof + 3]  # (N, 3) m/s, world frame (MuJoCo free joint)
-        self.root_ang_vel_b = qvel[:, root_dof + 3:root_dof + 6]  # (N, 3) rad/s, body frame (MuJoCo free joint)
-        self.dof_pos = qpos[:, self.joint_qpos_slice(self.joint_names)]  # (N, 21) rad
-        self.dof_vel = qvel[:, self.joint_qvel_slice(self.joint_names)]  # (N, 21) rad/s
+        dev = self.device
+        self.bind_floating_base("root", self.joint_names, cfg.env.startHeight)  # root_*, dof_* (21 joints), start_*
         # (21,) N m per unit of actuator force. MuJoCo's `actuator_force` is in actuator space (= ctrl for these
         # unit-gain motors); a hinge transmission applies gear * actuator_force to its joint.
         self.actuator_gear = torch.tensor(self.mj_model.actuator_gear[:, 0], dtype=torch.float32, device=dev)
-        limits = torch.tensor(self.mj_model.jnt_range[[self._joint_id(n) for n in self.joint_names]],
-                              dtype=torch.float32, device=dev)
-        self.dof_lower, self.dof_upper = limits[:, 0], limits[:, 1]
-        self.default_dof_pos = torch.zeros(len(self.joint_names), device=dev).clamp(self.dof_lower, self.dof_upper)
         self._gravity_dir_w = torch.tensor([0.0, 0.0, -1.0], device=dev).expand(self.num_envs, 3)
-        self._start_pos_w = torch.tensor([0.0, 0.0, cfg.env.startHeight], device=dev).expand(self.num_envs, 3)
-        self._start_quat_w = torch.tensor([1.0, 0.0, 0.0, 0.0], device=dev).expand(self.num_envs, 4)
         self._reward_kwargs = dataclasses.asdict(cfg.env.reward)
         # Sum over steps of the mean |vx - target| of standing worlds, and the step count: `tracking/vx_abs_error`.
         self._vx_error_sum = torch.zeros((), device=dev)
@@ -229,14 +216,4 @@ class Humanoid(VecTask):
         return scalars
 
     def reset_idx(self, env_mask: torch.Tensor) -> None:
-        cfg, n, dof = self.env_cfg, self.num_envs, len(self.joint_names)
-        mask = env_mask.unsqueeze(-1)
-        noise = self.uniform(-cfg.resetPositionNoise, cfg.resetPositionNoise, (n, dof))
-        dof_pos = torch.clamp(self.default_dof_pos + noise, self.dof_lower, self.dof_upper)
-        dof_vel = self.uniform(-cfg.resetVelocityNoise, cfg.resetVelocityNoise, (n, dof))
-        self.root_pos_w.copy_(torch.where(mask, self._start_pos_w, self.root_pos_w))
-        self.root_quat_w.copy_(torch.where(mask, self._start_quat_w, self.root_quat_w))
-        self.root_lin_vel_w.masked_fill_(mask, 0.0)
-        self.root_ang_vel_b.masked_fill_(mask, 0.0)
-        self.dof_pos.copy_(torch.where(mask, dof_pos, self.dof_pos))
-        self.dof_vel.copy_(torch.where(mask, dof_vel, self.dof_vel))
+        self.reset_floating_base(env_mask, self.env_cfg.resetPositionNoise, self.env_cfg.resetVelocityNoise)

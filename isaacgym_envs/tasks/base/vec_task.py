@@ -367,6 +367,47 @@ class VecTask:
         adr = [self.mj_model.jnt_dofadr[self._joint_id(name)] for name in joint_names]
         return self._contiguous(adr, "qvel", joint_names)
 
+    def bind_floating_base(self, root_joint: str, joint_names: list[str], start_height: float) -> None:
+        """Named views of a robot on a free joint (Ant, Humanoid); N = num_envs, J = len(joint_names).
+
+        Zero-copy views of the state: root_pos_w (N, 3) m, world frame; root_quat_w (N, 4) wxyz, body -> world;
+        root_lin_vel_w (N, 3) m/s, world frame and root_ang_vel_b (N, 3) rad/s, body frame (MuJoCo's free-joint
+        convention); dof_pos (N, J) rad and dof_vel (N, J) rad/s. Constants: dof_lower / dof_upper (J,) joint
+        limits, default_dof_pos (J,) zero clamped into them, and the episode start pose start_pos_w (N, 3) /
+        start_quat_w (N, 4) (upright, torso at `start_height`), used by `reset_floating_base`.
+        """
+        qpos, qvel, dev, n = self.sim.qpos, self.sim.qvel, self.device, self.num_envs
+        root = self.mj_model.jnt_qposadr[self._joint_id(root_joint)]
+        root_dof = self.mj_model.jnt_dofadr[self._joint_id(root_joint)]
+        self.root_pos_w = qpos[:, root:root + 3]
+        self.root_quat_w = qpos[:, root + 3:root + 7]
+        self.root_lin_vel_w = qvel[:, root_dof:root_dof + 3]
+        self.root_ang_vel_b = qvel[:, root_dof + 3:root_dof + 6]
+        self.dof_pos = qpos[:, self.joint_qpos_slice(joint_names)]
+        self.dof_vel = qvel[:, self.joint_qvel_slice(joint_names)]
+        limits = torch.tensor(self.mj_model.jnt_range[[self._joint_id(name) for name in joint_names]],
+                              dtype=torch.float32, device=dev)
+        self.dof_lower, self.dof_upper = limits[:, 0], limits[:, 1]
+        self.default_dof_pos = torch.zeros(len(joint_names), device=dev).clamp(self.dof_lower, self.dof_upper)
+        self.start_pos_w = torch.tensor([0.0, 0.0, start_height], device=dev).expand(n, 3)
+        self.start_quat_w = torch.tensor([1.0, 0.0, 0.0, 0.0], device=dev).expand(n, 4)
+
+    def reset_floating_base(self, env_mask: torch.Tensor, position_noise: float, velocity_noise: float) -> None:
+        """In the worlds where `env_mask` (N,) is True: the root at the start pose and at rest, the joints at
+        default_dof_pos + U(-position_noise, position_noise) (clamped to the limits) moving at
+        U(-velocity_noise, velocity_noise). Masked writes, so the step never waits on the host."""
+        n, dof = self.num_envs, self.dof_pos.shape[1]
+        mask = env_mask.unsqueeze(-1)
+        noise = self.uniform(-position_noise, position_noise, (n, dof))
+        dof_pos = torch.clamp(self.default_dof_pos + noise, self.dof_lower, self.dof_upper)
+        dof_vel = self.uniform(-velocity_noise, velocity_noise, (n, dof))
+        self.root_pos_w.copy_(torch.where(mask, self.start_pos_w, self.root_pos_w))
+        self.root_quat_w.copy_(torch.where(mask, self.start_quat_w, self.root_quat_w))
+        self.root_lin_vel_w.masked_fill_(mask, 0.0)
+        self.root_ang_vel_b.masked_fill_(mask, 0.0)
+        self.dof_pos.copy_(torch.where(mask, dof_pos, self.dof_pos))
+        self.dof_vel.copy_(torch.where(mask, dof_vel, self.dof_vel))
+
     def actuated_joint_names(self) -> list[str]:
         """Names of the joints driven by the actuators, in actuator order."""
         names = []
