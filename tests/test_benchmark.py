@@ -57,3 +57,10 @@ def test_summarize_run_finds_threshold_epochs(tmp_path):
     assert summary["first_all"] == {"epoch": 4, "time_s": 8.0, "frame": 400}
     assert summary["health_totals"]["health/nonfinite_worlds"] == 1.0
     assert summary["fps_total_median"] == 40.0  # the first epoch (capture, compilation) is left out
+
+
+def test_refresh_cost_benchmark_times_every_refresh_mode():
+    proc = run_script("refresh_cost.py", "task=Cartpole", "num_envs=4", "steps=3", "device=cpu")
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    for mode in ("none", "kinematics", "forward"):
+        assert f"Cartpole refresh={mode}: " in proc.stdout

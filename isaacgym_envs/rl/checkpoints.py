@@ -61,13 +61,10 @@ def check_checkpoint_matches(path: str, info: dict | None, task_name: str, num_o
 def load_to_cpu(filename: str) -> Any:
     """rl_games' `torch_ext.safe_load` with `map_location="cpu"`: a checkpoint trained on a GPU plays back or resumes
     on a machine without one (rl_games 1.6.5 loads tensors onto the device they were saved from). Weights and
-    optimizer state are copied onto the model's device by `load_state_dict` afterwards.
+    optimizer state are copied onto the model's device by `load_state_dict` afterwards. (rl_games' own allow-list
+    of NumPy globals only matters for weights_only=True, which it does not use.)
     """
-    import numpy as np
-
-    allowed = {"numpy.core.multiarray.scalar": np.core.multiarray.scalar, "numpy.dtype": np.dtype}
-    with torch.serialization.safe_globals(allowed):
-        return torch.load(filename, map_location="cpu", weights_only=False)
+    return torch.load(filename, map_location="cpu", weights_only=False)
 
 
 def install_cpu_loading() -> None:
@@ -75,4 +72,3 @@ def install_cpu_loading() -> None:
     from rl_games.algos_torch import torch_ext
 
     torch_ext.safe_load = load_to_cpu
-

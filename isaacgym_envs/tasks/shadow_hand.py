@@ -58,8 +58,9 @@ guarantee for speed: worlds that overflow are counted on the device every step a
 
 Current fingertip data: after the substeps the simulation recomputes kinematics, velocities and the frame sensors
 (`refresh_after_physics = "kinematics"`), not a whole forward pass: the touch sensors keep the contact forces of the
-last substep (2.08 ms earlier). Measured on the 2-core CPU device, 16 worlds, one control step: 32.1 ms without a
-refresh, 32.5 ms with this one, 36.7 ms with a full `mjw.forward` (the previous choice; about one more substep).
+last substep (2.08 ms earlier). Measured on the 2-core CPU device, 16 worlds, one control step
+(`python benchmarks/refresh_cost.py device=cpu`): 32.0 ms without a refresh, 32.2 ms with this one, 35.9 ms with a
+full `mjw.forward` (the previous choice; about one more substep).
 
 Stale data after a reset: `reset_idx` writes qpos/qvel of the reset worlds, but derived quantities (fingertip
 sensors, touch) are recomputed only by the next control step's refresh. The object's pose and velocity are

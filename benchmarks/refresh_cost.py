@@ -1,0 +1,33 @@
+"""What the refresh after the substeps costs: `Simulation.step` time per control step for each REFRESH_MODES mode.
+
+    python benchmarks/refresh_cost.py [task=ShadowHand] [num_envs=16] [steps=20] [device=auto]
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from isaacgym_envs.simulation import REFRESH_MODES, Simulation  # noqa: E402
+
+from throughput import make_task, parse_args, timed  # noqa: E402
+
+
+def main() -> None:
+    args = parse_args(sys.argv[1:], {"task": "ShadowHand", "num_envs": "16", "steps": "20", "device": "auto"})
+    device, num_envs = args["device"], int(args["num_envs"])
+    task = make_task(args["task"], num_envs, device)
+    for mode in REFRESH_MODES:
+        sim = Simulation(task.mj_model, num_envs, device, substeps=task.sim.substeps,
+                         buffer_sizes=task.sim.buffer_sizes, use_graph=True, refresh=mode)
+        sim.step()  # capture
+        seconds = timed(sim.step, int(args["steps"]), device)
+        print(f"{args['task']} refresh={mode}: {seconds * 1e3:.1f} ms per control step ({num_envs} worlds, {device})")
+        sim.close()
+    task.close()
+
+
+if __name__ == "__main__":
+    main()
