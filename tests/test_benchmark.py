@@ -64,3 +64,9 @@ def test_refresh_cost_benchmark_times_every_refresh_mode():
     assert proc.returncode == 0, proc.stderr[-3000:]
     for mode in ("none", "kinematics", "forward"):
         assert f"Cartpole refresh={mode}: " in proc.stdout
+
+
+def test_count_step_ops_reports_each_task():
+    proc = run_script("count_step_ops.py", "tasks=Cartpole", "num_envs=4")
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert "Cartpole (randomize=0): 2 ops before the physics," in proc.stdout
