@@ -172,7 +172,8 @@ def run(config: ValidatedConfig, run_dir: str, resolved: dict | None = None) -> 
         if top.test:
             result = play(runner, RlGamesVecEnv(task, displays.on_step), checkpoint, top.test_steps)
             print(f"playback: {result.episodes} episodes finished in {top.test_steps} steps x {task.num_envs} envs; "
-                  f"mean episode reward {result.mean_reward:.2f}, mean episode length {result.mean_length:.1f}")
+                  f"mean episode reward {result.mean_reward:.2f}, mean episode length {result.mean_length:.1f}"
+                  + "".join(f"; {k} {v:.3f}" for k, v in result.task_scalars.items()))
             return result
         try:
             with stop_on_first_interrupt(observer):

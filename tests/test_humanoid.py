@@ -313,3 +313,18 @@ def test_playback_of_the_checkpoint(trained_run, tmp_path):
                        f"hydra.run.dir={tmp_path / 'play'}")
     assert played.returncode == 0, (played.stdout + played.stderr)[-4000:]
     assert "playback:" in played.stdout
+
+
+def test_shipped_policy_walks_at_the_target_speed(tmp_path):
+    """assets/policies/Humanoid.pth (trained on an H100 with cfg/task/Humanoid.yaml) still walks on the CPU: no
+    falls in 300 steps and |vx - 1 m/s| well under the 0.25 m/s of issue #3. Fails if the model, the observation
+    layout or the reward weights drift away from what the policy was trained on."""
+    played = _train_py("test=True", f"checkpoint={REPO / 'assets' / 'policies' / 'Humanoid.pth'}", "num_envs=8",
+                       "test_steps=300", f"hydra.run.dir={tmp_path / 'play'}")
+    assert played.returncode == 0, (played.stdout + played.stderr)[-4000:]
+    line = next(line for line in played.stdout.splitlines() if line.startswith("playback:"))
+    match = re.search(r"(\d+) episodes finished.*mean episode length ([\d.]+); tracking/vx_abs_error ([\d.]+)", line)
+    assert match, line
+    episodes, length, vx_error = int(match[1]), float(match[2]), float(match[3])
+    assert episodes == 0 and length == 300.0, line  # nobody fell (a fall ends the episode early)
+    assert vx_error < 0.1, line

@@ -10,11 +10,14 @@ env:
   startHeight: 0.96
   resetPositionNoise: 0.1
   resetVelocityNoise: 0.1
-  reward:                    # keyword arguments of compute_locomotion_reward
+  # Keyword arguments of compute_locomotion_reward. alive 0.5 / velocity 3 (the function's defaults are 2 / 1.5):
+  # with 2 / 1.5, standing still earns 3.2 of walking's 4.5 per step and PPO stays standing (351 M env steps, H100);
+  # 0.5 / 3 walks at 1 m/s within 67 s of training (README "Humanoid", benchmarks/results/runs/Humanoid_sweep_*).
+  reward:
     target_velocity: 1.0
     target_height: 0.9
-    alive_bonus: 2.0
-    velocity_weight: 1.5
+    alive_bonus: 0.5
+    velocity_weight: 3.0
     energy_weight: 1.0e-5
     height_weight: 1.0
     angular_penalty_weight: 0.1
