@@ -31,8 +31,10 @@ class HumanoidRewardConfig:
 
     target_velocity: float = 1.0  # m/s, forward (world +x)
     target_height: float = 0.9  # m, torso frame height (0.95 standing straight)
-    alive_bonus: float = 2.0
-    velocity_weight: float = 1.5
+    # The function's 2 / 1.5 train a policy that stands still (standing earns 3.2 of walking's 4.5 per step);
+    # 0.5 / 3 walks at the target speed (README "Humanoid, 4096 envs").
+    alive_bonus: float = 0.5
+    velocity_weight: float = 3.0
     # Per (N m)^2 summed over the 21 motors. The function's default 0.01 would cost ~600 per step for the initial
     # random policy (sum of squared torques ~6e4), drowning every other term; 1e-5 makes that ~0.6.
     energy_weight: float = 1.0e-5
