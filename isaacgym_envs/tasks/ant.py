@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import mujoco
@@ -10,7 +11,36 @@ import torch
 from isaacgym_envs import ASSETS_DIR
 from isaacgym_envs.config import EnvConfig, SimConfig, TaskConfig
 from isaacgym_envs.tasks.base.vec_task import VecTask
-from isaacgym_envs.utils.rotations import euler_xyz_from_quat, normalize_angle, quat_rotate_inverse
+from isaacgym_envs.utils.rotations import quat_rotate_inverse
+
+
+def _torso_axes_matrix() -> tuple[torch.Tensor, torch.Tensor]:
+    """(bias (8,), weights (16, 8)) such that `bias + (q q^T).flatten() @ weights` gives, for a unit quaternion q =
+    (w, x, y, z), the rotation-matrix entries Ant needs, as quadratic forms of q (one matmul instead of ~60 small
+    elementwise kernels): columns [R21, R10, R22, R00, R00, R10, -R10, R00], i.e.
+    [roll numerator, yaw numerator, up projection (= roll denominator), yaw denominator, heading (x, y), the heading
+    turned by +90 degrees (-y, x)]. R00 = 1 - 2(y^2 + z^2), R10 = 2(xy + wz), R21 = 2(yz + wx), R22 = 1 - 2(x^2 + y^2).
+    """
+    w, x, y, z = range(4)
+    bias = torch.zeros(8)
+    weights = torch.zeros(4, 4, 8)
+
+    def entry(column: int, one: float, terms: list[tuple[float, int, int]]) -> None:
+        bias[column] = one
+        for coef, i, j in terms:
+            weights[i, j, column] += coef
+
+    r00 = (1.0, [(-2.0, y, y), (-2.0, z, z)])
+    r10 = (0.0, [(2.0, x, y), (2.0, w, z)])
+    entry(0, 0.0, [(2.0, y, z), (2.0, w, x)])  # R21
+    entry(1, *r10)
+    entry(2, 1.0, [(-2.0, x, x), (-2.0, y, y)])  # R22
+    entry(3, *r00)
+    entry(4, *r00)
+    entry(5, *r10)
+    entry(6, -r10[0], [(-c, i, j) for c, i, j in r10[1]])
+    entry(7, *r00)
+    return bias, weights.reshape(16, 8)
 
 
 @dataclass
@@ -98,47 +128,57 @@ class Ant(VecTask):
         self.target_pos_w = torch.tensor([cfg.env.targetDistance, 0.0, 0.0], device=dev)
         self.potentials = torch.zeros(self.num_envs, device=dev)
         self.prev_potentials = torch.zeros(self.num_envs, device=dev)
+        self._dof_scale = 2.0 / (self.dof_upper - self.dof_lower)
+        self._dof_scale_offset = -1.0 - self.dof_lower * self._dof_scale
+        self._axes_bias, self._axes_weights = (t.to(dev) for t in _torso_axes_matrix())
 
     def create_model(self) -> mujoco.MjModel:
         return mujoco.MjModel.from_xml_path(str(ASSETS_DIR / "ant.xml"))
 
-    # -- named quantities (closed forms: each small torch op is a kernel launch, the cost that dominates at 4096) --
+    # -- named quantities (few kernels: each small torch op is a launch, the cost that dominates at 4096 worlds) --
     def _to_target_xy(self) -> tuple[torch.Tensor, torch.Tensor]:
         """(N, 2) horizontal torso-to-target vector and its length (N,)."""
         to_target = self.target_pos_w[:2] - self.root_pos_w[:, :2]
-        return to_target, torch.linalg.norm(to_target, dim=-1)
+        return to_target, torch.linalg.vector_norm(to_target, dim=-1)
 
     def _potential(self) -> torch.Tensor:
         return self._to_target_xy()[1] * (-1.0 / self.dt)
 
     def _dof_pos_scaled(self) -> torch.Tensor:
-        return 2.0 * (self.dof_pos - self.dof_lower) / (self.dof_upper - self.dof_lower) - 1.0
+        """Joint positions mapped from [lower, upper] to [-1, 1]."""
+        return torch.addcmul(self._dof_scale_offset, self.dof_pos, self._dof_scale)
 
-    def _heading_and_up(self, to_target: torch.Tensor, distance: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        """Cosine between the torso's x axis and the target direction (in the ground plane), and the world z
-        component of the torso's z axis: columns x and z of the rotation matrix of `root_quat_w`.
+    def _torso_axes(self) -> torch.Tensor:
+        """(N, 8) rotation-matrix entries of the torso (see `_torso_axes_matrix`)."""
+        q = self.root_quat_w
+        return torch.addmm(self._axes_bias, (q.unsqueeze(-1) * q.unsqueeze(-2)).flatten(1), self._axes_weights)
+
+    def _heading_and_up(self, axes: torch.Tensor, to_target: torch.Tensor,
+                        distance: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        """Cosine between the torso's x axis and the target direction in the ground plane (heading_proj), the world
+        z component of the torso's z axis (up_proj), and the signed angle from the torso's x axis to the target in
+        (-pi, pi] (what IsaacGymEnvs computes as normalize_angle(atan2(target) - yaw)).
         """
-        w, x, y, z = self.root_quat_w.unbind(-1)
-        heading_x = 1.0 - 2.0 * (y * y + z * z)
-        heading_y = 2.0 * (x * y + w * z)
-        heading_proj = (heading_x * to_target[:, 0] + heading_y * to_target[:, 1]) / distance.clamp(min=1e-6)
-        up_proj = 1.0 - 2.0 * (x * x + y * y)
-        return heading_proj, up_proj
+        dot_cross = (axes[:, 4:].unflatten(1, (2, 2)) * to_target.unsqueeze(1)).sum(-1)  # (N, 2): h . t, h x t
+        heading_proj = dot_cross[:, 0] / distance.clamp(min=1e-6)
+        angle_to_target = torch.atan2(dot_cross[:, 1], dot_cross[:, 0])
+        return heading_proj, axes[:, 2], angle_to_target
 
     # -- hooks -------------------------------------------------------------------------------------------------------
     def compute_observations(self) -> None:
         to_target, distance = self._to_target_xy()
-        heading_proj, up_proj = self._heading_and_up(to_target, distance)
-        roll, _, yaw = euler_xyz_from_quat(self.root_quat_w)
-        angle_to_target = normalize_angle(torch.atan2(to_target[:, 1], to_target[:, 0]) - yaw)
+        axes = self._torso_axes()
+        heading_proj, up_proj, angle_to_target = self._heading_and_up(axes, to_target, distance)
+        # IsaacGym's get_euler_xyz roll and yaw, each in [0, 2 pi): atan2 of (R21, R22) and (R10, R00).
+        roll_yaw = torch.atan2(axes[:, :2], axes[:, 2:4]).remainder_(2.0 * math.pi)
         cfg = self.env_cfg
         torch.cat(
             [
                 self.root_pos_w[:, 2:3],
                 quat_rotate_inverse(self.root_quat_w, self.root_lin_vel_w),
                 self.root_ang_vel_b,
-                yaw.unsqueeze(-1),
-                roll.unsqueeze(-1),
+                roll_yaw[:, 1:2],
+                roll_yaw[:, 0:1],
                 angle_to_target.unsqueeze(-1),
                 up_proj.unsqueeze(-1),
                 heading_proj.unsqueeze(-1),
@@ -155,7 +195,7 @@ class Ant(VecTask):
         self.prev_potentials.copy_(self.potentials)
         to_target, distance = self._to_target_xy()
         torch.mul(distance, -1.0 / self.dt, out=self.potentials)
-        heading_proj, up_proj = self._heading_and_up(to_target, distance)
+        heading_proj, up_proj, _ = self._heading_and_up(self._torso_axes(), to_target, distance)
         self.reward_terms, terminated = ant_reward(
             self.potentials - self.prev_potentials,
             up_proj,
