@@ -1,5 +1,5 @@
 """Ant's observations and reward inputs against IsaacGymEnvs' formulas (Euler angles, heading and up projections),
-for random, non-trivial torso poses: the task computes them as quadratic forms of the quaternion in one matmul."""
+for random, non-trivial torso poses: the task computes them as quadratic forms of the quaternion in a few kernels."""
 
 from __future__ import annotations
 

@@ -16,8 +16,8 @@ from isaacgym_envs.utils.rotations import quat_rotate_inverse
 
 def _torso_axes_matrix() -> tuple[torch.Tensor, torch.Tensor]:
     """(bias (8,), weights (16, 8)) such that `bias + (q q^T).flatten() @ weights` gives, for a unit quaternion q =
-    (w, x, y, z), the rotation-matrix entries Ant needs, as quadratic forms of q (one matmul instead of ~60 small
-    elementwise kernels): columns [R21, R10, R22, R00, R00, R10, -R10, R00], i.e.
+    (w, x, y, z), the rotation-matrix entries Ant needs, as quadratic forms of q (a few kernels instead of ~60
+    small elementwise ones): columns [R21, R10, R22, R00, R00, R10, -R10, R00], i.e.
     [roll numerator, yaw numerator, up projection (= roll denominator), yaw denominator, heading (x, y), the heading
     turned by +90 degrees (-y, x)]. R00 = 1 - 2(y^2 + z^2), R10 = 2(xy + wz), R21 = 2(yz + wx), R22 = 1 - 2(x^2 + y^2).
     """
@@ -149,9 +149,13 @@ class Ant(VecTask):
         return torch.addcmul(self._dof_scale_offset, self.dof_pos, self._dof_scale)
 
     def _torso_axes(self) -> torch.Tensor:
-        """(N, 8) rotation-matrix entries of the torso (see `_torso_axes_matrix`)."""
+        """(N, 8) rotation-matrix entries of the torso (see `_torso_axes_matrix`).
+
+        Multiply-and-sum rather than a matmul: rl_games turns on TF32 matmuls, which would round these to ~1e-3.
+        """
         q = self.root_quat_w
-        return torch.addmm(self._axes_bias, (q.unsqueeze(-1) * q.unsqueeze(-2)).flatten(1), self._axes_weights)
+        products = (q.unsqueeze(-1) * q.unsqueeze(-2)).flatten(1)  # (N, 16)
+        return (products.unsqueeze(-1) * self._axes_weights).sum(1) + self._axes_bias
 
     def _heading_and_up(self, axes: torch.Tensor, to_target: torch.Tensor,
                         distance: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
