@@ -5,12 +5,13 @@ from __future__ import annotations
 import copy
 import json
 import os
+import time
 from collections.abc import Callable
 from typing import Any
 
 import torch
 from rl_games.algos_torch import a2c_continuous
-from rl_games.common import env_configurations, vecenv
+from rl_games.common import a2c_common, env_configurations, vecenv
 from rl_games.common.algo_observer import AlgoObserver
 from rl_games.torch_runner import Runner
 
@@ -133,13 +134,104 @@ def gpu_memory_scalars(device: torch.device) -> dict[str, float]:
 
 
 class A2CAgent(a2c_continuous.A2CAgent):
-    """rl_games' PPO agent with atomic checkpoint writes and the task's identity stored beside the weights."""
+    """rl_games' PPO agent with atomic checkpoint writes, the task's identity stored beside the weights, and a
+    rollout without a host sync per step."""
 
     def save(self, fn: str) -> None:
         state = self.get_full_state_weights()
         task = self.vec_env.task
         state["task_info"] = {"name": task.cfg.name, "num_obs": task.num_obs, "num_actions": task.num_actions}
         atomic_torch_save(state, fn + ".pth")
+
+    def play_steps(self):
+        """rl_games 1.6.5's `play_steps`, except for the episode statistics.
+
+        The original calls `dones.nonzero()` every step to update the finished-episode means. That is a host sync,
+        so the CPU waits for the GPU at every step instead of queueing the next policy inference while the
+        simulator runs. Here each step only copies the running returns, lengths and dones into a (horizon, N)
+        record on the device. `_update_episode_means` replays the record into the same meters, step by step, once
+        per rollout. The meters end up exactly as the original leaves them (tested).
+
+        Falls back to the original where the shortcut does not apply: action masks, several agents per env, or an
+        observer that reads `process_infos` (ours do not).
+        """
+        if self.use_action_masks or self.num_agents != 1 or _reads_process_infos(self.algo_observer):
+            return super().play_steps()
+        record = self._episode_record()
+        step_time = 0.0
+        for n in range(self.horizon_length):
+            res_dict = self.get_action_values(self.obs)
+            self.experience_buffer.update_data("obses", n, self.obs["obs"])
+            self.experience_buffer.update_data("dones", n, self.dones)
+            for k in self.update_list:
+                self.experience_buffer.update_data(k, n, res_dict[k])
+            if self.has_central_value:
+                self.experience_buffer.update_data("states", n, self.obs["states"])
+
+            step_time_start = time.perf_counter()
+            self.obs, rewards, self.dones, infos = self.env_step(res_dict["actions"])
+            step_time += time.perf_counter() - step_time_start
+
+            shaped_rewards = self.rewards_shaper(rewards)
+            if self.value_bootstrap and "time_outs" in infos:
+                time_outs = self.cast_obs(infos["time_outs"]).unsqueeze(1).float()
+                shaped_rewards.add_(self.gamma * res_dict["values"] * time_outs)
+            self.experience_buffer.update_data("rewards", n, shaped_rewards)
+
+            self.current_rewards.add_(rewards)
+            self.current_shaped_rewards.add_(shaped_rewards)
+            self.current_lengths.add_(1)
+            for buffer, values in zip(record, (self.dones, self.current_rewards, self.current_shaped_rewards,
+                                               self.current_lengths)):
+                buffer[n].copy_(values)
+
+            not_dones_unsq = (1.0 - self.dones.float()).unsqueeze(1)
+            self.current_rewards.mul_(not_dones_unsq)
+            self.current_shaped_rewards.mul_(not_dones_unsq)
+            self.current_lengths.mul_(not_dones_unsq.squeeze(1))
+        self._update_episode_means(record)
+
+        last_values = self.get_values(self.obs)
+        fdones = self.dones.float()
+        mb_fdones = self.experience_buffer.tensor_dict["dones"].float()
+        mb_values = self.experience_buffer.tensor_dict["values"]
+        mb_rewards = self.experience_buffer.tensor_dict["rewards"]
+        mb_advs = self.discount_values(fdones, last_values, mb_fdones, mb_values, mb_rewards)
+        mb_returns = mb_advs + mb_values
+
+        batch_dict = self.experience_buffer.get_transformed_list(a2c_common.swap_and_flatten01, self.tensor_list)
+        batch_dict["returns"] = a2c_common.swap_and_flatten01(mb_returns)
+        batch_dict["played_frames"] = self.batch_size
+        batch_dict["step_time"] = step_time
+        return batch_dict
+
+    def _episode_record(self) -> tuple[torch.Tensor, ...]:
+        """(horizon, N) dones, returns, shaped returns and lengths of every step, allocated once."""
+        if getattr(self, "_record", None) is None:
+            horizon, dev = self.horizon_length, self.ppo_device
+            self._record = (torch.zeros(horizon, self.num_actors, dtype=torch.bool, device=dev),
+                            *(torch.zeros(horizon, *t.shape, dtype=t.dtype, device=dev) for t in (
+                                self.current_rewards, self.current_shaped_rewards, self.current_lengths)))
+        return self._record
+
+    def _update_episode_means(self, record: tuple[torch.Tensor, ...]) -> None:
+        """Feed the episodes that ended during the rollout to rl_games' meters, one step's batch at a time in step
+        order, shaped as the original's `current_rewards[dones.nonzero()]`. Two host syncs per rollout."""
+        dones, returns, shaped, lengths = record
+        per_step = dones.sum(1).tolist()
+        if not any(per_step):
+            return
+        index = dones.flatten().nonzero().squeeze(1)
+        for meter, values in ((self.game_rewards, returns), (self.game_shaped_rewards, shaped),
+                              (self.game_lengths, lengths)):
+            ended = values.flatten(0, 1).index_select(0, index).unsqueeze(1)
+            for chunk in ended.split(per_step):
+                meter.update(chunk)
+
+
+def _reads_process_infos(observer: AlgoObserver) -> bool:
+    """Whether `observer` overrides AlgoObserver.process_infos (which needs each step's done indices)."""
+    return type(observer).process_infos is not AlgoObserver.process_infos
 
 
 def derive_minibatch_size(num_envs: int, horizon_length: int, minibatch_size: Any, num_minibatches: int) -> int:
