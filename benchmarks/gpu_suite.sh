@@ -19,11 +19,12 @@ for part in $parts; do
       step python benchmarks/step_variants.py task=Ant num_envs=4096 variants=default,eager,whole,compile,compile_whole out="$out"
       step python benchmarks/throughput.py task=Ant num_envs=4096,16384 epochs=6 out="$out"
       step python benchmarks/train_variants.py task=Ant num_envs=4096 epochs=6 \
-        variants=default,torch_compile,mixed_precision,compile_step,whole_step out="$out" ;;
+        variants=default,rl_games_rollout,torch_compile,mixed_precision,compile_step,whole_step out="$out" ;;
     humanoid)
       step python benchmarks/step_variants.py task=Humanoid num_envs=4096 \
         variants=default,randomize,deterministic,deterministic_eager,whole,compile out="$out"
-      step python benchmarks/throughput.py task=Humanoid num_envs=4096 epochs=6 out="$out" ;;
+      step python benchmarks/throughput.py task=Humanoid num_envs=4096 epochs=6 out="$out"
+      step python benchmarks/train_variants.py task=Humanoid num_envs=4096 epochs=6 variants=default,rl_games_rollout out="$out" ;;
     shadowhand)
       step python benchmarks/throughput.py task=ShadowHand num_envs=16384 epochs=6 out="$out"
       step python benchmarks/step_variants.py task=ShadowHand num_envs=16384 variants=default,compile out="$out" ;;
@@ -31,4 +32,4 @@ for part in $parts; do
   esac
 done
 echo "== $(( $(date +%s) - start )) s: done" | tee -a "$log"
-grep -E "^ *(step [0-9]|[A-Za-z]+: step graph mode|default|eager|whole|compile|randomize|deterministic|torch_compile|mixed)| 4096 | 16384 |MuJoCo C|first env" "$log"
+grep -E "^ *(step [0-9]|[A-Za-z]+: step graph mode|default|eager|whole|compile|randomize|deterministic|torch_compile|mixed|rl_games_rollout)| 4096 | 16384 |MuJoCo C|first env" "$log"

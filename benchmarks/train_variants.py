@@ -1,7 +1,7 @@
 """What each training option costs: rl_games PPO env steps/s ('fps total') for option variants of one task.
 
     python benchmarks/train_variants.py task=Ant num_envs=4096 [epochs=10]
-        [variants=default,torch_compile,mixed_precision,compile_step]
+        [variants=default,torch_compile,mixed_precision,compile_step,whole_step,compile_whole,rl_games_rollout]
 
 Each variant is one `train.py` run (a fresh process) with the overrides in VARIANTS; the rate is the median over
 the epochs after the first (which includes graph capture and compilation). Writes JSON to
@@ -27,6 +27,8 @@ VARIANTS = {
     "compile_step": ("task.sim.compile_step=true",),  # torch.compile the task's torch work around the physics
     "whole_step": ("task.sim.whole_step_graph=true",),
     "compile_whole": ("task.sim.compile_step=true", "task.sim.whole_step_graph=true"),
+    # rl_games' own rollout, with its host sync per step (dones.nonzero()): what our sync-free rollout buys.
+    "rl_games_rollout": ("train.params.config.sync_free_rollout=false",),
 }
 
 

@@ -6,6 +6,7 @@ from __future__ import annotations
 import torch
 from hydra import compose, initialize_config_dir
 from rl_games.algos_torch import a2c_continuous
+from rl_games.common import a2c_common
 
 from isaacgym_envs.config import validate_config
 from isaacgym_envs.launch import run
@@ -20,16 +21,19 @@ OVERRIDES = ["task=Cartpole", "num_envs=16", "max_iterations=6", "sim_device=cpu
              "task.env.episodeLength=40", "train.params.config.save_best_after=1"]
 
 
-def _train(run_dir: str):
+def _train(run_dir: str, *overrides: str):
     with initialize_config_dir(config_dir=str(ROOT / "cfg"), version_base="1.3"):
-        cfg = compose(config_name="config", overrides=OVERRIDES)
+        cfg = compose(config_name="config", overrides=[*OVERRIDES, *overrides])
     return run(validate_config(cfg), run_dir)
 
 
 def test_rollout_trains_exactly_like_rl_games(tmp_path, monkeypatch):
     ours = _train(str(tmp_path / "ours"))
-    monkeypatch.setattr(A2CAgent, "play_steps", a2c_continuous.A2CAgent.play_steps)
-    original = _train(str(tmp_path / "original"))
+    played = []
+    monkeypatch.setattr(a2c_continuous.A2CAgent, "play_steps",
+                        lambda self: played.append(1) or a2c_common.A2CBase.play_steps(self))
+    original = _train(str(tmp_path / "original"), "train.params.config.sync_free_rollout=false")
+    assert len(played) == 6  # the switch gave rl_games' own rollout, once per epoch
     keys = ("episode/reward_mean", "episode/length_mean")
     assert all(key in row for row in ours.history for key in keys)  # episodes ended in every epoch
     for mine, theirs in zip(ours.history, original.history, strict=True):

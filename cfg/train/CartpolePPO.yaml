@@ -30,6 +30,7 @@ params:
     ppo: true
     mixed_precision: false
     torch_compile: false
+    sync_free_rollout: true   # ours: episode statistics without a host sync per step (false: rl_games' own rollout)
     normalize_input: true
     normalize_value: true
     value_bootstrap: true

@@ -152,10 +152,11 @@ class A2CAgent(a2c_continuous.A2CAgent):
         record on the device. `_update_episode_means` replays the record into the same meters, step by step, once
         per rollout. The meters end up exactly as the original leaves them (tested).
 
-        Falls back to the original where the shortcut does not apply: action masks, several agents per env, or an
-        observer that reads `process_infos` (ours do not).
+        Falls back to the original with `train.params.config.sync_free_rollout=false`, and where the shortcut does
+        not apply: action masks, several agents per env, or an observer that reads `process_infos` (ours do not).
         """
-        if self.use_action_masks or self.num_agents != 1 or _reads_process_infos(self.algo_observer):
+        if (not self.config.get("sync_free_rollout", True) or self.use_action_masks or self.num_agents != 1
+                or _reads_process_infos(self.algo_observer)):
             return super().play_steps()
         record = self._episode_record()
         step_time = 0.0
