@@ -19,7 +19,10 @@ for part in $parts; do
       step python benchmarks/step_variants.py task=Ant num_envs=4096 variants=default,eager,whole,compile,compile_whole out="$out"
       step python benchmarks/throughput.py task=Ant num_envs=4096,16384 epochs=6 out="$out"
       step python benchmarks/train_variants.py task=Ant num_envs=4096 epochs=6 \
-        variants=default,rl_games_rollout,torch_compile,mixed_precision,compile_step,whole_step out="$out" ;;
+        variants=default,rl_games_rollout,torch_compile,mixed_precision,compile_step,whole_step out="$out"
+      step python benchmarks/profile_training.py task=Ant num_envs=4096 out="$out"
+      step python benchmarks/profile_training.py task=Ant num_envs=4096 out="$out/rl_games_rollout" \
+        overrides="train.params.config.sync_free_rollout=false" ;;
     humanoid)
       step python benchmarks/step_variants.py task=Humanoid num_envs=4096 \
         variants=default,randomize,deterministic,deterministic_eager,whole,compile out="$out"
@@ -32,4 +35,4 @@ for part in $parts; do
   esac
 done
 echo "== $(( $(date +%s) - start )) s: done" | tee -a "$log"
-grep -E "^ *(step [0-9]|[A-Za-z]+: step graph mode|default|eager|whole|compile|randomize|deterministic|torch_compile|mixed|rl_games_rollout)| 4096 | 16384 |MuJoCo C|first env" "$log"
+grep -E "^ *[0-9]+ +[0-9.]+ +[0-9.]+ +[0-9.]+ +[0-9n]|host syncs by|^ *(step [0-9]|[A-Za-z]+: step graph mode|default|eager|whole|compile|randomize|deterministic|torch_compile|mixed|rl_games_rollout)| 4096 | 16384 |MuJoCo C|first env" "$log"

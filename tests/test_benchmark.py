@@ -70,3 +70,17 @@ def test_count_step_ops_reports_each_task():
     proc = run_script("count_step_ops.py", "tasks=Cartpole", "num_envs=4")
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert "Cartpole (randomize=0): 2 ops before the physics," in proc.stdout
+
+
+def test_profile_training_reports_rollout_and_update_time(tmp_path):
+    proc = run_script("profile_training.py", "task=Cartpole", "num_envs=8", "warmup=1", "epochs=2", "device=cpu",
+                      f"out={tmp_path}")
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    (path,) = tmp_path.glob("Cartpole_*_profile.json")
+    result = json.loads(path.read_text())
+    assert [row["epoch"] for row in result["epochs"]] == [2, 3]  # the warm-up epoch is not profiled
+    for row in result["epochs"]:
+        assert 0 < row["play_s"] < row["epoch_s"] and row["update_s"] > 0
+        assert row["play_syncs"] is None  # counted on CUDA only
+    assert any(op["op"] == "aten::addmm" for op in result["top_host_ops"])  # the policy's layers were profiled
+    assert list(tmp_path.glob("Cartpole_*_trace.json"))
