@@ -66,8 +66,9 @@ class EpochProfiler:
         sites = [f"{Path(w.filename).name}:{w.lineno}" for w in caught if "synchroniz" in str(w.message)]
         return result, sites
 
-    def install(self, monkeypatch_target=A2CAgent) -> None:
-        real_train_epoch, real_play_steps = monkeypatch_target.train_epoch, monkeypatch_target.play_steps
+    def install(self) -> None:
+        """Replace A2CAgent's methods in this process (this script trains once, then exits)."""
+        real_train_epoch, real_play_steps = A2CAgent.train_epoch, A2CAgent.play_steps
         me = self
 
         def play_steps(agent):
@@ -79,10 +80,9 @@ class EpochProfiler:
 
         def train_epoch(agent):
             profiled = me.warmup <= me._epoch < me.warmup + me.epochs
-            if profiled and me._epoch == me.warmup:
-                me._synchronize()
-                me.profiler.start()
             me._synchronize()
+            if profiled and me._epoch == me.warmup:
+                me.profiler.start()
             start = time.perf_counter()
             result, update_sites = me._counting_syncs(real_train_epoch, agent)  # the rollout's syncs are not here
             me._synchronize()
@@ -101,8 +101,8 @@ class EpochProfiler:
             me._epoch += 1
             return result
 
-        monkeypatch_target.train_epoch = train_epoch
-        monkeypatch_target.play_steps = play_steps
+        A2CAgent.train_epoch = train_epoch
+        A2CAgent.play_steps = play_steps
 
 
 def top_ops(prof, sort_by: str, limit: int = 15) -> list[dict]:
