@@ -27,6 +27,8 @@ import numpy as np  # noqa: E402
 import torch  # noqa: E402
 import warp as wp  # noqa: E402
 
+T_IMPORTED = time.perf_counter()
+
 
 def parse_args(argv: list[str], defaults: dict[str, str] | None = None) -> dict:
     """key=value arguments over `defaults` (this script's when None); an unknown key exits with the allowed ones."""
@@ -169,18 +171,25 @@ def main() -> None:
     steps, epochs = int(args["steps"]), int(args["epochs"])
     rows = []
     first_step_s = None
+    start_breakdown = {}
     for num_envs in sizes:
         if device.startswith("cuda"):
             torch.cuda.reset_peak_memory_stats()
         mem_before = torch.cuda.memory_allocated() if device.startswith("cuda") else 0
         free_before = torch.cuda.mem_get_info()[0] if device.startswith("cuda") else 0
+        t_build = time.perf_counter()
         task = make_task(args["task"], num_envs, device)
         if first_step_s is None:
+            t_built = time.perf_counter()
             task.reset()
             task.step(torch.zeros(task.num_envs, task.num_actions, device=device))
             if device.startswith("cuda"):
                 torch.cuda.synchronize()
             first_step_s = time.perf_counter() - T_PROCESS_START
+            # Where the start goes: module imports, building the task (model upload, Warp module loads), first step
+            # (graph capture and the kernels' first launches).
+            start_breakdown = {"imports_s": T_IMPORTED - T_PROCESS_START, "build_task_s": t_built - t_build,
+                               "first_step_s": T_PROCESS_START + first_step_s - t_built}
         used = (free_before - torch.cuda.mem_get_info()[0]) if device.startswith("cuda") else 0
         raw = raw_sim_rate(task, steps, device) / task.sim.substeps
         stepped = vec_task_rate(task, steps, device)
@@ -207,6 +216,7 @@ def main() -> None:
         "versions": {"mujoco": mujoco.__version__, "mujoco_warp": mjw.__version__, "warp": wp.__version__,
                      "torch": torch.__version__, "python": platform.python_version()},
         "time_to_first_env_step_s": first_step_s,
+        "start_breakdown_s": start_breakdown,
         "mujoco_c": {"threads": threads, "physics_steps_per_s": cpu_rate,
                      "env_steps_per_s": cpu_rate / rows[0]["substeps"]},
         "rows": rows,
@@ -230,7 +240,9 @@ def print_table(result: dict) -> None:
     c = result["mujoco_c"]
     print(f"MuJoCo C rollout, {c['threads']} threads: {c['env_steps_per_s']:,.0f} env steps/s "
           f"({c['physics_steps_per_s']:,.0f} physics steps/s)")
-    print(f"process start to first env step: {result['time_to_first_env_step_s']:.1f} s")
+    parts = ", ".join(f"{k.removesuffix('_s').replace('_', ' ')} {v:.1f} s"
+                      for k, v in result.get("start_breakdown_s", {}).items())
+    print(f"process start to first env step: {result['time_to_first_env_step_s']:.1f} s ({parts})")
 
 
 if __name__ == "__main__":
