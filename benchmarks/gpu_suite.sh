@@ -1,6 +1,6 @@
 #!/bin/bash
-# The GPU measurements still open, in one go (about 9 minutes on an H100 with a cold kernel cache; run it where
-# `python` has the project's requirements). Results land in $1 (default benchmarks/results), logs in $1/suite.log.
+# The GPU measurements still open, in one go, those that decide defaults first (about 15 minutes on an H100 with a
+# cold kernel cache; run it where `python` has the project's requirements). Results land in $1 (default benchmarks/results), logs in $1/suite.log.
 #
 #     bash benchmarks/gpu_suite.sh [out_dir] [ant|humanoid|shadowhand ...]
 set -u
@@ -14,20 +14,19 @@ step() { echo "== $(( $(date +%s) - start )) s: $*" | tee -a "$log"; timeout 300
 for part in $parts; do
   case $part in
     ant)
-      step python benchmarks/check_step_graph.py task=Ant num_envs=1024 steps=30 whole=1
-      step python benchmarks/check_step_graph.py task=Ant num_envs=1024 steps=30 compile=1
       step python benchmarks/step_variants.py task=Ant num_envs=4096 variants=default,eager,whole,compile,compile_whole out="$out"
-      step python benchmarks/throughput.py task=Ant num_envs=4096,16384 epochs=6 out="$out"
       step python benchmarks/train_variants.py task=Ant num_envs=4096 epochs=6 \
         variants=default,rl_games_rollout,torch_compile,mixed_precision,compile_step,whole_step out="$out"
+      step python benchmarks/throughput.py task=Ant num_envs=4096,16384 epochs=6 out="$out"
+      step python benchmarks/check_step_graph.py task=Ant num_envs=1024 steps=30 whole=1
+      step python benchmarks/check_step_graph.py task=Ant num_envs=1024 steps=30 compile=1
       step python benchmarks/profile_training.py task=Ant num_envs=4096 out="$out"
       step python benchmarks/profile_training.py task=Ant num_envs=4096 out="$out/rl_games_rollout" \
         overrides="train.params.config.sync_free_rollout=false" ;;
     humanoid)
-      step python benchmarks/step_variants.py task=Humanoid num_envs=4096 \
-        variants=default,randomize,deterministic,deterministic_eager,whole,compile out="$out"
-      step python benchmarks/throughput.py task=Humanoid num_envs=4096 epochs=6 out="$out"
-      step python benchmarks/train_variants.py task=Humanoid num_envs=4096 epochs=6 variants=default,rl_games_rollout out="$out" ;;
+      step python benchmarks/step_variants.py task=Humanoid num_envs=4096 variants=default,whole,compile out="$out"
+      step python benchmarks/train_variants.py task=Humanoid num_envs=4096 epochs=6 variants=default,rl_games_rollout out="$out"
+      step python benchmarks/throughput.py task=Humanoid num_envs=4096 epochs=6 out="$out" ;;
     shadowhand)
       step python benchmarks/throughput.py task=ShadowHand num_envs=16384 epochs=6 out="$out"
       step python benchmarks/step_variants.py task=ShadowHand num_envs=16384 variants=default,compile out="$out" ;;
