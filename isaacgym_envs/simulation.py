@@ -214,7 +214,6 @@ class Simulation:
         elif self.refresh == "forward":
             mjw.forward(m, d)
 
-    @torch.compiler.disable
     def step(self) -> None:
         """Advance all worlds by `substeps` physics steps (one launch when graph-captured)."""
         with wp.ScopedDevice(self.wp_device):
@@ -254,13 +253,11 @@ class Simulation:
                 gc.enable()
         self._graph = capture.graph
 
-    @torch.compiler.disable
     def forward(self) -> None:
         """Recompute derived quantities (kinematics, sensors) from qpos/qvel for every world."""
         with wp.ScopedDevice(self.wp_device):
             mjw.forward(self.model, self.data)
 
-    @torch.compiler.disable  # a Warp launch: `sim.compile_step` compiles the torch code around it, not this
     def reset_worlds(self, mask: torch.Tensor) -> None:
         """Reset the worlds where `mask` (num_worlds,) is True to the model defaults (qpos0, zero velocity, ...).
 

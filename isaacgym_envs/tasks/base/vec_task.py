@@ -126,6 +126,9 @@ class VecTask:
         if cfg.sim.compile_step:  # fuse the many small torch ops around the physics; the first step compiles
             self._pre_body = torch.compile(self._pre_body, dynamic=False)
             self._post_body = torch.compile(self._post_body, dynamic=False)
+            # The resets are a Warp launch that dynamo must not trace. Marked here, not with a decorator, so that
+            # tasks which never compile skip importing torch._dynamo (1-2 s of start-up).
+            self.sim.reset_worlds = torch.compiler.disable(self.sim.reset_worlds)
         # Domain randomization (`task.randomize`): None when off, so the plain step does no extra work.
         self.randomizer = randomization.Randomizer(self) if cfg.randomize else None
 
