@@ -1,7 +1,7 @@
 """What each training option costs: rl_games PPO env steps/s ('fps total') for option variants of one task.
 
     python benchmarks/train_variants.py task=Ant num_envs=4096 [epochs=10]
-        [variants=default,torch_compile,mixed_precision,compile_step,whole_step,compile_whole,rl_games_rollout]
+        [variants=default,torch_compile,torch_compile_graphs,mixed_precision,compile_step,whole_step,compile_whole,rl_games_rollout]
 
 Each variant is one `train.py` run (a fresh process) with the overrides in VARIANTS; the rate is the median over
 the epochs after the first (which includes graph capture and compilation). Writes JSON to
@@ -23,6 +23,8 @@ from throughput import ROOT, card_name, commit, parse_args, training_rate, write
 VARIANTS = {
     "default": (),
     "torch_compile": ("train.params.config.torch_compile=true",),  # rl_games compiles the policy/value model
+    # ... and replays it as CUDA graphs (torch.compile's mode="reduce-overhead"): fewer launches per policy call.
+    "torch_compile_graphs": ("train.params.config.torch_compile=reduce-overhead",),
     "mixed_precision": ("train.params.config.mixed_precision=true",),
     "compile_step": ("task.sim.compile_step=true",),  # torch.compile the task's torch work around the physics
     "whole_step": ("task.sim.whole_step_graph=true",),
