@@ -1,10 +1,10 @@
 #!/bin/bash
-# The GPU measurements still open, in one go, those that decide defaults first (about 15 minutes on an H100 with a
-# cold kernel cache; run it where `python` has the project's requirements). Results land in $1 (default benchmarks/results), logs in $1/suite.log.
+# The GPU measurements still open, in one go, those that decide defaults first (run it where `python` has the
+# project's requirements). Results land in $1 (default benchmarks/results), logs in $1/suite.log.
 #
 #     bash benchmarks/gpu_suite.sh [out_dir] [quick|ant|humanoid|shadowhand ...]
 #
-# `quick` (about 6 minutes, cold cache) is for a short lease: the Ant PPO rate with and without the sync-free rollout,
+# `quick` is the shortest useful run, for a short lease: the Ant PPO rate with and without the sync-free rollout,
 # the Ant step variants that could become defaults, and Ant's raw-vs-VecTask and start-up figures.
 set -u
 out=${1:-benchmarks/results}

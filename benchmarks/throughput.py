@@ -185,11 +185,12 @@ def main() -> None:
             task.step(torch.zeros(task.num_envs, task.num_actions, device=device))
             if device.startswith("cuda"):
                 torch.cuda.synchronize()
-            first_step_s = time.perf_counter() - T_PROCESS_START
+            t_stepped = time.perf_counter()
+            first_step_s = t_stepped - T_PROCESS_START
             # Where the start goes: module imports, building the task (model upload, Warp module loads), first step
             # (graph capture and the kernels' first launches).
             start_breakdown = {"imports_s": T_IMPORTED - T_PROCESS_START, "build_task_s": t_built - t_build,
-                               "first_step_s": T_PROCESS_START + first_step_s - t_built}
+                               "first_step_s": t_stepped - t_built}
         used = (free_before - torch.cuda.mem_get_info()[0]) if device.startswith("cuda") else 0
         raw = raw_sim_rate(task, steps, device) / task.sim.substeps
         stepped = vec_task_rate(task, steps, device)

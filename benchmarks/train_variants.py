@@ -1,7 +1,8 @@
 """What each training option costs: rl_games PPO env steps/s ('fps total') for option variants of one task.
 
     python benchmarks/train_variants.py task=Ant num_envs=4096 [epochs=10]
-        [variants=default,torch_compile,torch_compile_graphs,mixed_precision,compile_step,whole_step,compile_whole,rl_games_rollout]
+        [variants=default,torch_compile,torch_compile_graphs,mixed_precision,compile_step,whole_step,compile_whole,
+                  rl_games_rollout]
 
 Each variant is one `train.py` run (a fresh process) with the overrides in VARIANTS; the rate is the median over
 the epochs after the first (which includes graph capture and compilation). Writes JSON to
