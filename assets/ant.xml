@@ -1,13 +1,15 @@
-<!-- Quadruped "ant" written for this project: a spherical torso on a free joint and four two-segment legs,
-     8 actuated hinges (hip about the torso's z axis, ankle lifting the shin). Only legs and torso touch the
-     floor (no self-collision), which keeps the contact count low. Foot sites carry 6-axis force/torque sensors
+<!-- Quadruped "ant" with the geometry, joints, gears and joint/contact parameters of IsaacGymEnvs' nv_ant.xml
+     (joint armature 0.01, damping 0.1, geom friction 1.5): a spherical torso on a free joint and four two-segment
+     legs, 8 actuated hinges (hip about the torso's z axis, ankle lifting the shin). An earlier version used
+     gymnasium Ant's armature 1 / damping 1 with IsaacGymEnvs' gear 15, a leg 100x more sluggish than either.
+     Only legs and torso touch the floor (no self-collision), which keeps the contact count low. Foot sites carry 6-axis force/torque sensors
      (IsaacGymEnvs Ant observes these). -->
 <mujoco model="ant">
   <compiler angle="degree" inertiafromgeom="true" autolimits="true"/>
   <option integrator="implicitfast" solver="Newton" iterations="4" ls_iterations="8" cone="pyramidal"/>
   <default>
-    <joint armature="1" damping="1" limited="true"/>
-    <geom type="capsule" size="0.08" condim="3" density="5.0" friction="1 0.5 0.5" margin="0.01"
+    <joint armature="0.01" damping="0.1" limited="true"/>
+    <geom type="capsule" size="0.08" condim="3" density="5.0" friction="1.5 0.1 0.1" margin="0.01"
           contype="1" conaffinity="0" rgba="0.8 0.6 0.4 1"/>
     <motor ctrlrange="-1 1" ctrllimited="true" gear="15"/>
   </default>

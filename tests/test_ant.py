@@ -1,5 +1,6 @@
-"""Ant's observations and reward inputs against IsaacGymEnvs' formulas (Euler angles, heading and up projections),
-for random, non-trivial torso poses: the task computes them as quadratic forms of the quaternion in a few kernels."""
+"""Ant's observations and reward against IsaacGymEnvs' formulas written out (compute_rot, compute_heading_and_up,
+get_euler_xyz, compute_ant_reward), for random, non-trivial torso poses: the task computes them as quadratic forms of
+the quaternion in a few kernels. The one deliberate difference (angle_to_target) is checked as such."""
 
 from __future__ import annotations
 
@@ -30,6 +31,9 @@ def _reference(task) -> dict[str, torch.Tensor]:
         "up_proj": 1.0 - 2.0 * (x * x + y * y),
         "roll": roll,
         "yaw": yaw,
+        # IsaacGymEnvs' compute_rot, literally: the z and x components of (target - torso), yaw in [0, 2 pi), no wrap.
+        "angle_to_target_isaacgymenvs": torch.atan2(0.0 - task.root_pos_w[:, 2], to_target[:, 0]) - yaw,
+        # Isaac Lab's (ours): the ground-plane angle, wrapped to [-pi, pi].
         "angle_to_target": normalize_angle(torch.atan2(to_target[:, 1], to_target[:, 0]) - yaw),
         "dof_pos_scaled": 2.0 * (task.dof_pos - task.dof_lower) / (task.dof_upper - task.dof_lower) - 1.0,
     }
@@ -51,6 +55,47 @@ def test_observations_match_isaacgymenvs_formulas(ant):
         torch.testing.assert_close(obs[:, 11], ref["heading_proj"], atol=1e-5, rtol=0)
         torch.testing.assert_close(obs[:, 12:20], ref["dof_pos_scaled"], atol=1e-5, rtol=0)
         assert obs[:, 7:9].min() >= 0.0 and obs[:, 7:9].max() < 2.0 * math.pi
+        assert obs[:, 9].abs().max() <= math.pi + 1e-6
+
+
+def test_angle_to_target_differs_from_isaacgymenvs_by_whole_turns_only(ant):
+    """Ours is IsaacGymEnvs' value wrapped to (-pi, pi], up to the torso's offset from the target line / 1000 m."""
+    generator = torch.Generator().manual_seed(5)
+    _random_torso_state(ant, generator)
+    ant.compute_observations()
+    ref = _reference(ant)
+    theirs = ref["angle_to_target_isaacgymenvs"]
+    turns = ((ant.obs_buf[:, 9] - theirs) / (2.0 * math.pi)).round()
+    offset = ant.root_pos_w[:, 1:3].abs().sum(-1) / (ant.target_pos_w[0] - ant.root_pos_w[:, 0])  # rad, bound
+    residual = (ant.obs_buf[:, 9] - theirs - 2.0 * math.pi * turns).abs()
+    assert (residual <= offset + 1e-5).all(), (residual, offset)
+    assert (turns != 0).any()  # theirs leaves (-pi, pi] for some poses: the jump ours removes
+
+
+def test_reward_matches_isaacgymenvs_compute_ant_reward(ant):
+    """compute_ant_reward written out on our observation buffer; joints at the upper limit only, as IsaacGymEnvs."""
+    generator = torch.Generator().manual_seed(6)
+    _random_torso_state(ant, generator)
+    ant.dof_pos.copy_(torch.where(torch.rand(ant.num_envs, 8, generator=generator) < 0.3,
+                                  torch.where(torch.rand(ant.num_envs, 8, generator=generator) < 0.5,
+                                              ant.dof_upper, ant.dof_lower), ant.dof_pos))
+    ant.actions.copy_(torch.rand(ant.num_envs, 8, generator=generator) * 2.0 - 1.0)
+    ant.compute_observations()
+    potentials = ant.potentials.clone()
+    ant.compute_reward()
+    obs, cfg = ant.obs_buf, ant.env_cfg
+    heading = torch.where(obs[:, 11] > 0.8, cfg.headingWeight, cfg.headingWeight * obs[:, 11] / 0.8)
+    up = torch.where(obs[:, 10] > 0.93, cfg.upWeight, 0.0)
+    actions_cost = (ant.actions**2).sum(-1)
+    electricity_cost = (ant.actions * obs[:, 20:28]).abs().sum(-1)
+    dof_at_limit_cost = (obs[:, 12:20] > 0.99).sum(-1)
+    progress = ant.potentials - potentials
+    total = (progress + cfg.aliveReward + up + heading - cfg.actionsCost * actions_cost
+             - cfg.energyCost * electricity_cost - dof_at_limit_cost * cfg.jointsAtLimitCost)
+    expected = torch.where(obs[:, 0] < cfg.terminationHeight, torch.full_like(total, cfg.deathCost), total)
+    torch.testing.assert_close(ant.rew_buf, expected, atol=1e-4, rtol=1e-5)
+    lower_only = (obs[:, 12:20] < -0.99).any(-1) & ~(obs[:, 12:20] > 0.99).any(-1)
+    assert lower_only.any()  # some worlds sit at a lower limit only: they pay no limit cost here
 
 
 def test_reward_heading_and_upright_follow_the_projections(ant):

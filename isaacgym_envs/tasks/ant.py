@@ -1,4 +1,15 @@
-"""Ant: a quadruped runs toward a far target along +x (IsaacGymEnvs Ant: observations, reward and resets)."""
+"""Ant: a quadruped runs toward a far target along +x (IsaacGymEnvs Ant: observations, reward and resets).
+
+Faithful to IsaacGymEnvs' `compute_ant_observations` / `compute_ant_reward` (tests/test_ant.py checks both against
+its formulas written out), with one deliberate difference:
+- `angle_to_target` (observation 9) is the signed angle from the torso's heading to the target in the ground plane,
+  wrapped to (-pi, pi] (as Isaac Lab's Ant computes it). IsaacGymEnvs computes `atan2(target_z - torso_z,
+  target_x - torso_x) - yaw` with yaw in [0, 2 pi): the z components (a y-up leftover) and no wrap, so its value
+  jumps by 2 pi (to the clip at -5) each time the heading crosses +x. Both agree modulo 2 pi up to the torso's
+  offset from the target line divided by the target distance (1000 m).
+- `joints_at_limit_cost` counts joints past 0.99 of their range at the upper limit only, as IsaacGymEnvs does
+  (`obs_buf[:, 12:20] > 0.99`), so reward curves compare like for like.
+"""
 
 from __future__ import annotations
 
@@ -98,7 +109,8 @@ def ant_reward(
         "heading": heading,
         "action_cost": -cfg.actionsCost * (actions**2).sum(-1),
         "energy_cost": -cfg.energyCost * (actions * dof_vel_scaled).abs().sum(-1),
-        "joints_at_limit_cost": -cfg.jointsAtLimitCost * (dof_pos_scaled.abs() > 0.99).float().sum(-1),
+        # Upper limit only, as IsaacGymEnvs (`obs_buf[:, 12:20] > 0.99`).
+        "joints_at_limit_cost": -cfg.jointsAtLimitCost * (dof_pos_scaled > 0.99).float().sum(-1),
     }
     names = list(terms)
     scaled = torch.stack(list(terms.values())) * alive  # one multiply for every term
@@ -161,7 +173,7 @@ class Ant(VecTask):
                         distance: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
         """Cosine between the torso's x axis and the target direction in the ground plane (heading_proj), the world
         z component of the torso's z axis (up_proj), and the signed angle from the torso's x axis to the target in
-        (-pi, pi] (what IsaacGymEnvs computes as normalize_angle(atan2(target) - yaw)).
+        the ground plane, in (-pi, pi] (Isaac Lab's angle_to_target; IsaacGymEnvs' differs: see the module docstring).
         """
         dot_cross = (axes[:, 4:].unflatten(1, (2, 2)) * to_target.unsqueeze(1)).sum(-1)  # (N, 2): h . t, h x t
         heading_proj = dot_cross[:, 0] / distance.clamp(min=1e-6)
