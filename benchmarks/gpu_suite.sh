@@ -5,6 +5,7 @@
 #     bash benchmarks/gpu_suite.sh [out_dir] [quick|ant|humanoid|shadowhand ...]
 #
 # `quick` is the shortest useful run, for a short lease: the Ant PPO rate with and without the sync-free rollout,
+# fused Adam and mixed precision,
 # the Ant step variants that could become defaults, and Ant's raw-vs-VecTask and start-up figures.
 set -u
 out=${1:-benchmarks/results}
@@ -17,7 +18,8 @@ step() { echo "== $(( $(date +%s) - start )) s: $*" | tee -a "$log"; timeout 300
 for part in $parts; do
   case $part in
     quick)
-      step python benchmarks/train_variants.py task=Ant num_envs=4096 epochs=5 variants=default,rl_games_rollout out="$out"
+      step python benchmarks/train_variants.py task=Ant num_envs=4096 epochs=5 \
+        variants=default,rl_games_rollout,fused_adam,mixed_precision out="$out"
       step python benchmarks/step_variants.py task=Ant num_envs=4096 variants=default,whole,compile steps=200 \
         repeat_steps=10 out="$out"
       step python benchmarks/throughput.py task=Ant num_envs=4096 epochs=0 cpu_steps=20 out="$out" ;;

@@ -2,7 +2,7 @@
 
     python benchmarks/train_variants.py task=Ant num_envs=4096 [epochs=10]
         [variants=default,torch_compile,torch_compile_graphs,mixed_precision,compile_step,whole_step,compile_whole,
-                  rl_games_rollout]
+                  rl_games_rollout,fused_adam]
 
 Each variant is one `train.py` run (a fresh process) with the overrides in VARIANTS; the rate is the median over
 the epochs after the first (which includes graph capture and compilation). Writes JSON to
@@ -32,6 +32,7 @@ VARIANTS = {
     "compile_whole": ("task.sim.compile_step=true", "task.sim.whole_step_graph=true"),
     # rl_games' own rollout, with its host sync per step (dones.nonzero()): what our sync-free rollout buys.
     "rl_games_rollout": ("train.params.config.sync_free_rollout=false",),
+    "fused_adam": ("+train.params.config.fused_adam=true",),  # one-kernel Adam step instead of rl_games' for-each
 }
 
 

@@ -137,6 +137,15 @@ class A2CAgent(a2c_continuous.A2CAgent):
     """rl_games' PPO agent with atomic checkpoint writes, the task's identity stored beside the weights, and a
     rollout without a host sync per step."""
 
+    def __init__(self, base_name, params) -> None:
+        super().__init__(base_name, params)
+        if self.config.get("fused_adam", False) and self.ppo_device != "cpu":
+            # rl_games builds a for-each Adam; the fused one updates every parameter in one kernel. Same optimizer
+            # state layout, so checkpoints resume either way.
+            group = self.optimizer.param_groups[0]
+            self.optimizer = torch.optim.Adam(self.model.parameters(), group["lr"], eps=group["eps"],
+                                              weight_decay=group["weight_decay"], fused=True)
+
     def save(self, fn: str) -> None:
         state = self.get_full_state_weights()
         task = self.vec_env.task
