@@ -1,7 +1,9 @@
 """Train or play back a policy: `python train.py task=Ant num_envs=4096 headless=True`.
 
-Compose (Hydra) -> validate -> build the task -> register it with rl_games -> train, resume or play.
+Compose and validate (before Hydra makes a run dir, and before torch and the simulator load) -> Hydra's job: build
+the task -> register it with rl_games -> train, resume or play.
 Sweeps: `python train.py -m task=Ant train.params.config.learning_rate=3e-4,1e-3 seed=1,2,3` (README "Sweeps").
+A task of your own: `python train.py -cd my_project/cfg task=MyTask` (docs/writing-your-own-task.md).
 """
 
 from __future__ import annotations
@@ -12,22 +14,32 @@ import hydra
 from omegaconf import DictConfig
 
 from isaacgym_envs import sweep
-from isaacgym_envs.launch import run_from_config
-from isaacgym_envs.tasks import task_class
+from isaacgym_envs.api import compose
 from isaacgym_envs.utils.errors import ConfigError
 
 
-def check_task_arguments(argv: list[str]) -> None:
-    """Reject an unknown `task=` before Hydra does (its message spans many lines and lists search paths)."""
-    for arg in argv:
-        key, _, value = arg.partition("=")
-        if key in ("task", "+task") and "(" not in value:  # plain names or a comma list, not a sweeper expression
-            for name in value.split(","):
-                task_class(name)
+def preflight(argv: list[str]) -> None:
+    """Validate a single run's command line as the job will see it; a mistake raises a one-line ConfigError.
+
+    Hydra's own flags (`--help`, `--cfg`, ...) and sweeps are left to Hydra: a sweep's jobs record their errors.
+    """
+    config_dirs, overrides, args = [], [], iter(argv)
+    for arg in args:
+        if arg in ("-cd", "--config-dir"):
+            config_dirs.append(next(args, ""))
+        elif arg.startswith("--config-dir="):
+            config_dirs.append(arg.partition("=")[2])
+        elif arg.startswith("-"):
+            return
+        else:
+            overrides.append(arg)
+    compose(overrides, config_dirs)
 
 
 @hydra.main(version_base="1.3", config_path="cfg", config_name="config")
 def main(cfg: DictConfig) -> float | None:
+    from isaacgym_envs.launch import run_from_config  # here: torch, the simulator and rl_games load after preflight
+
     if sweep.is_multirun():
         # One job of a sweep: never raises, records its outcome in its run dir; returns Optuna's objective.
         return sweep.run_job(cfg, run_from_config)
@@ -41,7 +53,7 @@ def main(cfg: DictConfig) -> float | None:
 
 if __name__ == "__main__":
     try:
-        check_task_arguments(sys.argv[1:])
+        preflight(sys.argv[1:])
     except ConfigError as error:
         print(f"error: {error}", file=sys.stderr)
         sys.exit(2)

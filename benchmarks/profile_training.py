@@ -25,10 +25,9 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import torch  # noqa: E402
-from hydra import compose, initialize_config_dir  # noqa: E402
 from torch.profiler import ProfilerActivity, profile  # noqa: E402
 
-from isaacgym_envs.config import validate_config  # noqa: E402
+from isaacgym_envs import compose  # noqa: E402
 from isaacgym_envs.launch import run  # noqa: E402
 from isaacgym_envs.rl.rlgames import A2CAgent  # noqa: E402
 
@@ -125,12 +124,11 @@ def main() -> None:
                  f"sim_device={device}", f"rl_device={device}", "headless=True",
                  "train.params.config.save_best_after=100000", "train.params.config.save_frequency=0",
                  *shlex.split(args["overrides"])]
-    with initialize_config_dir(config_dir=str(ROOT / "cfg"), version_base="1.3"):
-        cfg = compose(config_name="config", overrides=overrides)
+    config = compose(overrides)
     profiler = EpochProfiler(device, warmup, epochs)
     profiler.install()
     with tempfile.TemporaryDirectory() as run_dir:
-        run(validate_config(cfg), run_dir)
+        run(config, run_dir)
     prof = profiler.profiler
     device_key = "self_device_time_total" if profiler.cuda else "self_cpu_time_total"
     result = {"task": args["task"], "num_envs": int(args["num_envs"]), "device": device,

@@ -59,18 +59,11 @@ def timed(fn, repeats: int, device: str) -> float:
 
 def make_task(name: str, num_envs: int, device: str, randomize: bool = False, **sim: bool):
     """The task as `cfg/task/<name>.yaml` configures it, with `num_envs` worlds and `task.sim` overrides `sim`."""
-    from omegaconf import OmegaConf
+    import isaacgym_envs
 
-    from isaacgym_envs.config import merge_into_schema
-    from isaacgym_envs.tasks import task_class
-
-    cls = task_class(name)
-    values = OmegaConf.to_container(OmegaConf.load(ROOT / "cfg" / "task" / f"{name}.yaml"), resolve=True)
-    values.setdefault("env", {})["numEnvs"] = num_envs
-    values.setdefault("sim", {}).update(sim)
-    values["randomize"] = randomize
-    cfg = merge_into_schema(cls.config_class, values, "task", "benchmark")
-    return cls(cfg, device, device, headless=True, seed=0)
+    overrides = [f"randomize={randomize}", *(f"task.sim.{key}={value}" for key, value in sim.items())]
+    return isaacgym_envs.make(task=name, num_envs=num_envs, sim_device=device, rl_device=device, seed=0,
+                              overrides=overrides)
 
 
 def raw_sim_rate(task, steps: int, device: str) -> float:

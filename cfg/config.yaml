@@ -4,10 +4,9 @@ defaults:
   - train: ${task}PPO
   - _self_
 
-task_name: ${task.name}
 experiment: ${task.name}      # run name: outputs go to runs/<experiment>_<date>_<time>/
 num_envs: null                # overrides task.env.numEnvs
-seed: 42
+seed: 42                      # -1: a random seed, printed and recorded in the run's config.yaml
 torch_deterministic: false
 max_iterations: null          # overrides train.params.config.max_epochs
 sim_device: auto              # auto: cuda:0 if CUDA is available, else cpu (Warp's CPU device)
@@ -18,16 +17,28 @@ checkpoint: ''                # with test: the policy; without test: resume trai
 test_steps: 1000
 multi_gpu: false
 randomize: null               # true/false: overrides task.randomize (domain randomization, README "Domain randomization")
+sigma: null                   # training: the fixed action std the policy starts from (rl_games; fixed_sigma networks)
 
 wandb_activate: false
 wandb_project: isaacgym_envs
 wandb_entity: ''
 wandb_group: ''
 wandb_name: ${experiment}
+wandb_tags: []                # tags of the wandb run
+wandb_logcode_dir: ''         # non-empty: upload the code under this folder to the wandb run
 
 capture_video: false
 capture_video_freq: 1464
 capture_video_len: 100
+
+# IsaacGymEnvs keys for Isaac Gym itself: accepted so its command lines run; a given one prints that it is ignored.
+pipeline: null                # ignored: the whole step runs on sim_device
+physics_engine: null          # ignored: the simulator is MuJoCo Warp (no physx / flex)
+force_render: null            # ignored: rendering follows headless and capture_video
+graphics_device_id: null      # ignored: the viewer and video capture render with MuJoCo on the host
+num_threads: null             # ignored: PhysX's CPU threads
+solver_type: null             # ignored: PhysX's solver; MuJoCo's is set in the task's MJCF
+num_subscenes: null           # ignored: PhysX scenes; all worlds are one MuJoCo Warp batch
 
 hydra:
   run:

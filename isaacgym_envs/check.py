@@ -52,26 +52,14 @@ def _synchronize(device: torch.device) -> None:
         torch.cuda.synchronize(device)
 
 
-def _compose(overrides: list[str]):
-    from hydra import compose, initialize_config_dir
-
-    from isaacgym_envs.export import CONFIG_DIR
-
-    with initialize_config_dir(config_dir=str(CONFIG_DIR), version_base="1.3"):
-        return compose(config_name="config", overrides=overrides)
-
-
 def run_check(overrides: list[str], seconds: float = DEFAULT_SECONDS) -> CheckReport:
     """Compose + validate + build + step; never raises for a user mistake (it becomes a problem in the report)."""
-    from isaacgym_envs.config import validate_config
-    from isaacgym_envs.launch import resolve_device
+    from isaacgym_envs.api import build_task, compose, resolve_devices
 
     report = CheckReport()
     try:
-        cfg = _compose(overrides)
-        config = validate_config(cfg)
-        sim_device = resolve_device(config.top.sim_device, "sim_device")
-        rl_device = sim_device if config.top.rl_device == "auto" else resolve_device(config.top.rl_device, "rl_device")
+        config = compose(overrides)
+        sim_device, rl_device = resolve_devices(config.top)
     except ConfigError as error:
         report.problems.append(f"config: {error}")
         return report
@@ -88,14 +76,12 @@ def run_check(overrides: list[str], seconds: float = DEFAULT_SECONDS) -> CheckRe
                         f"substeps), control {control_dt:.6g} s (controlFrequencyInv "
                         f"{task_cfg.env.controlFrequencyInv}), episode {task_cfg.env.episodeLength * control_dt:.4g} s")
 
-    from isaacgym_envs.tasks import task_class
-
     device = torch.device(sim_device)
     cuda = device.type == "cuda"
     free_before = torch.cuda.mem_get_info(device)[0] if cuda else 0
     start = time.perf_counter()
     try:
-        task = task_class(task_cfg.name)(task_cfg, sim_device, rl_device, headless=True, seed=config.top.seed)
+        task = build_task(config, sim_device, rl_device, seed=config.top.seed)
     except ConfigError as error:
         report.problems.append(f"build: {error}")
         return report

@@ -9,6 +9,8 @@ Each task's schema lives beside the task, in `isaacgym_envs/tasks/<task>.py`.
 from __future__ import annotations
 
 import difflib
+import random
+import re
 from dataclasses import dataclass, field, fields, is_dataclass
 from typing import Any, Dict, List, Optional
 
@@ -27,11 +29,11 @@ def _positive(owner: str, **values: float) -> None:
 
 @dataclass
 class SimConfig:
-    dt: float = 1.0 / 60.0  # seconds simulated per `sim.step()`; the MuJoCo timestep is dt / substeps
+    dt: float = 0.0166  # seconds simulated per `sim.step()` (IsaacGymEnvs' value); the MuJoCo timestep is dt / substeps
     substeps: int = 2  # physics steps per `sim.step()`, replayed as one graph
     use_graph: bool = True  # capture the substeps in a Warp graph (CUDA and CPU)
     capture_step: bool = True  # on CUDA, capture the torch work around the physics graph in CUDA graphs
-    whole_step_graph: bool = False  # experimental: try one CUDA graph for the whole step (not yet checked on a GPU)
+    whole_step_graph: bool = False  # opt-in: one CUDA graph for the whole step (captures on an H100; speed unmeasured)
     deterministic: bool = False  # MuJoCo Warp's bit-reproducible GPU mode (m.opt.deterministic): sorted contacts,
     #                              canonical constraint rows, ordered atomics; costs speed (README "Reproducibility")
     compile_step: bool = False  # torch.compile the torch work before/after the physics (fused kernels; compiles once)
@@ -181,14 +183,28 @@ class TaskConfig:
     randomization: RandomizationConfig = field(default_factory=RandomizationConfig)
 
 
+DEVICE_HELP = "auto, cpu, cuda, cuda:N"
+
+# IsaacGymEnvs top-level keys that only configure Isaac Gym (PhysX, its viewer and its GPU pipeline): accepted so that
+# IsaacGymEnvs command lines run, and each one, when given, prints what it does here (nothing).
+IGNORED_ISAACGYM_KEYS = {
+    "pipeline": "the whole step (physics, observations, rewards) runs on sim_device",
+    "physics_engine": "the simulator is MuJoCo Warp",
+    "force_render": "rendering follows headless and capture_video",
+    "graphics_device_id": "the viewer and video capture render with MuJoCo on the host",
+    "num_threads": "it sets PhysX's CPU threads; MuJoCo Warp has none",
+    "solver_type": "it picks PhysX's solver; MuJoCo's solver is set in the task's MJCF",
+    "num_subscenes": "it splits PhysX scenes; all worlds are one MuJoCo Warp batch",
+}
+
+
 @dataclass
 class TopLevelConfig:
     """The IsaacGymEnvs top-level names users already type."""
 
-    task_name: str = ""
     experiment: str = ""  # run name; empty: the task name
     num_envs: Optional[int] = None  # overrides task.env.numEnvs
-    seed: int = 42
+    seed: int = 42  # -1: pick a random seed (printed, and recorded in the run's config.yaml)
     torch_deterministic: bool = False
     max_iterations: Optional[int] = None  # overrides train.params.config.max_epochs
     sim_device: str = "auto"  # auto: cuda:0 when CUDA is available, else cpu
@@ -197,16 +213,27 @@ class TopLevelConfig:
     test: bool = False  # play `checkpoint` back instead of training
     checkpoint: str = ""  # with test: the policy to play; without: resume training from it
     test_steps: int = 1000  # control steps of a `test=True` playback
+    sigma: Optional[float] = None  # training: the fixed action std the policy starts from (fixed_sigma networks)
     wandb_activate: bool = False
     wandb_project: str = "isaacgym_envs"
     wandb_entity: str = ""
     wandb_group: str = ""
     wandb_name: str = ""
+    wandb_tags: List[str] = field(default_factory=list)  # tags of the wandb run
+    wandb_logcode_dir: str = ""  # non-empty: upload the code under this folder to the wandb run
     capture_video: bool = False
     capture_video_freq: int = 1464
     capture_video_len: int = 100
     multi_gpu: bool = False
     randomize: Optional[bool] = None  # alias of task.randomize (null: keep the task YAML's value)
+    # Isaac Gym only (IGNORED_ISAACGYM_KEYS): null unless given; a given one prints that it is ignored.
+    pipeline: Optional[str] = None
+    physics_engine: Optional[str] = None
+    force_render: Optional[bool] = None
+    graphics_device_id: Optional[int] = None
+    num_threads: Optional[int] = None
+    solver_type: Optional[int] = None
+    num_subscenes: Optional[int] = None
     task: Any = None
     train: Any = None
 
@@ -217,6 +244,33 @@ class TopLevelConfig:
             _positive("", max_iterations=self.max_iterations)
         _positive("", test_steps=self.test_steps, capture_video_freq=self.capture_video_freq,
                   capture_video_len=self.capture_video_len)
+        if self.seed < -1:
+            raise ConfigError(f"seed={self.seed} is not allowed: it must be >= 0, or -1 for a random seed")
+        for name in ("sim_device", "rl_device"):
+            value = getattr(self, name)
+            if not re.fullmatch(r"auto|cpu|cuda(:\d+)?", value):
+                raise ConfigError(f"{name}={value!r} is not a device; allowed: {DEVICE_HELP}")
+        if self.test and not self.checkpoint:
+            raise ConfigError("test=True needs checkpoint=PATH (a .pth under runs/<run>/nn/)")
+        if self.sigma is not None:
+            _positive("", sigma=self.sigma)
+
+    def notes(self) -> list[str]:
+        """One line for each given key that does something other than in IsaacGymEnvs (printed at start-up)."""
+        lines = [f"note: {key}={getattr(self, key)} is ignored here: {why}"
+                 for key, why in IGNORED_ISAACGYM_KEYS.items() if getattr(self, key) is not None]
+        if self.sigma is not None and self.test:
+            lines.append(f"note: sigma={self.sigma} is ignored by test=True: playback uses the policy's mean action")
+        return lines
+
+
+def pick_seed(seed: int) -> int:
+    """`seed`, or for -1 (IsaacGymEnvs: random) a fresh random seed, printed so that the run can be repeated."""
+    if seed != -1:
+        return seed
+    picked = random.SystemRandom().randrange(2**31)
+    print(f"seed=-1: picked seed {picked} (pass seed={picked} to repeat this run)")
+    return picked
 
 
 # Keys rl_games 1.6.5 reads from `train.params.config` (from its source), plus ours: `num_minibatches`,
@@ -276,7 +330,7 @@ def check_train_config(train: DictConfig, task_name: str) -> None:
         raise ConfigError(f"The train config ({source}) needs a 'params.config' section")
     for keys, allowed, prefix in (
         (params.keys(), RL_GAMES_PARAMS_KEYS, "train.params"),
-        (params.config.keys(), RL_GAMES_CONFIG_KEYS, "train.params.config"),
+        (params.config.keys(), RL_GAMES_CONFIG_KEYS | {"seq_len"}, "train.params.config"),
     ):
         for key in keys:
             if key not in allowed:
@@ -285,31 +339,52 @@ def check_train_config(train: DictConfig, task_name: str) -> None:
                 raise ConfigError(f"Unknown config key '{prefix}.{key}' ({source}).{suggestion}")
 
 
+def map_seq_len(config: dict) -> None:
+    """IsaacGymEnvs' YAMLs say `seq_len`; rl_games 1.6.5 reads `seq_length` (and only warns about `seq_len`).
+    A given `seq_len` becomes `seq_length` (the RNN's BPTT length; unused by the MLP policies shipped here)."""
+    if "seq_len" in config:
+        config["seq_length"] = config.pop("seq_len")
+
+
 @dataclass
 class ValidatedConfig:
-    """The run's config after validation: typed top level, typed task, raw (but key-checked) train dict."""
+    """The run's config after validation: typed top level, typed task, raw (but key-checked) train dict, the task's
+    class, and the whole config resolved to plain values (what a run writes to its config.yaml)."""
 
     top: TopLevelConfig
     task: TaskConfig
     train: dict
+    task_class: type
+    resolved: dict
 
 
 def validate_config(cfg: DictConfig) -> ValidatedConfig:
-    """Validate the composed config; raises ConfigError with a one-line message on the first problem."""
-    from isaacgym_envs.tasks import task_class  # local: the registry imports every task's schema lazily
+    """Validate the composed config; raises ConfigError with a one-line message on the first problem.
+
+    The top level and the train keys are checked first: they need no task module, so their mistakes are reported
+    before the task's (and with it torch's and the simulator's) import.
+    """
+    from isaacgym_envs.tasks import TASKS, task_class  # local: resolving the class imports the task module
 
     if cfg.get("task") is None or cfg.task.get("name") is None:
         raise ConfigError("No task selected: pass task=<name>")
     task_name = str(cfg.task.name)
-    cls = task_class(task_name)
     top_values = {k: v for k, v in cfg.items() if k not in ("task", "train")}
     top = merge_into_schema(TopLevelConfig, top_values, "", "command line or cfg/config.yaml")
+    check_train_config(cfg.train, task_name)
+    resolved = OmegaConf.to_container(cfg, resolve=True)
+    train = OmegaConf.to_container(cfg.train, resolve=True)
+    map_seq_len(train["params"]["config"])
+    map_seq_len(resolved["train"]["params"]["config"])
     task_values = OmegaConf.to_container(cfg.task, resolve=True)
+    class_path = task_values.pop("class", None)
+    if class_path is None and task_name not in TASKS:
+        raise ConfigError(f"cfg/task/{task_name}.yaml names no task class: add class: 'pkg.module:Class' (the "
+                          f"shipped tasks are {', '.join(sorted(TASKS))})")
+    cls = task_class(task_name, class_path)
     if top.num_envs is not None:
         task_values.setdefault("env", {})["numEnvs"] = top.num_envs
     if top.randomize is not None:
         task_values["randomize"] = top.randomize
     task = merge_into_schema(cls.config_class, task_values, "task", f"cfg/task/{task_name}.yaml")
-    check_train_config(cfg.train, task_name)
-    train = OmegaConf.to_container(cfg.train, resolve=True)
-    return ValidatedConfig(top=top, task=task, train=train)
+    return ValidatedConfig(top=top, task=task, train=train, task_class=cls, resolved=resolved)

@@ -23,12 +23,12 @@ from pathlib import Path
 import gymnasium
 import numpy as np
 import torch
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import OmegaConf
 
-from isaacgym_envs.config import ValidatedConfig, validate_config
+from isaacgym_envs.api import compose, validate
+from isaacgym_envs.config import ValidatedConfig
 from isaacgym_envs.utils.errors import ConfigError
 
-CONFIG_DIR = Path(__file__).resolve().parent.parent / "cfg"
 NORMALIZED_OBS_CLIP = 5.0  # rl_games' RunningMeanStd clamps normalized observations to +-5
 
 
@@ -115,18 +115,10 @@ def load_config(checkpoint: str, overrides: list[str], task_name: str | None) ->
     run_config = Path(checkpoint).resolve().parent.parent / "config.yaml"
     selects_task = any(o.split("=", 1)[0].lstrip("+~") in ("task", "train") for o in overrides)
     if run_config.is_file() and not selects_task:
-        cfg = OmegaConf.merge(OmegaConf.load(run_config), OmegaConf.from_dotlist(overrides))
-    else:
-        cfg = compose_config(([f"task={task_name}"] if task_name and not selects_task else []) + overrides)
-    return validate_config(cfg)
-
-
-def compose_config(overrides: list[str]) -> DictConfig:
-    """Hydra-compose `cfg/config.yaml` with command-line style overrides (no Hydra run dir, no job)."""
-    from hydra import compose, initialize_config_dir
-
-    with initialize_config_dir(config_dir=str(CONFIG_DIR), version_base="1.3"):
-        return compose(config_name="config", overrides=overrides)
+        saved = OmegaConf.load(run_config)
+        saved.pop("task_name", None)  # written by runs made before the key was dropped (it was never read)
+        return validate(OmegaConf.merge(saved, OmegaConf.from_dotlist(overrides)))
+    return compose(([f"task={task_name}"] if task_name and not selects_task else []) + overrides)
 
 
 def build_player(checkpoint: str, config: ValidatedConfig, num_obs: int, num_actions: int):
@@ -190,7 +182,6 @@ def export_policy(checkpoint: str, overrides: list[str] | None = None, export_di
     """Write `<name>.onnx`, `<name>.pt` (TorchScript) and `<name>.json` for `checkpoint`; returns the paths and the
     largest action difference against rl_games' player on `check_samples` random observations."""
     from isaacgym_envs.rl.checkpoints import read_checkpoint_info
-    from isaacgym_envs.tasks import task_class
 
     read_checkpoint_info(checkpoint)  # one-line errors for missing / truncated / foreign files
     state = torch.load(checkpoint, map_location="cpu", weights_only=False)
@@ -224,7 +215,7 @@ def export_policy(checkpoint: str, overrides: list[str] | None = None, export_di
     except ImportError:
         onnx_diff = float("nan")
 
-    cls = task_class(config.task.name)
+    cls = config.task_class
     env = config.task.env
     meta = {
         "task": config.task.name,

@@ -11,7 +11,7 @@ import random
 import signal
 import threading
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import torch
@@ -19,7 +19,8 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 from rl_games.common import env_configurations, vecenv
 
-from isaacgym_envs.config import ValidatedConfig, validate_config
+from isaacgym_envs.api import build_task, resolve_devices, validate
+from isaacgym_envs.config import ValidatedConfig, pick_seed
 from isaacgym_envs.distributed import assign_rank
 from isaacgym_envs.render import RunDisplays
 from isaacgym_envs.rl.checkpoints import check_checkpoint_matches, read_checkpoint_info
@@ -35,22 +36,7 @@ from isaacgym_envs.rl.rlgames import (
 )
 from isaacgym_envs.rl.summary_plot import plot_summary
 from isaacgym_envs.rl.wandb_logger import start_from_config as start_wandb
-from isaacgym_envs.tasks import task_class
 from isaacgym_envs.utils.errors import ConfigError
-
-
-def resolve_device(requested: str, what: str) -> str:
-    """'auto' -> cuda:0 when CUDA is available, else cpu (with a one-line notice)."""
-    if requested != "auto":
-        if requested.startswith("cuda") and not torch.cuda.is_available():
-            raise ConfigError(f"{what}={requested} but CUDA is not available here; allowed: cpu, auto")
-        if not (requested == "cpu" or requested.startswith("cuda")):
-            raise ConfigError(f"{what}={requested!r} is not a device; allowed: auto, cpu, cuda, cuda:N")
-        return requested
-    if torch.cuda.is_available():
-        return "cuda:0"
-    print(f"note: {what}=auto found no CUDA device; using Warp's CPU device (slower)")
-    return "cpu"
 
 
 def seed_everything(seed: int, torch_deterministic: bool) -> None:
@@ -124,22 +110,31 @@ def stop_on_first_interrupt(observer: TaskObserver):
 
 
 def run_from_config(cfg: DictConfig) -> PlaybackResult | TrainResult:
-    config = validate_config(cfg)
-    return run(config, run_dir_of_job(), resolved=OmegaConf.to_container(cfg, resolve=True))
+    return run(validate(cfg), run_dir_of_job(), save_config=True)
 
 
-def run(config: ValidatedConfig, run_dir: str, resolved: dict | None = None) -> PlaybackResult | TrainResult:
-    """Train (or resume, or play back) one policy; checkpoints and summaries go under `run_dir`."""
+def with_seed(config: ValidatedConfig, seed: int) -> ValidatedConfig:
+    """`config` with top-level `seed` (and the resolved copy that config.yaml records) set to `seed`."""
+    resolved = {**config.resolved, "seed": seed}
+    params = resolved.get("train", {}).get("params")
+    if isinstance(params, dict) and "seed" in params:
+        resolved["train"] = {**resolved["train"], "params": {**params, "seed": seed}}
+    return replace(config, top=replace(config.top, seed=seed), resolved=resolved)
+
+
+def run(config: ValidatedConfig, run_dir: str, save_config: bool = False) -> PlaybackResult | TrainResult:
+    """Train (or resume, or play back) one policy; checkpoints and summaries go under `run_dir`
+    (and with `save_config` the resolved config, as config.yaml)."""
     start = time.perf_counter()
+    for note in config.top.notes():
+        print(note)
+    config = with_seed(config, pick_seed(config.top.seed))  # seed=-1: picked once per job, recorded
     top = config.top
     ranks = assign_rank(top.seed, top.multi_gpu)  # under torchrun: this rank's GPU and seed
     if top.multi_gpu:
         sim_device = rl_device = ranks.device
     else:
-        sim_device = resolve_device(top.sim_device, "sim_device")
-        rl_device = sim_device if top.rl_device == "auto" else resolve_device(top.rl_device, "rl_device")
-    if top.test and not top.checkpoint:
-        raise ConfigError("test=True needs checkpoint=PATH (a .pth under runs/<run>/nn/)")
+        sim_device, rl_device = resolve_devices(top)
     if top.checkpoint == "auto":  # resume the newest checkpoint of this experiment, or start fresh
         found = latest_checkpoint(os.path.dirname(os.path.abspath(run_dir)), top.experiment, os.path.abspath(run_dir))
         if found is None and top.test:
@@ -151,10 +146,11 @@ def run(config: ValidatedConfig, run_dir: str, resolved: dict | None = None) -> 
     checkpoint_info = read_checkpoint_info(checkpoint) if checkpoint else None
     seed_everything(ranks.seed, top.torch_deterministic)
     os.makedirs(run_dir, exist_ok=True)
-    if resolved is not None and ranks.is_logger:
+    resolved = config.resolved
+    if save_config and ranks.is_logger:
         OmegaConf.save(OmegaConf.create(resolved), os.path.join(run_dir, "config.yaml"))
 
-    task = task_class(config.task.name)(config.task, sim_device, rl_device, headless=True, seed=ranks.seed)
+    task = build_task(config, sim_device, rl_device, seed=ranks.seed)
     wandb_run = displays = None
     observer = TaskObserver(progress=not top.test)
     try:
@@ -177,7 +173,7 @@ def run(config: ValidatedConfig, run_dir: str, resolved: dict | None = None) -> 
             return result
         try:
             with stop_on_first_interrupt(observer):
-                runner.run({"train": True, "play": False, "checkpoint": checkpoint or None, "sigma": None})
+                runner.run({"train": True, "play": False, "checkpoint": checkpoint or None, "sigma": top.sigma})
         except TrainingInterrupted as stop:
             print(f"interrupted: saved checkpoint {stop.checkpoint}")
         result = summarize_training(run_dir, observer.history, time.perf_counter() - start)

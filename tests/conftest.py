@@ -5,30 +5,36 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
+# Runs that a test does not place itself go here, never into the checkout's runs/.
+RUNS_DIR = Path(tempfile.mkdtemp(prefix="isaacgym_envs_test_runs_"))
 
 
 def run_train(*overrides: str, timeout: float = 900) -> subprocess.CompletedProcess:
-    """Run `python train.py <overrides>` on the CPU from the project root; returns the finished process."""
+    """Run `python train.py <overrides>` on the CPU from the project root; returns the finished process.
+
+    Without a `hydra.run.dir` / `hydra.sweep.dir` override the run dir is a fresh folder under RUNS_DIR.
+    """
+    placed = any(o.startswith(("hydra.run.dir=", "hydra.sweep.dir=")) for o in overrides)
+    where = [] if placed else [f"hydra.run.dir={tempfile.mkdtemp(dir=RUNS_DIR)}"]
     env = dict(os.environ, PYTHONUNBUFFERED="1")
     return subprocess.run(
-        [sys.executable, "train.py", "sim_device=cpu", "rl_device=cpu", "headless=True", *overrides],
+        [sys.executable, "train.py", "sim_device=cpu", "rl_device=cpu", "headless=True", *overrides, *where],
         cwd=ROOT, env=env, capture_output=True, text=True, timeout=timeout,
     )
 
 
-def make_task(name: str, num_envs: int, **env_overrides):
-    """Build a task directly from its config schema, on the CPU."""
-    from isaacgym_envs.config import merge_into_schema
-    from isaacgym_envs.tasks import task_class
+def make_task(name: str, num_envs: int, *overrides: str, **env_overrides):
+    """`isaacgym_envs.make` on the CPU, seed 0: the shipped `cfg/task/<name>.yaml` with `task.env` overrides."""
+    from isaacgym_envs import make
 
-    cls = task_class(name)
-    cfg = merge_into_schema(cls.config_class, {"env": {"numEnvs": num_envs, **env_overrides}}, "task", "test")
-    return cls(cfg, "cpu", "cpu", headless=True, seed=0)
+    env = [f"task.env.{key}={value}" for key, value in env_overrides.items()]
+    return make(task=name, num_envs=num_envs, sim_device="cpu", rl_device="cpu", seed=0, overrides=[*env, *overrides])
 
 
 @pytest.fixture(scope="session")

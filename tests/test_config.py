@@ -3,18 +3,17 @@
 from __future__ import annotations
 
 import pytest
-from hydra import compose, initialize_config_dir
 
+from isaacgym_envs.api import compose_config
 from isaacgym_envs.config import validate_config
 from isaacgym_envs.rl.rlgames import derive_minibatch_size
 from isaacgym_envs.utils.errors import ConfigError
 
-from conftest import ROOT, make_task, run_train
+from conftest import make_task, run_train
 
 
 def compose_cfg(*overrides: str):
-    with initialize_config_dir(config_dir=str(ROOT / "cfg"), version_base="1.3"):
-        return compose(config_name="config", overrides=list(overrides))
+    return compose_config(list(overrides))
 
 
 def error_of(*overrides: str) -> str:

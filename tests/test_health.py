@@ -42,13 +42,10 @@ def test_too_many_blow_ups_stop_with_a_message_naming_the_knob(ant):
 
 
 def test_training_with_periodic_nan_injection_completes(tmp_path, monkeypatch):
-    from hydra import compose, initialize_config_dir
-
-    from isaacgym_envs.config import validate_config
+    from isaacgym_envs import compose
     from isaacgym_envs.launch import run
     from isaacgym_envs.tasks.cartpole import Cartpole
 
-    from conftest import ROOT
     from test_train import scalars
 
     original = Cartpole.pre_physics_step
@@ -61,11 +58,9 @@ def test_training_with_periodic_nan_injection_completes(tmp_path, monkeypatch):
             self.sim.qvel[calls["n"] % self.num_envs, 1] = float("nan")
 
     monkeypatch.setattr(Cartpole, "pre_physics_step", pre_physics_step_with_nan)
-    with initialize_config_dir(config_dir=str(ROOT / "cfg"), version_base="1.3"):
-        cfg = compose(config_name="config", overrides=[
-            "task=Cartpole", "num_envs=32", "max_iterations=4", "sim_device=cpu", "rl_device=cpu", "headless=True",
-            "train.params.config.save_best_after=1"])
-    result = run(validate_config(cfg), str(tmp_path / "run"))
+    config = compose(["task=Cartpole", "num_envs=32", "max_iterations=4", "sim_device=cpu", "rl_device=cpu",
+                      "headless=True", "train.params.config.save_best_after=1"])
+    result = run(config, str(tmp_path / "run"))
     injected = sum(row["health/nonfinite_worlds"] for row in result.history)
     assert injected == calls["n"] // 7 > 0
     logged = scalars(str(tmp_path / "run"))

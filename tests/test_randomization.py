@@ -11,22 +11,19 @@ import dataclasses
 import mujoco
 import pytest
 import torch
-from hydra import compose, initialize_config_dir
 
-from isaacgym_envs import ASSETS_DIR
+from isaacgym_envs import ASSETS_DIR, compose
+from isaacgym_envs.api import build_task, compose_config
 from isaacgym_envs.config import (
     ObservationNoiseConfig,
     PushConfig,
     RandomizationConfig,
     RandomParamConfig,
-    merge_into_schema,
     validate_config,
 )
 from isaacgym_envs.randomization import batch_sizes
-from isaacgym_envs.tasks import task_class
 from isaacgym_envs.utils.errors import ConfigError
 
-from conftest import ROOT
 from test_no_host_sync import host_syncs_forbidden
 
 N = 6
@@ -47,20 +44,20 @@ RANDOMIZATION = {
 
 def ant_config(randomization: dict, randomize: bool = True, num_envs: int = N):
     """Ant's config with exactly `randomization` (built in Python: YAML physics entries merge into the defaults)."""
-    cls = task_class("Ant")
-    cfg = merge_into_schema(cls.config_class, {"env": {"numEnvs": num_envs}}, "task", "test")
+    config = compose(["task=Ant", f"num_envs={num_envs}"])
+    cfg = config.task
     values = dict(randomization, push=PushConfig(**randomization.get("push", {"enabled": False})),
                   observation_noise=ObservationNoiseConfig(**randomization.get("observation_noise", {})),
                   physics={k: RandomParamConfig(**v) for k, v in randomization.get("physics", {}).items()})
     values.setdefault("action_noise_std", 0.0)
     values.setdefault("action_latency", 0)
-    return cls, dataclasses.replace(cfg, randomize=randomize, randomization=RandomizationConfig(**values))
+    task = dataclasses.replace(cfg, randomize=randomize, randomization=RandomizationConfig(**values))
+    return dataclasses.replace(config, task=task)
 
 
 @pytest.fixture(scope="module")
 def rant():
-    cls, cfg = ant_config(RANDOMIZATION)
-    task = cls(cfg, "cpu", "cpu", headless=True, seed=0)
+    task = build_task(ant_config(RANDOMIZATION), "cpu", "cpu", seed=0)
     task.reset()
     yield task
     task.close()
@@ -233,24 +230,23 @@ def ant_model() -> mujoco.MjModel:
 ])
 def test_bad_configs_stop_with_one_line_naming_the_parameter(ant_model, physics, message):
     with pytest.raises(ConfigError) as info:
-        _, cfg = ant_config({"physics": physics})
+        cfg = ant_config({"physics": physics}).task
         batch_sizes(cfg, ant_model, N)
     assert str(info.value).startswith(message) and "\n" not in str(info.value)
 
 
 def test_only_named_fields_are_batched(ant_model):
-    _, cfg = ant_config({"physics": {"friction": {"range": [0.5, 1.5]}, "actuator_gain": {"range": [0.9, 1.1]},
-                                     "geom_solref": {"range": [0.9, 1.1]}}})
+    cfg = ant_config({"physics": {"friction": {"range": [0.5, 1.5]}, "actuator_gain": {"range": [0.9, 1.1]},
+                                     "geom_solref": {"range": [0.9, 1.1]}}}).task
     assert batch_sizes(cfg, ant_model, N) == {"geom_friction": N, "actuator_gainprm": N, "geom_solref": N}
-    _, some = ant_config({"physics": {"friction": {"range": [0.5, 1.5]}, "mass": {"enabled": False}}})
+    some = ant_config({"physics": {"friction": {"range": [0.5, 1.5]}, "mass": {"enabled": False}}}).task
     assert batch_sizes(some, ant_model, N) == {"geom_friction": N}
-    _, off = ant_config({"physics": {"friction": {"range": [0.5, 1.5]}}}, randomize=False)
+    off = ant_config({"physics": {"friction": {"range": [0.5, 1.5]}}}, randomize=False).task
     assert batch_sizes(off, ant_model, N) == {}
 
 
 def compose_cfg(*overrides: str):
-    with initialize_config_dir(config_dir=str(ROOT / "cfg"), version_base="1.3"):
-        return compose(config_name="config", overrides=list(overrides))
+    return compose_config(list(overrides))
 
 
 @pytest.mark.parametrize("task", ["Ant", "Humanoid", "ShadowHand"])

@@ -4,15 +4,13 @@ step. Cartpole on the CPU, where training is deterministic for a seed."""
 from __future__ import annotations
 
 import torch
-from hydra import compose, initialize_config_dir
 from rl_games.algos_torch import a2c_continuous
 from rl_games.common import a2c_common
 
-from isaacgym_envs.config import validate_config
+from isaacgym_envs import compose
 from isaacgym_envs.launch import run
 from isaacgym_envs.rl.rlgames import A2CAgent
 
-from conftest import ROOT
 from test_no_host_sync import host_syncs_forbidden
 from test_train import scalars
 
@@ -22,9 +20,7 @@ OVERRIDES = ["task=Cartpole", "num_envs=16", "max_iterations=6", "sim_device=cpu
 
 
 def _train(run_dir: str, *overrides: str):
-    with initialize_config_dir(config_dir=str(ROOT / "cfg"), version_base="1.3"):
-        cfg = compose(config_name="config", overrides=[*OVERRIDES, *overrides])
-    return run(validate_config(cfg), run_dir)
+    return run(compose([*OVERRIDES, *overrides]), run_dir)
 
 
 def test_rollout_trains_exactly_like_rl_games(tmp_path, monkeypatch):

@@ -169,17 +169,15 @@ def open_event_files() -> list[str]:
 
 def test_sequential_jobs_in_one_process_leave_nothing_behind(tmp_path):
     """What the basic launcher does: two jobs in one process, the second must not inherit the first's state."""
-    from hydra import compose, initialize_config_dir
     from rl_games.common import env_configurations, vecenv
 
-    from isaacgym_envs.config import validate_config
+    from isaacgym_envs import compose
     from isaacgym_envs.launch import run
     from isaacgym_envs.rl.rlgames import ENV_NAME
 
     def job(*overrides: str):
-        with initialize_config_dir(version_base="1.3", config_dir=str(ROOT / "cfg"), job_name="test"):
-            cfg = compose("config", overrides=[*TINY_CARTPOLE, *ON_CPU, "num_envs=16", *overrides])
-        return run(validate_config(cfg), str(tmp_path / overrides[0].replace("=", "_")))
+        config = compose([*TINY_CARTPOLE, *ON_CPU, "num_envs=16", *overrides])
+        return run(config, str(tmp_path / overrides[0].replace("=", "_")))
 
     saved = (torch.are_deterministic_algorithms_enabled(), torch.backends.cudnn.benchmark,
              torch.backends.cudnn.deterministic)
@@ -301,12 +299,11 @@ def test_plugin_configs_compose():
     pytest.importorskip("hydra_plugins.hydra_optuna_sweeper.optuna_sweeper")
     pytest.importorskip("hydra_plugins.hydra_submitit_launcher.submitit_launcher")
     pytest.importorskip("hydra_plugins.hydra_ray_launcher.ray_launcher")
-    from hydra import compose, initialize_config_dir
+    from isaacgym_envs.api import compose_config
 
     overrides = ["hydra/launcher=ray_per_gpu", "hydra/sweeper=optuna_ppo"]
-    with initialize_config_dir(version_base="1.3", config_dir=str(ROOT / "cfg"), job_name="test"):
-        ray_cfg = compose("config", overrides=overrides, return_hydra_config=True).hydra
-        slurm = compose("config", overrides=["hydra/launcher=slurm_per_gpu"], return_hydra_config=True).hydra
+    ray_cfg = compose_config(overrides, return_hydra_config=True).hydra
+    slurm = compose_config(["hydra/launcher=slurm_per_gpu"], return_hydra_config=True).hydra
     assert ray_cfg.launcher._target_ == "hydra_plugins.hydra_ray_launcher.ray_launcher.RayLauncher"
     assert OmegaConf.to_container(ray_cfg.launcher.ray.remote) == {
         "num_gpus": "${ray_gpus_per_job:1}", "num_cpus": 1, "max_calls": 1}

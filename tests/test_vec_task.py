@@ -106,14 +106,8 @@ def test_seeded_cpu_rollouts_are_identical():
 
 def test_compiled_step_matches_eager_step_through_resets():
     """`sim.compile_step` fuses the torch work of the step; it must not change what the step computes."""
-    from isaacgym_envs.config import merge_into_schema
-    from isaacgym_envs.tasks import task_class
-
-    cls = task_class("Cartpole")
-    tasks = []
-    for compiled in (False, True):
-        values = {"env": {"numEnvs": 8, "episodeLength": 6}, "sim": {"compile_step": compiled}}
-        tasks.append(cls(merge_into_schema(cls.config_class, values, "task", "test"), "cpu", "cpu", seed=0))
+    tasks = [make_task("Cartpole", 8, f"task.sim.compile_step={compiled}", episodeLength=6)
+             for compiled in (False, True)]
     eager, compiled = tasks
     eager.reset()
     compiled.reset()

@@ -22,7 +22,7 @@ env:
   resetPositionNoise: 0.2
   resetVelocityNoise: 0.1
 sim:
-  dt: 0.0166
+  dt: 0.0166                  # s per sim.step(): 60 Hz control (IsaacGymEnvs' value)
   substeps: 2
   use_graph: true
   capture_step: true
@@ -31,6 +31,7 @@ sim:
   deterministic: false
   nconmax: null
   njmax: null
+  max_unstable_fraction: 0.01  # stop when more world-steps than this blow up or overflow per epoch
 randomize: false                # true (or top-level randomize=True): apply `randomization` below; see README "Domain randomization"
 randomization:                  # schema: isaacgym_envs/config.py RandomizationConfig; only the physics named are batched
   physics:                      # name: {enabled: true, range: [low, high], distribution: uniform|loguniform|gaussian,
@@ -45,13 +46,13 @@ randomization:                  # schema: isaacgym_envs/config.py RandomizationC
     gravity: {enabled: true, range: [-0.3, 0.3], distribution: uniform, operation: additive, resample_interval: 500}  # m/s^2
   push:                         # a horizontal force on `body` every `interval` control steps for `duration` steps
     enabled: true
-    body: torso
-    force_range: [0.0, 5.0]     # N; the default 0-50 N would throw the 0.9 kg ant
+    body: torso                 # override
+    force_range: [0.0, 5.0]     # override: N; the default 0-50 N would throw the 0.9 kg ant
     interval: 200
     duration: 5
-  observation_noise:            # additive gaussian on the returned observations (Ant has no named terms: columns)
+  observation_noise:            # additive gaussian on the returned observations
     std: 0.0                    # every column
-    terms: {}
-    ranges: [[12, 20, 0.01], [20, 28, 0.05]]   # [start, stop, std]: scaled joint positions, joint velocities
+    terms: {dof_pos_scaled: 0.01, dof_vel_scaled: 0.05}   # override: name -> std, names of Ant.obs_layout
+    ranges: []                  # [[start, stop, std], ...] column ranges
   action_noise_std: 0.01
   action_latency: 1             # control steps

@@ -8,7 +8,7 @@ env:
   clipObservations: 5.0
   clipActions: 1.0
   resetDist: 3.0
-  maxPoleAngle: 1.5707963
+  maxPoleAngle: 1.5707963267948966   # pi / 2
   failureReward: -2.0
   poleAngleWeight: 1.0
   cartVelocityWeight: 0.01
@@ -16,7 +16,7 @@ env:
   resetPositionNoise: 0.2
   resetVelocityNoise: 0.5
 sim:
-  dt: 0.0166
+  dt: 0.0166                  # s per sim.step(): 60 Hz control (IsaacGymEnvs' value)
   substeps: 2
   use_graph: true
   capture_step: true
@@ -25,3 +25,4 @@ sim:
   deterministic: false
   nconmax: null
   njmax: null
+  max_unstable_fraction: 0.01  # stop when more world-steps than this blow up or overflow per epoch

@@ -23,7 +23,7 @@ env:
     angular_penalty_weight: 0.1
     fall_threshold: 0.4
 sim:
-  dt: 0.016666666666666666   # 1/60 s
+  dt: 0.016666666666666666    # override: 1/60 s, what the shipped policy (assets/policies/Humanoid.pth) was trained at
   substeps: 2
   use_graph: true
   capture_step: true
@@ -32,6 +32,7 @@ sim:
   deterministic: false
   nconmax: null
   njmax: null
+  max_unstable_fraction: 0.01  # stop when more world-steps than this blow up or overflow per epoch
 randomize: false                # true (or top-level randomize=True): apply `randomization` below; see README "Domain randomization"
 randomization:                  # schema: isaacgym_envs/config.py RandomizationConfig; only the physics named are batched
   physics:                      # name: {enabled: true, range: [low, high], distribution: uniform|loguniform|gaussian,

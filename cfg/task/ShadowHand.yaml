@@ -42,6 +42,7 @@ sim:
   deterministic: false
   nconmax: null                 # null: the model's worst case (100 contacts per world)
   njmax: null                   # null: the model's worst case (512 constraint rows per world)
+  max_unstable_fraction: 0.01  # stop when more world-steps than this blow up or overflow per epoch
 randomize: false                # true (or top-level randomize=True): apply `randomization` below; see README "Domain randomization"
 randomization:                  # schema: isaacgym_envs/config.py RandomizationConfig; only the physics named are batched
   physics:                      # name: {enabled: true, range: [low, high], distribution: uniform|loguniform|gaussian,
@@ -49,19 +50,19 @@ randomization:                  # schema: isaacgym_envs/config.py RandomizationC
                                 #        schedule_steps: 0 | N (widen from nominal to range over N control steps)}
     friction: {enabled: true, range: [0.5, 1.5], distribution: uniform, operation: scaling}    # geom sliding friction
     mass: {enabled: true, range: [0.8, 1.2], distribution: uniform, operation: scaling}        # body mass (inertia scaled with it)
-    com: {enabled: true, range: [-0.002, 0.002], distribution: uniform, operation: additive}     # m, body centre-of-mass offset
+    com: {enabled: true, range: [-0.002, 0.002], distribution: uniform, operation: additive}   # override: m, +-2 mm for the small hand bodies
     damping: {enabled: true, range: [0.8, 1.2], distribution: loguniform, operation: scaling}  # hinge/slide dof damping
     armature: {enabled: true, range: [0.8, 1.2], distribution: uniform, operation: scaling}
     actuator_gain: {enabled: true, range: [0.9, 1.1], distribution: gaussian, operation: scaling}
     gravity: {enabled: true, range: [-0.3, 0.3], distribution: uniform, operation: additive, resample_interval: 500}  # m/s^2
   push:                         # a horizontal force on `body` every `interval` control steps for `duration` steps
     enabled: true
-    body: object
-    force_range: [0.0, 0.5]     # N, on the cube
-    interval: 120
-    duration: 2
+    body: object                # override: the cube
+    force_range: [0.0, 0.5]     # override: N, on the cube
+    interval: 120               # override
+    duration: 2                 # override
   observation_noise:            # additive gaussian on the returned observations (not on the critic's states)
-    std: 0.002                  # every column
+    std: 0.002                  # override: every column
     terms: {}                   # per-term std by name: the terms of observation_layout(observationType)
     ranges: []                  # [[start, stop, std], ...] column ranges
   action_noise_std: 0.01

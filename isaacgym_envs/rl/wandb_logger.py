@@ -50,7 +50,7 @@ class WandbLogger:
 
     @classmethod
     def start(cls, *, run_dir: str, config: dict | None, project: str, entity: str = "", group: str = "",
-              name: str = "", init_timeout_s: float = 30.0) -> WandbLogger | None:
+              name: str = "", tags: list[str] | None = None, init_timeout_s: float = 30.0) -> WandbLogger | None:
         """Open a run (online if possible, else offline); None if wandb cannot start at all (the run goes on)."""
         try:
             import wandb
@@ -60,7 +60,8 @@ class WandbLogger:
         wandb_dir = os.path.abspath(run_dir)
         os.makedirs(os.path.join(wandb_dir, "wandb"), exist_ok=True)
         kwargs = dict(dir=wandb_dir, project=project or None, entity=entity or None, group=group or None,
-                      name=name or None, config=config or {}, reinit="finish_previous")
+                      name=name or None, tags=list(tags or []) or None, config=config or {},
+                      reinit="finish_previous")
         mode = os.environ.get("WANDB_MODE", "").lower()
         if mode in ("disabled", "offline", "dryrun"):
             pass
@@ -185,5 +186,13 @@ def start_from_config(top: Any, run_dir: str, config: dict | None) -> WandbLogge
     """The run's wandb logger when `wandb_activate=True` (rank 0 only), else None."""
     if not top.wandb_activate or not is_main_process():
         return None
-    return WandbLogger.start(run_dir=run_dir, config=config, project=top.wandb_project, entity=top.wandb_entity,
-                             group=top.wandb_group, name=top.wandb_name or os.path.basename(run_dir))
+    logger = WandbLogger.start(run_dir=run_dir, config=config, project=top.wandb_project, entity=top.wandb_entity,
+                               group=top.wandb_group, name=top.wandb_name or os.path.basename(run_dir),
+                               tags=top.wandb_tags)
+    if logger is not None and logger.run is not None and top.wandb_logcode_dir:  # as IsaacGymEnvs does
+        try:
+            logger.run.log_code(root=top.wandb_logcode_dir)
+        except Exception as error:
+            print(f"warning: wandb log_code({top.wandb_logcode_dir!r}) failed ({type(error).__name__}: "
+                  f"{_first_line(error)}); the run goes on without the code")
+    return logger

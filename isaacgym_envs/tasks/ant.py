@@ -108,19 +108,30 @@ def ant_reward(
 
 
 class Ant(VecTask):
-    """Observations (60): torso height 1, body-frame linear velocity 3, body angular velocity 3, yaw / roll /
-    angle to target 3, up and heading projections 2, joint positions scaled to [-1, 1] 8, joint velocities x
-    dofVelocityScale 8, foot force/torque sensors x contactForceScale 24, previous actions 8. Actions (8): hip and
-    ankle torques in [-1, 1] x gear 15.
+    """Observations follow `obs_layout` (60 values, IsaacGymEnvs' order). Actions (8): hip and ankle torques in
+    [-1, 1] x gear 15, in the order of `joint_names`.
     """
 
     config_class = AntTaskConfig
-    num_obs = 60
+    # (name, size) in observation order (VecTask.obs_layout): per-term noise and export names use these names.
+    obs_layout: tuple[tuple[str, int], ...] = (
+        ("torso_height", 1),  # m, world z of the torso
+        ("root_lin_vel_b", 3),  # m/s, torso frame
+        ("root_ang_vel_b", 3),  # rad/s, torso frame
+        ("yaw", 1),  # rad in [0, 2 pi) (IsaacGym's get_euler_xyz)
+        ("roll", 1),  # rad in [0, 2 pi)
+        ("angle_to_target", 1),  # rad in (-pi, pi], from the torso's x axis to the target, ground plane
+        ("up_proj", 1),  # world z of the torso's z axis
+        ("heading_proj", 1),  # cosine between the torso's x axis and the target direction, ground plane
+        ("dof_pos_scaled", 8),  # joint positions mapped from their limits to [-1, 1], `joint_names` order
+        ("dof_vel_scaled", 8),  # rad/s x dofVelocityScale
+        ("foot_wrenches", 24),  # per foot [force 3, torque 3] (site frame) x contactForceScale
+        ("prev_actions", 8),  # the clipped actions of the last step (0 after a reset)
+    )
     joint_names = ["hip_1", "ankle_1", "hip_2", "ankle_2", "hip_3", "ankle_3", "hip_4", "ankle_4"]
 
-    def __init__(self, cfg: AntTaskConfig, sim_device: str, rl_device: str, headless: bool = True,
-                 seed: int = 0) -> None:
-        super().__init__(cfg, sim_device, rl_device, headless, seed)
+    def __init__(self, cfg: AntTaskConfig, sim_device: str, rl_device: str, seed: int = 0) -> None:
+        super().__init__(cfg, sim_device, rl_device, seed)
         self.env_cfg: AntEnvConfig = cfg.env
         dev = self.device
         self.bind_floating_base("root", self.joint_names, cfg.env.startHeight)  # root_*, dof_* (8 joints), start_*
@@ -168,32 +179,32 @@ class Ant(VecTask):
         angle_to_target = torch.atan2(dot_cross[:, 1], dot_cross[:, 0])
         return heading_proj, axes[:, 2], angle_to_target
 
-    # -- hooks -------------------------------------------------------------------------------------------------------
-    def compute_observations(self) -> None:
+    def observation_terms(self) -> dict[str, torch.Tensor]:
+        """The observation's named parts, each (N, size) as in `obs_layout`."""
         to_target, distance = self._to_target_xy()
         axes = self._torso_axes()
         heading_proj, up_proj, angle_to_target = self._heading_and_up(axes, to_target, distance)
         # IsaacGym's get_euler_xyz roll and yaw, each in [0, 2 pi): atan2 of (R21, R22) and (R10, R00).
         roll_yaw = torch.atan2(axes[:, :2], axes[:, 2:4]).remainder_(2.0 * math.pi)
         cfg = self.env_cfg
-        torch.cat(
-            [
-                self.root_pos_w[:, 2:3],
-                quat_rotate_inverse(self.root_quat_w, self.root_lin_vel_w),
-                self.root_ang_vel_b,
-                roll_yaw[:, 1:2],
-                roll_yaw[:, 0:1],
-                angle_to_target.unsqueeze(-1),
-                up_proj.unsqueeze(-1),
-                heading_proj.unsqueeze(-1),
-                self._dof_pos_scaled(),
-                self.dof_vel * cfg.dofVelocityScale,
-                self.foot_wrenches * cfg.contactForceScale,
-                self.actions,
-            ],
-            dim=-1,
-            out=self.obs_buf,
-        )
+        return {
+            "torso_height": self.root_pos_w[:, 2:3],
+            "root_lin_vel_b": quat_rotate_inverse(self.root_quat_w, self.root_lin_vel_w),
+            "root_ang_vel_b": self.root_ang_vel_b,
+            "yaw": roll_yaw[:, 1:2],
+            "roll": roll_yaw[:, 0:1],
+            "angle_to_target": angle_to_target.unsqueeze(-1),
+            "up_proj": up_proj.unsqueeze(-1),
+            "heading_proj": heading_proj.unsqueeze(-1),
+            "dof_pos_scaled": self._dof_pos_scaled(),
+            "dof_vel_scaled": self.dof_vel * cfg.dofVelocityScale,
+            "foot_wrenches": self.foot_wrenches * cfg.contactForceScale,
+            "prev_actions": self.actions,
+        }
+
+    # -- hooks -------------------------------------------------------------------------------------------------------
+    def compute_observations(self) -> None:
+        self.write_observations(self.observation_terms())
 
     def compute_reward(self) -> None:
         self.prev_potentials.copy_(self.potentials)

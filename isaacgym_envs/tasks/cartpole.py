@@ -56,14 +56,18 @@ def cartpole_reward(
 
 
 class Cartpole(VecTask):
-    """Observations (4): cart position, cart velocity, pole angle, pole angular velocity. Action (1): cart force."""
+    """Observations follow `obs_layout` (4 values). Action (1): cart force."""
 
     config_class = CartpoleTaskConfig
-    num_obs = 4
+    obs_layout: tuple[tuple[str, int], ...] = (
+        ("cart_pos", 1),  # m along the rail
+        ("cart_vel", 1),  # m/s
+        ("pole_angle", 1),  # rad from upright
+        ("pole_vel", 1),  # rad/s
+    )
 
-    def __init__(self, cfg: CartpoleTaskConfig, sim_device: str, rl_device: str, headless: bool = True,
-                 seed: int = 0) -> None:
-        super().__init__(cfg, sim_device, rl_device, headless, seed)
+    def __init__(self, cfg: CartpoleTaskConfig, sim_device: str, rl_device: str, seed: int = 0) -> None:
+        super().__init__(cfg, sim_device, rl_device, seed)
         self.env_cfg: CartpoleEnvConfig = cfg.env
         qpos, qvel = self.sim.qpos, self.sim.qvel
         self.cart_pos = qpos[:, self.joint_qpos_slice(["slider"])].squeeze(-1)  # (N,) m, view

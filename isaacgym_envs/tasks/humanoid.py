@@ -8,9 +8,7 @@ gears turn them into joint torques (N m). Everything is computed from qpos, qvel
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Mapping
 from dataclasses import dataclass, field
-from types import MappingProxyType
 
 import mujoco
 import torch
@@ -119,15 +117,6 @@ def compute_locomotion_reward(
     return {"total_reward": total, **components, "fallen": fallen, "done": fallen.clone()}
 
 
-def _layout_slices(layout: tuple[tuple[str, int], ...]) -> Mapping[str, slice]:
-    """Read-only name -> columns of consecutive (name, size) blocks."""
-    slices, start = {}, 0
-    for name, size in layout:
-        slices[name] = slice(start, start + size)
-        start += size
-    return MappingProxyType(slices)
-
-
 class Humanoid(VecTask):
     """Walk along world +x at `reward.target_velocity`. Observations follow `obs_layout` (76 values); actions (21)
     are motor controls in [-1, 1] (torque = gear x action), in the order of `joint_names`.
@@ -142,7 +131,7 @@ class Humanoid(VecTask):
         "right_hip_x", "right_hip_z", "right_hip_y", "right_knee", "right_ankle_y", "right_ankle_x",
         "left_hip_x", "left_hip_z", "left_hip_y", "left_knee", "left_ankle_y", "left_ankle_x",
     ]
-    # (name, size) in observation order; `obs_slices[name]` is that name's columns of `obs_buf`.
+    # (name, size) in observation order (VecTask.obs_layout); `obs_slices[name]` is that name's columns of `obs_buf`.
     obs_layout: tuple[tuple[str, int], ...] = (
         ("joint_pos", 21),  # rad, `joint_names` order
         ("joint_vel", 21),  # rad/s
@@ -152,12 +141,9 @@ class Humanoid(VecTask):
         ("gravity_b", 3),  # unit gravity direction in the torso frame ((0, 0, -1) when upright)
         ("prev_actions", 21),  # the clipped actions of the last step (0 after a reset)
     )
-    obs_slices: Mapping[str, slice] = _layout_slices(obs_layout)
-    num_obs = sum(size for _, size in obs_layout)
 
-    def __init__(self, cfg: HumanoidTaskConfig, sim_device: str, rl_device: str, headless: bool = True,
-                 seed: int = 0) -> None:
-        super().__init__(cfg, sim_device, rl_device, headless, seed)
+    def __init__(self, cfg: HumanoidTaskConfig, sim_device: str, rl_device: str, seed: int = 0) -> None:
+        super().__init__(cfg, sim_device, rl_device, seed)
         self.env_cfg: HumanoidEnvConfig = cfg.env
         if self.actuated_joint_names() != self.joint_names:
             raise ValueError(f"humanoid.xml actuators drive {self.actuated_joint_names()}, expected {self.joint_names}")
@@ -193,8 +179,7 @@ class Humanoid(VecTask):
 
     # -- hooks -------------------------------------------------------------------------------------------------------
     def compute_observations(self) -> None:
-        terms = self.observation_terms()
-        torch.cat([terms[name] for name, _ in self.obs_layout], dim=-1, out=self.obs_buf)
+        self.write_observations(self.observation_terms())
 
     def compute_reward(self) -> None:
         out = compute_locomotion_reward(self.root_lin_vel_w, self.root_ang_vel_b, self.root_pos_w[:, 2],

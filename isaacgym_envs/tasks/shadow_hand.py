@@ -339,18 +339,16 @@ class ShadowHand(VecTask):
     # Fingertip frame sensors describe the state after the substeps; touch keeps the last substep's contact forces.
     refresh_after_physics = "kinematics"
 
-    def __init__(self, cfg: ShadowHandTaskConfig, sim_device: str, rl_device: str, headless: bool = True,
-                 seed: int = 0) -> None:
+    def __init__(self, cfg: ShadowHandTaskConfig, sim_device: str, rl_device: str, seed: int = 0) -> None:
         self.env_cfg: ShadowHandEnvConfig = cfg.env
         self.obs_type = cfg.env.observationType
-        self.num_obs = observation_size(self.obs_type)
-        self.obs_slices = observation_layout(self.obs_type)  # named terms, e.g. for per-term observation noise
+        self.obs_layout = tuple((name, OBSERVATION_TERMS[name]) for name in OBSERVATION_TYPES[self.obs_type])
         self.num_states = observation_size("full_state") if cfg.env.asymmetric_observations else 0
         self._model = shadow_hand_spec(cfg.env.meshCollision).compile()
         bound = shadow_hand_buffer_sizes(self._model)
         cfg = replace(cfg, sim=replace(cfg.sim, nconmax=cfg.sim.nconmax or bound.nconmax,
                                        njmax=cfg.sim.njmax or bound.njmax))
-        super().__init__(cfg, sim_device, rl_device, headless, seed)
+        super().__init__(cfg, sim_device, rl_device, seed)
         m, sim, dev, n = self.mj_model, self.sim, self.device, self.num_envs
 
         joint_names = [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, j) for j in range(m.njnt)

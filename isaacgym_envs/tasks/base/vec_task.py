@@ -12,7 +12,7 @@ physics steps, graph-captured) -> `post_physics_step` (progress, reward, time-ou
 Resets take a boolean mask rather than indices so the step never waits on the host (`nonzero()` would).
 
 On CUDA the torch work before and after the physics is captured in CUDA graphs around the Warp physics graph
-(`sim.capture_step`), so a control step costs three launches (one with the experimental `sim.whole_step_graph`).
+(`sim.capture_step`), so a control step costs three launches (one with the opt-in `sim.whole_step_graph`).
 For that, hooks must update task state in place (`buf.copy_(...)`, `out=`), never by rebinding an attribute that a
 later step reads.
 """
@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import warnings
 from collections.abc import Mapping
+from types import MappingProxyType
 from typing import Any
 
 import gymnasium
@@ -38,6 +39,15 @@ class SimulationUnstable(ConfigError):
     """Too many worlds blew up or overflowed: the message names the task, the failure and the config knob."""
 
 
+def layout_slices(layout: tuple[tuple[str, int], ...]) -> Mapping[str, slice]:
+    """Read-only name -> columns of consecutive (name, size) blocks."""
+    slices, start = {}, 0
+    for name, size in layout:
+        slices[name] = slice(start, start + size)
+        start += size
+    return MappingProxyType(slices)
+
+
 class VecTask:
     """Batched MuJoCo Warp task with the IsaacGymEnvs `VecTask` contract, all buffers on `device`.
 
@@ -52,6 +62,11 @@ class VecTask:
         reward_terms: name -> (N,) float, the reward's named terms of the last step (logged as `reward_terms/<name>`).
     """
 
+    # The observation's named terms in order, (name, size) each; `num_obs` and `obs_slices` (name -> columns of
+    # `obs_buf`) follow from it. Per-term observation noise and the exported policy's input names use it. A task sets
+    # it on the class, or in `__init__` before `VecTask.__init__` where it depends on the config (ShadowHand).
+    obs_layout: tuple[tuple[str, int], ...] = ()
+    obs_slices: Mapping[str, slice] = MappingProxyType({})
     num_obs: int
     num_actions: int
     num_states: int = 0
@@ -59,11 +74,19 @@ class VecTask:
     # this to "kinematics" or "forward" (`simulation.REFRESH_MODES`); it runs inside the captured graph.
     refresh_after_physics: str = "none"
 
-    def __init__(self, cfg: TaskConfig, sim_device: str, rl_device: str, headless: bool = True, seed: int = 0) -> None:
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        if "obs_layout" in cls.__dict__:  # class-level sizes, for code that has the class only (the export)
+            cls.num_obs = sum(size for _, size in cls.obs_layout)
+            cls.obs_slices = layout_slices(cls.obs_layout)
+
+    def __init__(self, cfg: TaskConfig, sim_device: str, rl_device: str, seed: int = 0) -> None:
+        if self.obs_layout:
+            self.num_obs = sum(size for _, size in self.obs_layout)
+            self.obs_slices = layout_slices(self.obs_layout)
         self.cfg = cfg
         self.device = torch.device(sim_device)
         self.rl_device = torch.device(rl_device)
-        self.headless = headless
         self.num_envs = cfg.env.numEnvs
         self.max_episode_length = cfg.env.episodeLength
         self.control_freq_inv = cfg.env.controlFrequencyInv
@@ -204,7 +227,8 @@ class VecTask:
         With `sim.whole_step_graph` it first tries one graph for the whole step, telling Warp about torch's capture
         (`capture_begin(external=True)`, on the very Stream object the physics then launches on: Warp finds the
         capture of its conditional solver loops by that object) so MuJoCo Warp's temporaries become graph
-        allocations. That path is experimental: not yet checked on a GPU against eager stepping.
+        allocations. It is opt-in: it captures and matches eager stepping on an H100 (benchmarks/check_step_graph.py),
+        its speed is not yet measured.
         """
         import warp as wp
 
@@ -357,8 +381,12 @@ class VecTask:
         return {"health/nonfinite_worlds": float(nonfinite), "health/overflow_worlds": float(overflowed)}
 
     def observation_slices(self) -> Mapping[str, slice]:
-        """Named columns of `obs_buf` (for per-term observation noise); tasks with a named layout set `obs_slices`."""
-        return getattr(self, "obs_slices", {})
+        """Named columns of `obs_buf` (for per-term observation noise), from `obs_layout`."""
+        return self.obs_slices
+
+    def write_observations(self, terms: Mapping[str, torch.Tensor]) -> None:
+        """`obs_buf` = the terms (each (N, size)) concatenated in `obs_layout` order, in place (one kernel)."""
+        torch.cat([terms[name] for name, _ in self.obs_layout], dim=-1, out=self.obs_buf)
 
     # -- named views of the state, resolved once by name ------------------------------------------------------------
     def joint_qpos_slice(self, joint_names: list[str]) -> slice:
