@@ -15,8 +15,8 @@ ROOT = Path(__file__).resolve().parent.parent
 RUNS_DIR = Path(tempfile.mkdtemp(prefix="isaacgym_envs_test_runs_"))
 
 
-def run_train(*overrides: str, timeout: float = 900) -> subprocess.CompletedProcess:
-    """Run `python train.py <overrides>` on the CPU from the project root; returns the finished process.
+def run_train(*overrides: str, flags: tuple[str, ...] = (), timeout: float = 900) -> subprocess.CompletedProcess:
+    """Run `python train.py <flags> <overrides>` on the CPU from the project root; returns the finished process.
 
     Without a `hydra.run.dir` / `hydra.sweep.dir` override the run dir is a fresh folder under RUNS_DIR.
     """
@@ -24,7 +24,7 @@ def run_train(*overrides: str, timeout: float = 900) -> subprocess.CompletedProc
     where = [] if placed else [f"hydra.run.dir={tempfile.mkdtemp(dir=RUNS_DIR)}"]
     env = dict(os.environ, PYTHONUNBUFFERED="1")
     return subprocess.run(
-        [sys.executable, "train.py", "sim_device=cpu", "rl_device=cpu", "headless=True", *overrides, *where],
+        [sys.executable, "train.py", *flags, "sim_device=cpu", "rl_device=cpu", "headless=True", *overrides, *where],
         cwd=ROOT, env=env, capture_output=True, text=True, timeout=timeout,
     )
 

@@ -46,7 +46,7 @@ def test_export_writes_onnx_torchscript_and_json(exported):
     assert (out / "Cartpole.onnx").stat().st_size > 0 and (out / "Cartpole.pt").stat().st_size > 0
     meta = json.loads((out / "Cartpole.json").read_text())
     assert meta["task"] == "Cartpole" and meta["num_obs"] == 4 and meta["num_actions"] == 1
-    assert meta["observation_names"] == ["obs[0]", "obs[1]", "obs[2]", "obs[3]"]  # Cartpole has no obs_layout
+    assert meta["observation_names"] == ["cart_pos", "cart_vel", "pole_angle", "pole_vel"]  # Cartpole.obs_layout
     assert meta["inputs"] == {"obs": ["batch", 4]} and meta["outputs"] == {"actions": ["batch", 1]}
     assert meta["normalization"] == "folded in" and meta["files"] == {"onnx": "Cartpole.onnx",
                                                                       "torchscript": "Cartpole.pt"}
@@ -99,7 +99,9 @@ def test_observation_names_come_from_the_task_layout():
     names = observation_names(humanoid, humanoid.num_obs)
     assert len(names) == 76 and names[0] == "joint_pos[0]" and names[-1] == "prev_actions[20]"
     assert action_names(humanoid, 21)[0] == "abdomen_z"
-    assert observation_names(task_class("Cartpole"), 4) == [f"obs[{i}]" for i in range(4)]
+    ant = task_class("Ant")
+    assert ant.num_obs == 60 and observation_names(ant, 60)[12:14] == ["dof_pos_scaled[0]", "dof_pos_scaled[1]"]
+    assert observation_names(task_class("Cartpole"), 5) == [f"obs[{i}]" for i in range(5)]  # sizes disagree
 
 
 def test_export_of_a_missing_checkpoint_is_one_line(tmp_path):

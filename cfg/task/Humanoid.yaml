@@ -23,7 +23,7 @@ env:
     angular_penalty_weight: 0.1
     fall_threshold: 0.4
 sim:
-  dt: 0.016666666666666666    # override: 1/60 s, what the shipped policy (assets/policies/Humanoid.pth) was trained at
+  dt: 0.016666666666666666    # 1/60 s, what the shipped policy (assets/policies/Humanoid.pth) was trained at
   substeps: 2
   use_graph: true
   capture_step: true

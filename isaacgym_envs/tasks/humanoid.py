@@ -76,10 +76,15 @@ class HumanoidEnvConfig(EnvConfig):
 
 
 @dataclass
+class HumanoidSimConfig(SimConfig):
+    dt: float = 1.0 / 60.0  # the rate the shipped policy (assets/policies/Humanoid.pth) was trained at
+
+
+@dataclass
 class HumanoidTaskConfig(TaskConfig):
     name: str = "Humanoid"
     env: HumanoidEnvConfig = field(default_factory=HumanoidEnvConfig)
-    sim: SimConfig = field(default_factory=SimConfig)
+    sim: HumanoidSimConfig = field(default_factory=HumanoidSimConfig)
 
 
 def compute_locomotion_reward(
