@@ -21,7 +21,8 @@ an argument is a wildcard that must match an existing path (the newest match is 
 
 Cost: all run commands execute in one Python process (`python tests/test_docs.py --run SPEC RESULTS`), in page
 order (README.md, then docs/*.md by name), as a multirun's jobs do, so the imports are paid once: `python train.py`,
-`python SCRIPT.py` and `python -m MODULE` through runpy, anything else through bash.
+`python SCRIPT.py` and `python -m MODULE` through runpy, anything else through bash. `-k <page>` runs the commands
+of the selected pages only (e.g. `python -m pytest -q tests/test_docs.py -k sweeps`).
 
 skip: for commands CI cannot run (a SLURM or multi-node Ray cluster, several GPUs, installs that CI's .ci/run
 itself does, servers, uploads). A skipped `train.py` command is still composed by Hydra and validated (with the
@@ -364,10 +365,13 @@ def test_every_shell_block_is_tagged():
 
 
 @pytest.fixture(scope="module")
-def doc_runs(tmp_path_factory):
-    """Every run command of every page, run once in one process: {block name: [(command, result), ...]}."""
+def doc_runs(request, tmp_path_factory):
+    """The run commands of every page with a selected block (all of a page: its placeholders need its earlier
+    commands), run once in one process: {block name: [(command, result), ...]}."""
     tmp = tmp_path_factory.mktemp("docs")
-    commands = [command for block in RUN_BLOCKS for command in run_commands(block)]
+    pages = {item.callspec.params["block"].page for item in request.session.items
+             if getattr(item, "originalname", "") == "test_documented_commands_run"}
+    commands = [command for block in RUN_BLOCKS if block.page in pages for command in run_commands(block)]
     spec, results_path = tmp / "spec.json", tmp / "results.json"
     spec.write_text(json.dumps({"tmp": str(tmp), "commands": [asdict(c) for c in commands]}))
     start = time.perf_counter()
