@@ -578,6 +578,11 @@ def test_generated_tables_match_the_code():
         assert GENERATED.search(text), f"{page.name} has no generated table"
         assert regenerated(text) == text, (f"{page.relative_to(ROOT)}'s tables differ from the code: run "
                                            "`python tests/test_docs.py --write` and fill in any empty meaning")
+        for match in GENERATED.finditer(text):
+            empty = [row[-3 if match["what"].startswith("observations") else 0] for row in table_rows(match["body"])
+                     if not row[-1]]
+            assert match["what"] == "observation types" or not empty, (
+                f"{page.relative_to(ROOT)}, table '{match['what']}': write the meaning of {', '.join(empty)}")
 
 
 if __name__ == "__main__":
