@@ -269,14 +269,28 @@ def merge_into_schema(schema: type, values: DictConfig | dict, prefix: str, sour
 
 
 def check_train_config(train: DictConfig, task_name: str) -> None:
-    """Reject misspelled keys in `train.params` and `train.params.config` (rl_games ignores unknown ones)."""
-    source = f"cfg/train/{task_name}PPO.yaml"
+    """Reject misspelled keys in `train.params` and `train.params.config` (rl_games ignores unknown ones).
+
+    `train.library: rsl_rl | skrl` configs are checked by `isaacgym_envs.rl.libraries` against that library;
+    `train.params.algo.name: sac` ones against rl_games' SAC keys.
+    """
+    if train.get("library", "rl_games") != "rl_games":
+        from isaacgym_envs.rl.libraries import check_library_config
+
+        check_library_config(OmegaConf.to_container(train, resolve=True), task_name)
+        return
     params = train.get("params")
+    sac = params is not None and (params.get("algo") or {}).get("name") == "sac"
+    source = f"cfg/train/{task_name}{'SAC' if sac else 'PPO'}.yaml"
     if params is None or params.get("config") is None:
         raise ConfigError(f"The train config ({source}) needs a 'params.config' section")
+    if sac:
+        from isaacgym_envs.rl.sac import check_sac_config
+
+        check_sac_config(OmegaConf.to_container(params.config, resolve=True), source)
     for keys, allowed, prefix in (
         (params.keys(), RL_GAMES_PARAMS_KEYS, "train.params"),
-        (params.config.keys(), RL_GAMES_CONFIG_KEYS, "train.params.config"),
+        (() if sac else params.config.keys(), RL_GAMES_CONFIG_KEYS, "train.params.config"),
     ):
         for key in keys:
             if key not in allowed:

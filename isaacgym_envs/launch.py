@@ -33,6 +33,7 @@ from isaacgym_envs.rl.rlgames import (
     make_runner,
     register_task,
 )
+from isaacgym_envs.rl.sac import build_sac_params, check_checkpoint_algo
 from isaacgym_envs.rl.summary_plot import plot_summary
 from isaacgym_envs.rl.wandb_logger import start_from_config as start_wandb
 from isaacgym_envs.tasks import task_class
@@ -130,6 +131,10 @@ def run_from_config(cfg: DictConfig) -> PlaybackResult | TrainResult:
 
 def run(config: ValidatedConfig, run_dir: str, resolved: dict | None = None) -> PlaybackResult | TrainResult:
     """Train (or resume, or play back) one policy; checkpoints and summaries go under `run_dir`."""
+    if config.train.get("library", "rl_games") != "rl_games":  # train=<Task>RslRl / <Task>Skrl
+        from isaacgym_envs.rl.libraries import run_library
+
+        return run_library(config, run_dir, resolved)
     start = time.perf_counter()
     top = config.top
     ranks = assign_rank(top.seed, top.multi_gpu)  # under torchrun: this rank's GPU and seed
@@ -149,6 +154,9 @@ def run(config: ValidatedConfig, run_dir: str, resolved: dict | None = None) -> 
     else:
         checkpoint = top.checkpoint
     checkpoint_info = read_checkpoint_info(checkpoint) if checkpoint else None
+    algo = config.train["params"]["algo"]["name"]
+    if checkpoint:
+        check_checkpoint_algo(checkpoint, checkpoint_info, algo)
     seed_everything(ranks.seed, top.torch_deterministic)
     os.makedirs(run_dir, exist_ok=True)
     if resolved is not None and ranks.is_logger:
@@ -164,7 +172,8 @@ def run(config: ValidatedConfig, run_dir: str, resolved: dict | None = None) -> 
         if checkpoint:
             check_checkpoint_matches(checkpoint, checkpoint_info, task.cfg.name, task.num_obs, task.num_actions)
         register_task(task, displays.on_step)
-        params = build_rlgames_params(
+        build_params = build_sac_params if algo == "sac" else build_rlgames_params
+        params = build_params(
             config.train, task_name=config.task.name, num_envs=task.num_envs, rl_device=rl_device, seed=top.seed,
             run_dir=run_dir, max_epochs=top.max_iterations, multi_gpu=top.multi_gpu,
         )

@@ -40,7 +40,7 @@ def read_checkpoint_info(path: str) -> dict | None:
         state = torch.load(path, map_location="cpu", weights_only=False)
     except Exception as error:  # truncated or foreign file: torch raises many kinds
         raise ConfigError(f"checkpoint={path!r} is not a readable checkpoint ({type(error).__name__})") from None
-    if not isinstance(state, dict) or "model" not in state:
+    if not isinstance(state, dict) or not ("model" in state or "actor" in state):  # PPO's or SAC's weights
         raise ConfigError(f"checkpoint={path!r} is not an rl_games checkpoint (no 'model' weights)")
     return state.get("task_info")
 

@@ -17,6 +17,7 @@ from rl_games.torch_runner import Runner
 
 from isaacgym_envs.rl.checkpoints import atomic_torch_save, install_cpu_loading
 from isaacgym_envs.rl.progress import TrainingProgress
+from isaacgym_envs.rl.sac import SACAgent
 from isaacgym_envs.rl.wandb_logger import ScalarTee, WandbLogger
 from isaacgym_envs.tasks.base.vec_task import VecTask
 from isaacgym_envs.utils.errors import ConfigError
@@ -285,5 +286,6 @@ def build_rlgames_params(train: dict, *, task_name: str, num_envs: int, rl_devic
 def make_runner(params: dict, observer: AlgoObserver) -> Runner:
     runner = Runner(algo_observer=observer)
     runner.algo_factory.register_builder("a2c_continuous", lambda **kwargs: A2CAgent(**kwargs))
+    runner.algo_factory.register_builder("sac", lambda **kwargs: SACAgent(**kwargs))  # train=<Task>SAC
     runner.load(params)
     return runner

@@ -1,0 +1,184 @@
+"""rl_games' own SAC agent (`train.params.algo.name: sac`) on our batched torch tasks.
+
+rl_games 1.6.5's `SACAgent` trains on a VecTask as it is, except for what this subclass fixes:
+- `train()` only checks `max_epochs` / `max_frames` once some episode has finished, so a run whose episodes outlast
+  it never stops; here the limits are checked every epoch. The loop is otherwise rl_games' (same scalars, same
+  best / periodic / final checkpoints, same console line).
+- Checkpoints are written with `torch.save` in place; here atomically, with the task's identity (as PPO's) and the
+  best mean reward, which rl_games' `get_full_state_weights` leaves out although `set_full_state_weights` reads it.
+- A resumed run starts with an empty replay buffer (it is not in the checkpoint: 1M transitions would make each
+  file hundreds of MB) and past the warm-up epochs, so it would learn from a buffer of one epoch; here the
+  random-action warm-up is repeated after a restore.
+- Its reward meter returns a 0-d mean and it has no `curr_frames`, both of which our `TaskObserver` reads (PPO's
+  mean has shape (1,)): kept as PPO's so one observer logs both.
+IsaacGymEnvs' `train=AntSAC` crash (its issue #208) came from an older rl_games `play_steps` on IsaacGym's tensors;
+1.6.5 rewrote that loop and steps our tasks unchanged.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import os
+
+import numpy as np
+from rl_games.algos_torch import sac_agent, torch_ext
+from rl_games.common.a2c_common import print_statistics
+
+from isaacgym_envs.rl.checkpoints import atomic_torch_save
+from isaacgym_envs.utils.errors import ConfigError
+
+ALGO_NAME = "sac"
+
+# Keys rl_games 1.6.5's SAC agent, its player and its runner read from `train.params.config` (from their source).
+SAC_CONFIG_KEYS = frozenset(
+    """actor_betas actor_lr alpha_lr alphas_betas batch_size critic_betas critic_grad_clip critic_lr critic_tau
+    device device_name env_config env_name full_experiment_name gamma games_to_track init_alpha learnable_temperature
+    max_epochs max_frames mixed_precision multi_gpu name normalize_input num_actors num_steps_per_episode
+    num_updates_per_step num_warmup_frames num_warmup_steps player policy_frequency print_stats replay_buffer_size
+    reward_shaper save_best_after save_frequency score_to_win target_entropy_coef torch_compile train_dir
+    value_bootstrap""".split()
+)
+SAC_REQUIRED_KEYS = ("actor_lr", "critic_lr", "alpha_lr", "batch_size", "init_alpha", "learnable_temperature",
+                     "replay_buffer_size", "reward_shaper")
+SAC_POSITIVE_KEYS = ("actor_lr", "critic_lr", "alpha_lr", "batch_size", "init_alpha", "replay_buffer_size",
+                     "num_steps_per_episode", "num_updates_per_step", "policy_frequency")
+
+
+def check_sac_config(config: dict, source: str) -> None:
+    """One-line errors for missing, misspelled or non-positive SAC keys (rl_games ignores unknown ones)."""
+    import difflib
+
+    for key in config:
+        if key not in SAC_CONFIG_KEYS:
+            hint = difflib.get_close_matches(str(key), SAC_CONFIG_KEYS, n=1)
+            suggestion = f" Did you mean '{hint[0]}'?" if hint else ""
+            raise ConfigError(f"Unknown config key 'train.params.config.{key}' ({source}).{suggestion}")
+    for key in SAC_REQUIRED_KEYS:
+        if key not in config:
+            raise ConfigError(f"train.params.config.{key} is missing ({source}); rl_games' SAC needs it")
+    for key in SAC_POSITIVE_KEYS:
+        value = config.get(key)
+        if value is not None and (isinstance(value, bool) or not isinstance(value, (int, float)) or value <= 0):
+            raise ConfigError(f"train.params.config.{key}={value} is not allowed: it must be a number > 0")
+
+
+def build_sac_params(train: dict, *, task_name: str, num_envs: int, rl_device: str, seed: int, run_dir: str,
+                     max_epochs: int | None, multi_gpu: bool) -> dict:
+    """The dict for `Runner.load`: the SAC train YAML with the run's names, sizes and device filled in."""
+    from isaacgym_envs.rl.rlgames import ENV_NAME
+
+    if multi_gpu:
+        raise ConfigError("multi_gpu=True is not supported with rl_games' SAC (its agent has no multi-GPU path)")
+    train = copy.deepcopy(train)
+    params = train["params"]
+    config = params["config"]
+    params["seed"] = seed
+    config.update(name=task_name, env_name=ENV_NAME, num_actors=num_envs, device=rl_device, device_name=rl_device,
+                  train_dir=os.path.dirname(run_dir), full_experiment_name=os.path.basename(run_dir))
+    config.setdefault("torch_compile", False)
+    if max_epochs is not None:
+        config["max_epochs"] = max_epochs
+    return {"params": params}
+
+
+class _EpisodeMeter(torch_ext.AverageMeter):
+    """rl_games' meter with the mean shape (1,) of PPO's reward meter (SAC's episode sums are (N,), PPO's (N, 1))."""
+
+    def get_mean(self):
+        return np.atleast_1d(super().get_mean())
+
+
+class SACAgent(sac_agent.SACAgent):
+    """rl_games 1.6.5's SAC with the fixes listed in this module's docstring."""
+
+    def __init__(self, base_name: str, params: dict) -> None:
+        super().__init__(base_name, params)
+        self.game_rewards = _EpisodeMeter(1, self.games_to_track).to(self._device)
+        self.curr_frames = self.num_frames_per_epoch  # read by the progress display, as PPO's
+        self.warmup_end_epoch = self.num_warmup_steps  # epochs up to this one act randomly (moved by `restore`)
+
+    def save(self, fn: str) -> None:
+        state = self.get_full_state_weights()
+        state["last_mean_rewards"] = self.last_mean_rewards
+        task = self.vec_env.task
+        state["task_info"] = {"name": task.cfg.name, "num_obs": task.num_obs, "num_actions": task.num_actions,
+                              "algo": ALGO_NAME}
+        atomic_torch_save(state, fn + ".pth")
+
+    def restore(self, fn: str, set_epoch: bool = True) -> None:
+        super().restore(fn, set_epoch=set_epoch)
+        self.warmup_end_epoch = self.epoch_num + self.num_warmup_steps  # refill the (empty) replay buffer first
+
+    def _checkpoint(self, prefix: str, mean_reward: float) -> None:
+        self.save(os.path.join(self.nn_dir, f"{prefix}{self.config['name']}_ep_{self.epoch_num}_rew_{mean_reward}"))
+
+    def train(self):
+        """rl_games' SAC loop; the epoch and frame limits apply whether or not an episode has finished."""
+        self.init_tensors()
+        self.algo_observer.after_init(self)
+        total_time = 0.0
+        self.obs = self.env_reset()
+        while True:
+            self.epoch_num += 1
+            (step_time, play_time, update_time, epoch_time, actor_losses, entropies, alphas, alpha_losses,
+             critic1_losses, critic2_losses) = self.play_steps(self.epoch_num <= self.warmup_end_epoch)
+            total_time += epoch_time
+            frames = self.num_frames_per_epoch
+            self.frame += frames
+            print_statistics(self.print_stats, frames, step_time, play_time, epoch_time, self.epoch_num,
+                             self.max_epochs, self.frame, self.max_frames)
+            writer = self.writer
+            writer.add_scalar("performance/step_inference_rl_update_fps", frames / epoch_time, self.frame)
+            writer.add_scalar("performance/step_inference_fps", frames / play_time, self.frame)
+            writer.add_scalar("performance/step_fps", frames / max(step_time, 1e-9), self.frame)
+            writer.add_scalar("performance/rl_update_time", update_time, self.frame)
+            writer.add_scalar("performance/step_inference_time", play_time, self.frame)
+            writer.add_scalar("performance/step_time", step_time, self.frame)
+            if actor_losses:  # no updates during the random warm-up
+                writer.add_scalar("losses/a_loss", torch_ext.mean_list(actor_losses).item(), self.frame)
+                writer.add_scalar("losses/c1_loss", torch_ext.mean_list(critic1_losses).item(), self.frame)
+                writer.add_scalar("losses/c2_loss", torch_ext.mean_list(critic2_losses).item(), self.frame)
+                writer.add_scalar("losses/entropy", torch_ext.mean_list(entropies).item(), self.frame)
+                if alpha_losses[0] is not None:
+                    writer.add_scalar("losses/alpha_loss", torch_ext.mean_list(alpha_losses).item(), self.frame)
+                writer.add_scalar("info/alpha", torch_ext.mean_list(alphas).item(), self.frame)
+            writer.add_scalar("info/epochs", self.epoch_num, self.frame)
+            self.algo_observer.after_print_stats(self.frame, self.epoch_num, total_time)
+
+            mean_reward = math.nan
+            should_exit = False
+            if self.game_rewards.current_size > 0:
+                mean_reward = float(self.game_rewards.get_mean()[0])
+                mean_length = float(self.game_lengths.get_mean())
+                writer.add_scalar("rewards/step", mean_reward, self.frame)
+                writer.add_scalar("rewards/time", mean_reward, total_time)
+                writer.add_scalar("episode_lengths/step", mean_length, self.frame)
+                writer.add_scalar("episode_lengths/time", mean_length, total_time)
+                if self.save_freq > 0 and self.epoch_num % self.save_freq == 0:
+                    self._checkpoint("last_", mean_reward)
+                if mean_reward > self.last_mean_rewards and self.epoch_num >= self.save_best_after:
+                    print(f"saving next best rewards: {mean_reward}")
+                    self.last_mean_rewards = mean_reward
+                    self.save(os.path.join(self.nn_dir, self.config["name"]))
+                    if self.last_mean_rewards > self.config.get("score_to_win", math.inf):
+                        print("Maximum reward achieved. Network won!")
+                        self._checkpoint("", mean_reward)
+                        should_exit = True
+            if self.max_epochs != -1 and self.epoch_num >= self.max_epochs:
+                print("MAX EPOCHS NUM!")
+                should_exit = True
+            if self.max_frames != -1 and self.frame >= self.max_frames:
+                print("MAX FRAMES NUM!")
+                should_exit = True
+            if should_exit:
+                self._checkpoint("last_", mean_reward)
+                return self.last_mean_rewards, self.epoch_num
+
+
+def check_checkpoint_algo(path: str, info: dict | None, algo: str) -> None:
+    """Fail with one line if the checkpoint was made by the other rl_games agent (PPO <-> SAC)."""
+    made_by = (info or {}).get("algo", "a2c_continuous")
+    if made_by != algo:
+        train = "<Task>SAC" if made_by == ALGO_NAME else "<Task>PPO"
+        raise ConfigError(f"checkpoint={path!r} was made by rl_games' {made_by} agent, not {algo}: pass train={train}")
