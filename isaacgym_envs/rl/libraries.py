@@ -1,0 +1,174 @@
+"""Other RL libraries on our tasks: `python train.py task=Cartpole train=CartpoleRslRl` (or `...Skrl`).
+
+A train config with `library: rsl_rl` or `library: skrl` holds that library's own config under `runner:` (the dict
+rsl_rl's `OnPolicyRunner` takes; the dict skrl's `skrl.utils.runner.torch.Runner` takes). train.py composes and
+validates it like any other config, then `run_library` builds the task, hands it to the library through the
+library's own env interface (`rslrl.RslRlVecEnv`, `skrl_runner.IsaacLabStyleEnv`) and trains or plays back.
+Each run dir gets config.yaml, metrics.jsonl (one row per iteration: the task's reward terms and health counts,
+episode/reward_mean and episode/length_mean), metrics.csv, summary.png, and the library's own checkpoints and
+tensorboard files. docs/rl-libraries.md documents the adapters.
+"""
+
+from __future__ import annotations
+
+import importlib
+import json
+import os
+import time
+
+import torch
+from omegaconf import OmegaConf
+
+from isaacgym_envs.config import TaskConfig, ValidatedConfig
+from isaacgym_envs.rl.playback import PlaybackResult
+from isaacgym_envs.tasks import task_class
+from isaacgym_envs.tasks.base.vec_task import VecTask
+from isaacgym_envs.utils.errors import ConfigError
+
+# train.library -> (our module, the optional extra that installs the library)
+LIBRARIES = {"rsl_rl": ("isaacgym_envs.rl.rslrl", "rsl_rl"), "skrl": ("isaacgym_envs.rl.skrl_runner", "skrl")}
+TRAIN_KEYS = ("library", "runner")
+
+
+def require(library: str) -> None:
+    """Import the library or fail with one line naming the pip command."""
+    try:
+        importlib.import_module(library)
+    except ImportError:
+        extra = LIBRARIES[library][1]
+        raise ConfigError(f"train.library={library} needs the {library} package: pip install -e '.[{extra}]'") from None
+
+
+def adapter_module(library: str):
+    if library not in LIBRARIES:
+        raise ConfigError(f"train.library={library!r} is not allowed; allowed: rl_games, {', '.join(LIBRARIES)}")
+    require(library)
+    return importlib.import_module(LIBRARIES[library][0])
+
+
+def check_library_config(train: dict, task_name: str) -> None:
+    """One-line errors for the train config of another library (its keys checked against the library's API)."""
+    library = train.get("library")
+    source = f"cfg/train/{task_name}{'RslRl' if library == 'rsl_rl' else 'Skrl'}.yaml"
+    module = adapter_module(library)
+    for key in train:
+        if key not in TRAIN_KEYS:
+            raise ConfigError(f"Unknown config key 'train.{key}' ({source}); allowed: {', '.join(TRAIN_KEYS)}")
+    if not isinstance(train.get("runner"), dict):
+        raise ConfigError(f"The train config ({source}) needs a 'runner' section ({library}'s own config)")
+    module.check_runner_config(train["runner"], source)
+
+
+def make_task(task_cfg: TaskConfig, sim_device: str, rl_device: str, seed: int) -> VecTask:
+    """Build the task: the one place to switch to `isaacgym_envs.make()` once it exists."""
+    return task_class(task_cfg.name)(task_cfg, sim_device, rl_device, headless=True, seed=seed)
+
+
+class EpisodeLog:
+    """Finished-episode returns and lengths, summed on the device each step (no host sync), and one metrics row per
+    training iteration: the task's reward terms and health counts plus the means of the episodes finished in that
+    iteration. Rows are appended to <run_dir>/metrics.jsonl as they come, as rl_games runs do."""
+
+    def __init__(self, task: VecTask, run_dir: str | None) -> None:
+        self.task = task
+        self.run_dir = run_dir
+        dev = task.rl_device
+        self.returns = torch.zeros(task.num_envs, device=dev)
+        self.lengths = torch.zeros(task.num_envs, device=dev)
+        self.sums = torch.zeros(3, device=dev)  # finished episodes: return sum, length sum, count
+        self.history: list[dict[str, float]] = []
+        self.last_reward = float("nan")  # the latest iteration's mean (kept while no episode finishes)
+        self.last_length = float("nan")
+
+    def step(self, rewards: torch.Tensor, dones: torch.Tensor) -> None:
+        self.returns += rewards
+        self.lengths += 1
+        done = dones.float()
+        self.sums += torch.stack([(self.returns * done).sum(), (self.lengths * done).sum(), done.sum()])
+        self.returns *= 1.0 - done
+        self.lengths *= 1.0 - done
+
+    def end_iteration(self, epoch: int, frame: int, elapsed: float) -> dict[str, float]:
+        """Pop this iteration's scalars (one host sync), append the row and return it."""
+        scalars = self.task.pop_log_scalars()
+        reward_sum, length_sum, count = self.sums.tolist()
+        self.sums.zero_()
+        if count > 0:
+            self.last_reward, self.last_length = reward_sum / count, length_sum / count
+        scalars["episode/reward_mean"] = self.last_reward
+        scalars["episode/length_mean"] = self.last_length
+        row = {"epoch": epoch, "frame": frame, "time": elapsed, **scalars}
+        self.history.append(row)
+        if self.run_dir is not None:
+            with open(os.path.join(self.run_dir, "metrics.jsonl"), "a") as f:
+                f.write(json.dumps(row) + "\n")
+        return row
+
+
+def play_policy(task: VecTask, act, steps: int) -> PlaybackResult:
+    """Run `act(obs_dict) -> actions` (a deterministic policy) for `steps` control steps in every env from a reset;
+    episode statistics as rl_games playback reports them."""
+    log = EpisodeLog(task, None)
+    obs = task.reset()
+    task.pop_log_scalars()  # start the task's measures at the first playback step
+    with torch.no_grad():
+        for _ in range(steps):
+            obs, rewards, dones, _ = task.step(act(obs))
+            log.step(rewards, dones)
+    scalars = {k: v for k, v in task.pop_log_scalars().items() if k.startswith(("tracking/", "successes/"))}
+    reward_sum, length_sum, count = log.sums.tolist()
+    if count == 0:
+        return PlaybackResult(0, float(log.returns.mean()), float(log.lengths.mean()), scalars)
+    return PlaybackResult(int(count), reward_sum / count, length_sum / count, scalars)
+
+
+def load_checkpoint_state(path: str) -> dict:
+    if not os.path.isfile(path):
+        raise ConfigError(f"checkpoint={path!r} not found")
+    try:
+        state = torch.load(path, map_location="cpu", weights_only=False)
+    except Exception as error:  # truncated or foreign file: torch raises many kinds
+        raise ConfigError(f"checkpoint={path!r} is not a readable checkpoint ({type(error).__name__})") from None
+    if not isinstance(state, dict):
+        raise ConfigError(f"checkpoint={path!r} is not a checkpoint of this library")
+    return state
+
+
+def run_library(config: ValidatedConfig, run_dir: str, resolved: dict | None = None):
+    """`launch.run` for a `train.library` other than rl_games: train, continue from or play back a checkpoint."""
+    from isaacgym_envs.launch import resolve_device, seed_everything, summarize_training
+    from isaacgym_envs.rl.summary_plot import plot_summary
+
+    start = time.perf_counter()
+    top = config.top
+    library = config.train["library"]
+    module = adapter_module(library)
+    if top.multi_gpu:
+        raise ConfigError(f"multi_gpu=True is not supported with train.library={library} here; use rl_games")
+    if top.test and not top.checkpoint:
+        raise ConfigError(f"test=True needs checkpoint=PATH (a {module.CHECKPOINT_GLOB} under runs/<run>/)")
+    if top.checkpoint == "auto":
+        raise ConfigError(f"checkpoint=auto is for rl_games runs; with {library} pass checkpoint=PATH")
+    sim_device = resolve_device(top.sim_device, "sim_device")
+    rl_device = sim_device if top.rl_device == "auto" else resolve_device(top.rl_device, "rl_device")
+    seed_everything(top.seed, top.torch_deterministic)
+    os.makedirs(run_dir, exist_ok=True)
+    if resolved is not None:
+        OmegaConf.save(OmegaConf.create(resolved), os.path.join(run_dir, "config.yaml"))
+    task = make_task(config.task, sim_device, rl_device, top.seed)
+    try:
+        runner_cfg = config.train["runner"]
+        if top.test:
+            result = module.play(task, runner_cfg, top.checkpoint, top.test_steps, run_dir=run_dir, device=rl_device)
+            print(f"playback: {result.episodes} episodes finished in {top.test_steps} steps x {task.num_envs} envs; "
+                  f"mean episode reward {result.mean_reward:.2f}, mean episode length {result.mean_length:.1f}"
+                  + "".join(f"; {k} {v:.3f}" for k, v in result.task_scalars.items()))
+            return result
+        history = module.train(task, runner_cfg, run_dir=run_dir, device=rl_device, seed=top.seed,
+                               max_iterations=top.max_iterations, checkpoint=top.checkpoint or None)
+        result = summarize_training(run_dir, history, time.perf_counter() - start)
+        plot_summary(result.history, os.path.join(run_dir, "summary.png"), title=os.path.basename(run_dir))
+        print(f"run dir: {run_dir}")
+        return result
+    finally:
+        task.close()
