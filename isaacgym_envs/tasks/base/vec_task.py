@@ -157,7 +157,8 @@ class VecTask:
     def step(self, actions: torch.Tensor) -> tuple[dict[str, torch.Tensor], torch.Tensor, torch.Tensor, dict]:
         """Advance every env one control step; returns (obs_dict, rewards (N,), dones (N,), extras).
 
-        The returned tensors are rewritten by the next step: consume (or copy) them before stepping again.
+        As in IsaacGymEnvs, the observation tensors are new each step (a learner may keep the last ones while it
+        steps: skrl and rsl_rl do), while rewards, dones and `extras["time_outs"]` are rewritten by the next step.
         """
         self._actions_in.copy_(actions)
         if self._step_graphs is None and self._capture_step and self._eager_steps >= 3:
@@ -165,12 +166,14 @@ class VecTask:
         if self._step_graphs is not None:
             for graph in self._step_graphs:
                 graph.replay() if isinstance(graph, torch.cuda.CUDAGraph) else graph()
+            obs = {key: value.clone() for key, value in self._obs_out.items()}  # a replay rewrites its outputs
         else:
             self._step_body()
             self._eager_steps += 1
+            obs = self._obs_out  # `_publish_observations` made new tensors
         out = self.rl_device
         self.extras["time_outs"] = self.timeout_buf.to(out)
-        return self._obs_out, self.rew_buf.to(out), self.reset_buf.to(out), self.extras
+        return obs, self.rew_buf.to(out), self.reset_buf.to(out), self.extras
 
     def _pre_body(self) -> None:
         torch.clamp(self._actions_in, -self.clip_actions, self.clip_actions, out=self.actions)

@@ -1,0 +1,118 @@
+"""Cartpole trains and plays back on the CPU through rl_games' SAC, rsl_rl and skrl 2, each through its own library;
+skrl 1.4's IsaacGymEnvs wrapper drives our VecTask unchanged; their configs are checked like rl_games PPO's."""
+
+from __future__ import annotations
+
+import glob
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+import torch
+from hydra import compose, initialize_config_dir
+
+from isaacgym_envs import launch
+from isaacgym_envs.config import validate_config
+from isaacgym_envs.rl import libraries
+from isaacgym_envs.utils.errors import ConfigError
+
+from conftest import ROOT
+
+# Uniformly random forces score 2.7 per episode on Cartpole (episodes of 14 steps) and no force at all 44 (68 steps,
+# measured over 1000 steps x 256 envs): 100 takes a policy that balances the pole on purpose.
+LEARNED_REWARD = 100.0
+SKRL14_DIR = os.environ.get("ISAACGYM_ENVS_SKRL14", str(ROOT / "build" / "skrl14"))
+
+
+def run(*overrides: str) -> subprocess.CompletedProcess:
+    """`python train.py` on the CPU with one torch thread (several on a busy 2-core machine slow skrl's updates 10x)."""
+    env = dict(os.environ, PYTHONUNBUFFERED="1", OMP_NUM_THREADS="1")
+    proc = subprocess.run([sys.executable, "train.py", "sim_device=cpu", "rl_device=cpu", "headless=True",
+                           "task=Cartpole", *overrides], cwd=ROOT, env=env, capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-3000:]
+    return proc
+
+
+def rewards(run_dir) -> list[float]:
+    with open(os.path.join(run_dir, "metrics.jsonl")) as f:
+        return [json.loads(line)["episode/reward_mean"] for line in f]
+
+
+@pytest.mark.parametrize("train, iterations, checkpoint", [
+    ("CartpoleSAC", 200, "nn/Cartpole.pth"),
+    ("CartpoleRslRl", 40, "model_39.pt"),
+    ("CartpoleSkrl", 40, "checkpoints/best_agent.pt"),
+])
+def test_cartpole_learns_and_plays_back(tmp_path, train, iterations, checkpoint):
+    """Train with the README command; play the checkpoint back through the same `launch.run` in this process (a
+    second `train.py test=True` process would add ~5 s of start-up to each case)."""
+    run_dir = tmp_path / "train"
+    threads = ["+train.params.torch_threads=1"] if train == "CartpoleSAC" else []  # rl_games sets its own count
+    run(f"train={train}", "num_envs=64", f"max_iterations={iterations}", *threads, f"hydra.run.dir={run_dir}")
+    curve = rewards(run_dir)
+    assert len(curve) == iterations and max(curve) >= LEARNED_REWARD, curve
+    assert (run_dir / "config.yaml").exists() and (run_dir / "metrics.csv").exists()
+    assert glob.glob(str(run_dir / "**" / "events.out.tfevents.*"), recursive=True)
+    path = run_dir / checkpoint
+    state = torch.load(path, weights_only=False)
+    info = state.get("task_info") or state.get("infos")
+    assert (info["name"], info["num_obs"], info["num_actions"]) == ("Cartpole", 4, 1)
+    config = validate_config(compose_cfg("task=Cartpole", f"train={train}", "test=True", f"checkpoint={path}",
+                                         "num_envs=16", "test_steps=600", "sim_device=cpu", "rl_device=cpu"))
+    result = launch.run(config, str(tmp_path / "play"))
+    assert result.episodes > 0 and result.mean_reward >= LEARNED_REWARD, result
+
+
+def test_skrl14_isaacgym_wrapper_drives_the_vectask_unchanged():
+    if not os.path.isdir(os.path.join(SKRL14_DIR, "skrl")):
+        pytest.fail(f"skrl 1.4 is not at {SKRL14_DIR}: pip install --no-deps --target {SKRL14_DIR} 'skrl==1.4.*' "
+                    f"(.ci/run does this)")
+    env = dict(os.environ, PYTHONPATH=SKRL14_DIR, OMP_NUM_THREADS="1")
+    proc = subprocess.run([sys.executable, str(ROOT / "tests" / "skrl14_contract.py")], cwd=ROOT, env=env,
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-3000:]
+    assert "contract ok: skrl 1.4." in proc.stdout
+
+
+def compose_cfg(*overrides: str):
+    with initialize_config_dir(config_dir=str(ROOT / "cfg"), version_base="1.3"):
+        return compose(config_name="config", overrides=list(overrides))
+
+
+@pytest.mark.parametrize("overrides, message", [
+    (["train=CartpoleSAC", "+train.params.config.batch_sise=64"],
+     "Unknown config key 'train.params.config.batch_sise' (cfg/train/CartpoleSAC.yaml). Did you mean 'batch_size'?"),
+    (["train=CartpoleSAC", "train.params.config.batch_size=0"],
+     "train.params.config.batch_size=0 is not allowed: it must be a number > 0"),
+    (["train=CartpoleSAC", "~train.params.config.actor_lr"],
+     "train.params.config.actor_lr is missing (cfg/train/CartpoleSAC.yaml); rl_games' SAC needs it"),
+    (["train=CartpoleRslRl", "+train.runner.algorithm.learning_rat=1e-3"],
+     "Unknown config key 'train.runner.algorithm.learning_rat' (cfg/train/CartpoleRslRl.yaml); allowed: "),
+    (["train=CartpoleRslRl", "+train.runner.actor.hidden_dim=[8]"],
+     "Unknown config key 'train.runner.actor.hidden_dim' (cfg/train/CartpoleRslRl.yaml); allowed: "),
+    (["train=CartpoleRslRl", "train.runner.num_steps_per_env=0"],
+     "train.runner.num_steps_per_env=0 is not allowed: it must be an integer > 0"),
+    (["train=CartpoleSkrl", "+train.runner.agent.rollout=8"],
+     "Unknown config key 'train.runner.agent.rollout' (cfg/train/CartpoleSkrl.yaml); allowed: "),
+    (["train=CartpoleSkrl", "train.library=sb3"],
+     "train.library='sb3' is not allowed; allowed: rl_games, rsl_rl, skrl"),
+])
+def test_bad_library_configs_give_one_line_errors(overrides, message):
+    with pytest.raises(ConfigError) as info:
+        validate_config(compose_cfg(*overrides))
+    assert str(info.value).startswith(message) and "\n" not in str(info.value)
+
+
+def test_every_library_config_validates():
+    for task, train in (("Cartpole", "CartpoleSAC"), ("Ant", "AntSAC"), ("Humanoid", "HumanoidSAC"),
+                        ("Cartpole", "CartpoleRslRl"), ("Ant", "AntRslRl"), ("Cartpole", "CartpoleSkrl")):
+        assert validate_config(compose_cfg(f"task={task}", f"train={train}")).task.name == task
+
+
+def test_missing_library_names_the_pip_command(monkeypatch):
+    monkeypatch.setitem(sys.modules, "rsl_rl", None)  # import rsl_rl now raises ImportError
+    with pytest.raises(ConfigError) as info:
+        libraries.require("rsl_rl")
+    assert str(info.value) == "train.library=rsl_rl needs the rsl_rl package: pip install -e '.[rsl_rl]'"
