@@ -63,6 +63,15 @@ def test_cartpole_learns_and_plays_back(tmp_path, train, iterations, checkpoint)
                                          "num_envs=16", "test_steps=600", "sim_device=cpu", "rl_device=cpu"))
     result = launch.run(config, str(tmp_path / "play"))
     assert result.episodes > 0 and result.mean_reward >= LEARNED_REWARD, result
+    if train == "CartpoleSAC":  # resume as PPO does: epochs, frames and the best reward go on
+        (last,) = glob.glob(str(run_dir / "nn" / f"last_Cartpole_ep_{iterations}_rew_*.pth"))
+        config = validate_config(compose_cfg("task=Cartpole", f"train={train}", f"checkpoint={last}", "num_envs=64",
+                                             f"max_iterations={iterations + 2}", "sim_device=cpu", "rl_device=cpu",
+                                             "+train.params.torch_threads=1"))
+        resumed = launch.run(config, str(tmp_path / "resumed"))
+        assert [row["epoch"] for row in resumed.history] == [iterations + 1, iterations + 2]
+        assert resumed.history[0]["frame"] == (iterations + 1) * 64 * 8
+        assert glob.glob(str(tmp_path / "resumed" / "nn" / f"last_Cartpole_ep_{iterations + 2}_rew_*.pth"))
 
 
 def test_skrl14_isaacgym_wrapper_drives_the_vectask_unchanged():
