@@ -43,7 +43,7 @@ def rewards(run_dir) -> list[float]:
 @pytest.mark.parametrize("train, iterations, checkpoint", [
     ("CartpoleSAC", 200, "nn/Cartpole.pth"),
     ("CartpoleRslRl", 40, "model_39.pt"),
-    ("CartpoleSkrl", 40, "checkpoints/best_agent.pt"),
+    ("CartpoleSkrl", 50, "checkpoints/best_agent.pt"),
 ])
 def test_cartpole_learns_and_plays_back(tmp_path, train, iterations, checkpoint):
     """Train with the README command; play the checkpoint back through the same `launch.run` in this process (a

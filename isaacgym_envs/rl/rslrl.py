@@ -79,7 +79,11 @@ class RslRlVecEnv(VecEnv):
 class TaskRunner(OnPolicyRunner):
     """rsl_rl's OnPolicyRunner, saving atomically with the task's identity in the checkpoint's `infos`."""
 
-    task_info: dict = {}
+    def __init__(self, env: RslRlVecEnv, train_cfg: dict, log_dir: str | None, device: str) -> None:
+        super().__init__(env, train_cfg, log_dir=log_dir, device=device)
+        task = env.task
+        self.task_info = {"name": task.cfg.name, "num_obs": task.num_obs, "num_actions": task.num_actions,
+                          "library": "rsl_rl"}
 
     def save(self, path: str, infos: dict | None = None) -> None:
         folder = os.path.dirname(os.path.abspath(path))
@@ -129,10 +133,6 @@ def check_runner_config(runner: dict, source: str) -> None:
         _check_kwargs(runner[model], model, source, skip=4)  # MLPModel(obs, obs_groups, obs_set, output_dim, ...)
 
 
-def _task_info(task: VecTask) -> dict:
-    return {"name": task.cfg.name, "num_obs": task.num_obs, "num_actions": task.num_actions, "library": "rsl_rl"}
-
-
 def _check_checkpoint(path: str, task: VecTask) -> None:
     state = load_checkpoint_state(path)
     if "actor_state_dict" not in state:
@@ -145,9 +145,7 @@ def _runner(task: VecTask, runner_cfg: dict, log: EpisodeLog | None, run_dir: st
     cfg = copy.deepcopy(runner_cfg)
     cfg.pop("max_iterations")
     cfg.setdefault("obs_groups", {"actor": ["policy"], "critic": ["critic" if task.num_states > 0 else "policy"]})
-    runner = TaskRunner(RslRlVecEnv(task, log), cfg, log_dir=run_dir, device=device)
-    runner.task_info = _task_info(task)
-    return runner
+    return TaskRunner(RslRlVecEnv(task, log), cfg, log_dir=run_dir, device=device)
 
 
 def train(task: VecTask, runner_cfg: dict, *, run_dir: str, device: str, seed: int, max_iterations: int | None,

@@ -18,6 +18,7 @@ IsaacGymEnvs' `train=AntSAC` crash (its issue #208) came from an older rl_games 
 from __future__ import annotations
 
 import copy
+import difflib
 import math
 import os
 
@@ -47,8 +48,6 @@ SAC_POSITIVE_KEYS = ("actor_lr", "critic_lr", "alpha_lr", "batch_size", "init_al
 
 def check_sac_config(config: dict, source: str) -> None:
     """One-line errors for missing, misspelled or non-positive SAC keys (rl_games ignores unknown ones)."""
-    import difflib
-
     for key in config:
         if key not in SAC_CONFIG_KEYS:
             hint = difflib.get_close_matches(str(key), SAC_CONFIG_KEYS, n=1)
