@@ -116,7 +116,8 @@ def test_bad_library_configs_give_one_line_errors(overrides, message):
 
 def test_every_library_config_validates():
     for task, train in (("Cartpole", "CartpoleSAC"), ("Ant", "AntSAC"), ("Humanoid", "HumanoidSAC"),
-                        ("Cartpole", "CartpoleRslRl"), ("Ant", "AntRslRl"), ("Cartpole", "CartpoleSkrl")):
+                        ("Cartpole", "CartpoleRslRl"), ("Ant", "AntRslRl"), ("Cartpole", "CartpoleSkrl"),
+                        ("Ant", "AntSkrl")):
         assert validate_config(compose_cfg(f"task={task}", f"train={train}")).task.name == task
 
 
