@@ -63,7 +63,7 @@ def test_cartpole_learns_and_plays_back(tmp_path, train, iterations, checkpoint)
                                          "num_envs=16", "test_steps=600", "sim_device=cpu", "rl_device=cpu"))
     result = launch.run(config, str(tmp_path / "play"))
     assert result.episodes > 0 and result.mean_reward >= LEARNED_REWARD, result
-    if train == "CartpoleSAC":  # resume as PPO does: epochs, frames and the best reward go on
+    if train == "CartpoleSAC":  # resume as PPO does: epochs and frames go on, into a new run dir
         (last,) = glob.glob(str(run_dir / "nn" / f"last_Cartpole_ep_{iterations}_rew_*.pth"))
         config = validate_config(compose_cfg("task=Cartpole", f"train={train}", f"checkpoint={last}", "num_envs=64",
                                              f"max_iterations={iterations + 2}", "sim_device=cpu", "rl_device=cpu",
