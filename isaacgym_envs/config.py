@@ -35,6 +35,7 @@ class SimConfig:
     deterministic: bool = False  # MuJoCo Warp's bit-reproducible GPU mode (m.opt.deterministic): sorted contacts,
     #                              canonical constraint rows, ordered atomics; costs speed (README "Reproducibility")
     compile_step: bool = False  # torch.compile the torch work before/after the physics (fused kernels; compiles once)
+    capture_render: bool = True  # cameras: render inside the captured step (CUDA graph); false: between graphs
     nconmax: Optional[int] = None  # contacts per world; None: derived from a rollout of the model
     njmax: Optional[int] = None  # constraint rows per world (strict); None: derived from a rollout
     max_unstable_fraction: float = 0.01  # stop when more world-steps than this blow up (NaN) or overflow per epoch
@@ -47,6 +48,27 @@ class SimConfig:
                 raise ConfigError(f"task.sim.{name}={value} is not allowed: it must be > 0 or null (derived)")
 
 
+# -- cameras (isaacgym_envs/cameras.py renders them; docs/cameras.md documents them)
+MODALITIES = ("rgb", "depth", "segmentation")
+IMAGE_DTYPES = ("uint8", "float32")
+
+
+@dataclass
+class CameraConfig:
+    """One MJCF camera rendered for every world after each control step (MuJoCo Warp's batched ray tracer).
+
+    Tensors, (N, C, H, W) on the simulation device: rgb (C=3) uint8 0..255 or float32 0..1 (`dtype`); depth (C=1)
+    float32 metres along the optical axis, 0 where no geom is hit; segmentation (C=1) int32 geom id, -1 background.
+    """
+
+    name: str = ""  # the MJCF <camera name=...>
+    width: int = 64  # pixels
+    height: int = 64
+    modalities: List[str] = field(default_factory=lambda: ["rgb"])  # any of rgb, depth, segmentation
+    dtype: str = "uint8"  # of the rgb tensor: uint8 (0..255, what rl_games divides by 255) or float32 (0..1)
+    frames: int = 1  # > 1: the camera's observations stack the last `frames` images along channels (oldest first)
+
+
 @dataclass
 class EnvConfig:
     numEnvs: int = 4096  # parallel worlds; the top-level `num_envs` overrides it
@@ -55,11 +77,62 @@ class EnvConfig:
     controlFrequencyInv: int = 1  # `sim.step()` calls per control step
     clipObservations: float = 5.0
     clipActions: float = 1.0
+    cameras: List[CameraConfig] = field(default_factory=list)  # rendered after each step (docs/cameras.md)
+    # What the policy sees: "state" (the task's observation vector) and/or "<camera>/<modality>" images. One entry:
+    # that tensor alone; several: a dict keyed "state" and by camera name (<camera>_<modality> if it gives several).
+    observations: List[str] = field(default_factory=lambda: ["state"])
 
     def __post_init__(self) -> None:
         _positive("task.env", numEnvs=self.numEnvs, numActions=self.numActions, episodeLength=self.episodeLength,
                   controlFrequencyInv=self.controlFrequencyInv, clipObservations=self.clipObservations,
                   clipActions=self.clipActions)
+        check_cameras(self.cameras, self.observations)
+
+
+def check_cameras(cameras: List[CameraConfig], observations: List[str]) -> None:
+    """One-line errors for a bad `task.env.cameras` entry or `task.env.observations` (model names: cameras.py)."""
+    seen: set[str] = set()
+    for index, cam in enumerate(cameras):
+        where = f"task.env.cameras[{index}]"
+        if not cam.name:
+            raise ConfigError(f"{where}.name is empty: name an MJCF camera of the task's model")
+        if cam.name in seen:
+            raise ConfigError(f"{where}.name={cam.name!r} is listed twice; each camera may appear once")
+        seen.add(cam.name)
+        where = f"task.env.cameras[{index}] ({cam.name})"
+        for key in ("width", "height", "frames"):
+            value = getattr(cam, key)
+            if not isinstance(value, int) or value <= 0:
+                raise ConfigError(f"{where}.{key}={value} is not allowed: it must be a positive integer")
+        if not cam.modalities:
+            raise ConfigError(f"{where}.modalities is empty; allowed: {', '.join(MODALITIES)}")
+        for modality in cam.modalities:
+            if modality not in MODALITIES:
+                raise ConfigError(f"{where}.modalities: {modality!r} is not supported; allowed: "
+                                  f"{', '.join(MODALITIES)}")
+        if len(set(cam.modalities)) != len(cam.modalities):
+            raise ConfigError(f"{where}.modalities={list(cam.modalities)} lists a modality twice")
+        if cam.dtype not in IMAGE_DTYPES:
+            raise ConfigError(f"{where}.dtype={cam.dtype!r} is not allowed; allowed: {', '.join(IMAGE_DTYPES)}")
+    if not observations:
+        raise ConfigError("task.env.observations is empty; allowed: state and <camera>/<modality> entries")
+    by_name = {cam.name: cam for cam in cameras}
+    for entry in observations:
+        if entry == "state":
+            continue
+        name, _, modality = entry.partition("/")
+        if name not in by_name:
+            listed = ", ".join(f"{c.name}/{m}" for c in cameras for m in c.modalities if m != "segmentation")
+            raise ConfigError(f"task.env.observations: {entry!r} is not a configured camera output; allowed: state"
+                              + (f", {listed}" if listed else " (task.env.cameras is empty)"))
+        if modality not in by_name[name].modalities:
+            raise ConfigError(f"task.env.observations: {entry!r}: camera {name!r} renders "
+                              f"{', '.join(by_name[name].modalities)}, not {modality!r}")
+        if modality == "segmentation":
+            raise ConfigError(f"task.env.observations: {entry!r}: segmentation ids are not a policy input "
+                              f"(use them in the task's code); allowed: rgb, depth")
+    if len(set(observations)) != len(observations):
+        raise ConfigError(f"task.env.observations={list(observations)} lists an entry twice")
 
 
 # -- domain randomization (isaacgym_envs/randomization.py applies it; README "Domain randomization" documents it)
@@ -114,6 +187,22 @@ def _default_physics() -> dict[str, RandomParamConfig]:
     }
 
 
+def _camera_param(low: float, high: float) -> RandomParamConfig:
+    return RandomParamConfig(range=[low, high], operation="additive")
+
+
+@dataclass
+class CameraRandomizationConfig:
+    """Per-world jitter of the cameras in `task.env.cameras` (pose and field of view), drawn like the physics
+    parameters (`resample_interval` 0: on each world's reset). Every entry is an additive offset."""
+
+    enabled: bool = False
+    cameras: List[str] = field(default_factory=list)  # which of task.env.cameras; empty: all of them
+    position: RandomParamConfig = field(default_factory=lambda: _camera_param(-0.05, 0.05))  # m, each axis
+    rotation: RandomParamConfig = field(default_factory=lambda: _camera_param(-2.0, 2.0))  # degrees, each axis
+    fovy: RandomParamConfig = field(default_factory=lambda: _camera_param(-3.0, 3.0))  # degrees
+
+
 @dataclass
 class RandomizationConfig:
     """Active only when the task's `randomize` is true. Only the physics fields named here are batched per world."""
@@ -128,9 +217,23 @@ class RandomizationConfig:
     observation_noise: ObservationNoiseConfig = field(default_factory=ObservationNoiseConfig)
     action_noise_std: float = 0.01  # additive gaussian on the applied actions (after latency), then re-clipped
     action_latency: int = 1  # control steps between the policy's action and its application (0: none)
+    camera: CameraRandomizationConfig = field(default_factory=CameraRandomizationConfig)
 
     def __post_init__(self) -> None:
         key = "task.randomization"
+        for name in ("position", "rotation", "fovy"):
+            param = getattr(self.camera, name)
+            where = f"{key}.camera.{name}"
+            if len(param.range) != 2 or param.range[0] > param.range[1]:
+                raise ConfigError(f"{where}.range={param.range} is not allowed: it must be [low, high], low <= high")
+            if param.operation != "additive":
+                raise ConfigError(f"{where}.operation={param.operation!r} is not allowed: camera jitter is an "
+                                  f"offset, use additive")
+            if param.distribution not in DISTRIBUTIONS or param.distribution == "loguniform":
+                raise ConfigError(f"{where}.distribution={param.distribution!r} is not allowed; allowed: uniform, "
+                                  f"gaussian")
+            if param.resample_interval < 0 or param.schedule_steps < 0:
+                raise ConfigError(f"{where}: resample_interval and schedule_steps must be >= 0")
         for name, param in self.physics.items():
             where = f"{key}.physics.{name}"
             if len(param.range) != 2:
@@ -205,6 +308,10 @@ class TopLevelConfig:
     capture_video: bool = False
     capture_video_freq: int = 1464
     capture_video_len: int = 100
+    # auto: OpenGL (EGL/OSMesa) when it works here, else MuJoCo Warp's batched renderer; gl; batched (no GL needed)
+    capture_video_renderer: str = "auto"
+    capture_video_grid: int = 1  # > 1: each frame tiles worlds 0..K-1 side by side (a policy's spread at a glance)
+    capture_video_camera: str = ""  # an MJCF camera; empty: the free camera (gl) or the model's first camera (batched)
     multi_gpu: bool = False
     randomize: Optional[bool] = None  # alias of task.randomize (null: keep the task YAML's value)
     task: Any = None
@@ -216,7 +323,13 @@ class TopLevelConfig:
         if self.max_iterations is not None:
             _positive("", max_iterations=self.max_iterations)
         _positive("", test_steps=self.test_steps, capture_video_freq=self.capture_video_freq,
-                  capture_video_len=self.capture_video_len)
+                  capture_video_len=self.capture_video_len, capture_video_grid=self.capture_video_grid)
+        if self.capture_video_renderer not in VIDEO_RENDERERS:
+            raise ConfigError(f"capture_video_renderer={self.capture_video_renderer!r} is not allowed; allowed: "
+                              f"{', '.join(VIDEO_RENDERERS)}")
+
+
+VIDEO_RENDERERS = ("auto", "gl", "batched")
 
 
 # Keys rl_games 1.6.5 reads from `train.params.config` (from its source), plus ours: `num_minibatches`,

@@ -164,6 +164,7 @@ def run(config: ValidatedConfig, run_dir: str, resolved: dict | None = None) -> 
         if checkpoint:
             check_checkpoint_matches(checkpoint, checkpoint_info, task.cfg.name, task.num_obs, task.num_actions)
         register_task(task, displays.on_step)
+        check_observation_network(task, config.train)
         params = build_rlgames_params(
             config.train, task_name=config.task.name, num_envs=task.num_envs, rl_device=rl_device, seed=top.seed,
             run_dir=run_dir, max_epochs=top.max_iterations, multi_gpu=top.multi_gpu,
@@ -192,6 +193,27 @@ def run(config: ValidatedConfig, run_dir: str, resolved: dict | None = None) -> 
             wandb_run.finish()
         release_rlgames(observer)
         task.close()
+
+
+def check_observation_network(task, train: dict) -> None:
+    """One-line errors for a train config that cannot take the task's observations (dict or image)."""
+    import gymnasium
+
+    params = train["params"]
+    network, config = params.get("network", {}), params["config"]
+    source = f"cfg/train/{task.cfg.name}PPO.yaml"
+    if isinstance(task.observation_space, gymnasium.spaces.Dict):
+        keys = ", ".join(task.observation_space.spaces)
+        if network.get("name") != "actor_critic_dict":
+            raise ConfigError(f"task {task.cfg.name} returns dict observations ({keys}); set "
+                              f"train.params.network.name=actor_critic_dict ({source})")
+        if config.get("normalize_input"):
+            raise ConfigError(f"train.params.config.normalize_input=true does not work with dict observations in "
+                              f"rl_games 1.6.5 (its RunningMeanStdObs fails to script); set it false: "
+                              f"actor_critic_dict normalizes the vector keys itself ({source})")
+    elif len(task.observation_space.shape) == 3 and "cnn" not in network:
+        raise ConfigError(f"task {task.cfg.name} returns images {task.observation_space.shape}; the network needs "
+                          f"a cnn section (type: conv2d, permute_input: false) ({source})")
 
 
 def release_rlgames(observer: TaskObserver) -> None:

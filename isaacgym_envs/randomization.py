@@ -68,7 +68,7 @@ def batch_sizes(cfg: TaskConfig, mj_model: mujoco.MjModel, num_worlds: int) -> d
     if not cfg.randomize:
         return {}
     specs = _model_specs()
-    sizes: dict[str, int] = {}
+    sizes: dict[str, int] = {field: num_worlds for field in camera_fields(cfg, mj_model)}
     for name, param in active_physics(cfg.randomization).items():
         if name in NAMED_PARAMS:
             fields = NAMED_PARAMS[name]
@@ -88,6 +88,150 @@ def batch_sizes(cfg: TaskConfig, mj_model: mujoco.MjModel, num_worlds: int) -> d
                               f"or a batchable MuJoCo Warp Model field")
         sizes.update({field: num_worlds for field in fields})
     return sizes
+
+
+# Camera fields batched for camera jitter: pose relative to the parent body (fixed / targeting cameras) and the
+# qpos0 offsets tracking cameras use instead, and the field of view.
+CAMERA_POSE_FIELDS = ("cam_pos", "cam_quat", "cam_pos0", "cam_poscom0", "cam_mat0")
+
+
+def jittered_cameras(cfg: TaskConfig, mj_model: mujoco.MjModel) -> list[int]:
+    """Model ids of the cameras `task.randomization.camera` jitters (empty when it is off); validates the names."""
+    camera_cfg = cfg.randomization.camera
+    if not (cfg.randomize and camera_cfg.enabled):
+        return []
+    configured = [cam.name for cam in cfg.env.cameras]
+    if not configured:
+        raise ConfigError("task.randomization.camera.enabled=true but task.env.cameras is empty: nothing to jitter")
+    for name in camera_cfg.cameras:
+        if name not in configured:
+            raise ConfigError(f"task.randomization.camera.cameras: {name!r} is not in task.env.cameras; allowed: "
+                              f"{', '.join(configured)}")
+    from isaacgym_envs.cameras import camera_id
+
+    names = list(camera_cfg.cameras) or configured
+    return [camera_id(mj_model, name, "task.randomization.camera.cameras", cfg.name) for name in names]
+
+
+def camera_fields(cfg: TaskConfig, mj_model: mujoco.MjModel) -> tuple[str, ...]:
+    if not jittered_cameras(cfg, mj_model):
+        return ()
+    camera_cfg = cfg.randomization.camera
+    fields: tuple[str, ...] = ()
+    if camera_cfg.position.enabled or camera_cfg.rotation.enabled:
+        fields += CAMERA_POSE_FIELDS
+    if camera_cfg.fovy.enabled:
+        fields += ("cam_fovy",)
+    return fields
+
+
+def randomizes_fovy(cfg: TaskConfig) -> bool:
+    """Whether each world gets its own field of view (the renderer then computes its rays per world)."""
+    camera_cfg = cfg.randomization.camera
+    return bool(cfg.randomize and camera_cfg.enabled and camera_cfg.fovy.enabled and cfg.env.cameras)
+
+
+def _quat_mul(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
+    """Hamilton product of wxyz quaternions (..., 4)."""
+    aw, ax, ay, az = a.unbind(-1)
+    bw, bx, by, bz = b.unbind(-1)
+    return torch.stack([aw * bw - ax * bx - ay * by - az * bz, aw * bx + ax * bw + ay * bz - az * by,
+                        aw * by - ax * bz + ay * bw + az * bx, aw * bz + ax * by - ay * bx + az * bw], -1)
+
+
+def _quat_from_rotvec(rotvec: torch.Tensor) -> torch.Tensor:
+    """wxyz quaternion (..., 4) of the rotation vector (..., 3) (radians)."""
+    angle = torch.linalg.vector_norm(rotvec, dim=-1, keepdim=True)
+    half = 0.5 * angle
+    scale = torch.where(angle > 1e-9, torch.sin(half) / angle.clamp(min=1e-9), 0.5)
+    return torch.cat([torch.cos(half), rotvec * scale], -1)
+
+
+def _quat_to_mat(q: torch.Tensor) -> torch.Tensor:
+    w, x, y, z = q.unbind(-1)
+    return torch.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y),
+                        2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
+                        2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1).unflatten(-1, (3, 3))
+
+
+class _CameraJitter:
+    """Per-world offsets of the jittered cameras' position (m), orientation (rad, a rotation vector in the
+    camera's frame) and field of view (degrees), written into the batched Model's camera fields."""
+
+    def __init__(self, randomizer: Randomizer, task: VecTask, ids: list[int]) -> None:
+        self.r = randomizer
+        self.cfg = task.cfg.randomization.camera
+        sim, n, dev = task.sim, task.num_envs, task.device
+        self.ids = torch.as_tensor(ids, device=dev)
+        k = len(ids)
+        self.targets: dict[str, torch.Tensor] = {}
+        self.nominal: dict[str, torch.Tensor] = {}
+        fields = CAMERA_POSE_FIELDS if (self.cfg.position.enabled or self.cfg.rotation.enabled) else ()
+        if self.cfg.fovy.enabled:
+            fields += ("cam_fovy",)
+        for name in fields:
+            target = sim.model_field(name)
+            if target.shape[0] != n:
+                raise ConfigError(f"task.randomization.camera: the model field {name} was not batched per world")
+            self.targets[name] = target
+            self.nominal[name] = target[0, self.ids].clone()
+        self.position = torch.zeros(n, k, 3, device=dev)  # drawn offsets, for logging
+        self.rotation = torch.zeros(n, k, 3, device=dev)
+        self.fovy = torch.zeros(n, k, device=dev)
+
+    def resample(self, mask: torch.Tensor, which: str) -> None:
+        """Draw the `which` ("reset" or "interval") parameters anew in the worlds where `mask` (N,) is True."""
+        n, k = self.position.shape[:2]
+        changed = False
+        for name, shape in (("position", (n, k, 3)), ("rotation", (n, k, 3)), ("fovy", (n, k))):
+            param = getattr(self.cfg, name)
+            if not param.enabled or (param.resample_interval > 0) != (which == "interval"):
+                continue
+            sample = self.r._draw(param, shape)
+            drawn = getattr(self, name)
+            torch.where(mask.view(-1, *([1] * (drawn.dim() - 1))), sample, drawn, out=drawn)
+            changed = True
+        if changed:
+            self._write(mask)
+
+    def due(self) -> torch.Tensor | None:
+        """(N,) worlds whose interval-resampled parameters are due this step, or None if none resample so."""
+        intervals = [getattr(self.cfg, name).resample_interval for name in ("position", "rotation", "fovy")
+                     if getattr(self.cfg, name).enabled and getattr(self.cfg, name).resample_interval > 0]
+        if not intervals:
+            return None
+        due = torch.zeros((), dtype=torch.bool, device=self.position.device)
+        for interval in intervals:
+            due = due | (self.r.step_count % interval == 0)
+        return due.expand(self.position.shape[0])
+
+    def _write(self, mask: torch.Tensor) -> None:
+        world = mask.view(-1, 1, 1)
+        ids = self.ids
+        if "cam_pos" in self.targets:
+            rot = _quat_from_rotvec(torch.deg2rad(self.rotation))  # (N, k, 4) in the camera's own frame
+            for name in ("cam_pos", "cam_pos0", "cam_poscom0"):
+                value = self.nominal[name] + self.position
+                target = self.targets[name]
+                target[:, ids] = torch.where(world, value, target[:, ids])
+            quat = _quat_mul(self.nominal["cam_quat"].expand_as(rot), rot)
+            target = self.targets["cam_quat"]
+            target[:, ids] = torch.where(world, quat, target[:, ids])
+            mat = self.nominal["cam_mat0"] @ _quat_to_mat(rot)
+            target = self.targets["cam_mat0"]
+            target[:, ids] = torch.where(world.unsqueeze(-1), mat, target[:, ids])
+        if "cam_fovy" in self.targets:
+            value = (self.nominal["cam_fovy"] + self.fovy).clamp(1.0, 179.0)
+            target = self.targets["cam_fovy"]
+            target[:, ids] = torch.where(mask.view(-1, 1), value, target[:, ids])
+
+    def log_stats(self) -> list[tuple[str, torch.Tensor]]:
+        out = []
+        for name in ("position", "rotation", "fovy"):
+            if getattr(self.cfg, name).enabled:
+                values = getattr(self, name)
+                out.append((f"camera_{name}", torch.stack([values.mean(), values.min(), values.max()])))
+        return out
 
 
 def active_physics(cfg: RandomizationConfig) -> dict[str, RandomParamConfig]:
@@ -169,6 +313,8 @@ class Randomizer:
         k = self.cfg.action_latency
         self.action_history = torch.zeros(k + 1, n, task.num_actions, device=dev)
         self.obs_std = self._observation_std(task)  # (num_obs,) or None when there is no noise
+        ids = jittered_cameras(task.cfg, m)
+        self.camera = _CameraJitter(self, task, ids) if ids and camera_fields(task.cfg, m) else None
 
     # -- construction ------------------------------------------------------------------------------------------------
     def _physics_param(self, name: str, param: RandomParamConfig, sim, m: mujoco.MjModel, n: int,
@@ -270,6 +416,8 @@ class Randomizer:
         for p in self.physics:
             if p.cfg.resample_interval == 0:
                 self._resample(p, mask)
+        if self.camera is not None:
+            self.camera.resample(mask, "reset")
         self.push_left.masked_fill_(mask, 0)
         self.push_since.masked_fill_(mask, 0)
         self.action_history.masked_fill_(mask.view(1, -1, 1), 0.0)
@@ -282,6 +430,10 @@ class Randomizer:
             if p.cfg.resample_interval > 0:
                 due = (self.step_count % p.cfg.resample_interval == 0).expand(self.num_envs)
                 self._resample(p, due)
+        if self.camera is not None:
+            due = self.camera.due()
+            if due is not None:
+                self.camera.resample(due, "interval")
         if self.push_body >= 0:
             self._push()
         if self.cfg.action_latency > 0:
@@ -323,16 +475,18 @@ class Randomizer:
     def log_scalars(self) -> dict[str, float]:
         """`randomization/<param>_mean|min|max` of the drawn factors (scaling) or offsets (additive) over worlds and
         randomized elements, and `randomization/pushes` started since the last call (host sync: once per epoch)."""
-        stats = []
+        named = []
         for p in self.physics:
             values = p.drawn[:, p.elements]
-            stats.append(torch.stack([values.mean(), values.min(), values.max()]))
+            named.append((p.name, torch.stack([values.mean(), values.min(), values.max()])))
+        if self.camera is not None:
+            named += self.camera.log_stats()
         scalars: dict[str, float] = {}
-        if stats:
-            table = torch.stack(stats).tolist()
-            for p, (mean, low, high) in zip(self.physics, table):
-                scalars.update({f"randomization/{p.name}_mean": mean, f"randomization/{p.name}_min": low,
-                                f"randomization/{p.name}_max": high})
+        if named:
+            table = torch.stack([stat for _, stat in named]).tolist()
+            for (name, _), (mean, low, high) in zip(named, table):
+                scalars.update({f"randomization/{name}_mean": mean, f"randomization/{name}_min": low,
+                                f"randomization/{name}_max": high})
         if self.push_body >= 0:
             scalars["randomization/pushes"] = float(self.push_count)
             self.push_count.zero_()
@@ -340,6 +494,8 @@ class Randomizer:
 
     def state_tensors(self) -> Mapping[str, torch.Tensor]:
         """Every tensor of randomizer state that evolves over steps (for snapshots in tests and debugging)."""
+        camera = {} if self.camera is None else {f"drawn/camera_{name}": getattr(self.camera, name)
+                                                  for name in ("position", "rotation", "fovy")}
         return {"step_count": self.step_count, "push_force": self.push_force, "push_left": self.push_left,
                 "push_since": self.push_since, "action_history": self.action_history,
-                **{f"drawn/{p.name}": p.drawn for p in self.physics}}
+                **{f"drawn/{p.name}": p.drawn for p in self.physics}, **camera}

@@ -1,8 +1,14 @@
-"""Seeing env 0: MP4 clips rendered offscreen (`capture_video=True`) and MuJoCo's interactive viewer (`headless=False`).
+"""Seeing the worlds: MP4 clips (`capture_video=True`, also in playback) and MuJoCo's viewer (`headless=False`).
 
-Both copy world 0's qpos/qvel from the batched MuJoCo Warp state into one host `mujoco.MjData`, run `mj_forward`
-and draw it. That copy is a host sync, so it happens only while a clip records or a viewer is open, never in a
-plain training step.
+Clips come from one of two renderers (`capture_video_renderer`):
+- gl: MuJoCo's OpenGL renderer. World 0's (or each grid world's) qpos/qvel are copied into a host `mujoco.MjData`,
+  `mj_forward` runs and the scene is drawn offscreen through EGL or OSMesa.
+- batched: MuJoCo Warp's batched ray tracer on the simulation's device (CUDA or Warp's CPU device), no OpenGL at
+  all: the grid worlds' qpos are copied on the device into a small MuJoCo Warp `Data` of K worlds, their poses
+  recomputed and rendered through an MJCF camera; only the finished frame comes to the host.
+- auto (default): gl when an offscreen GL context works here, else batched; the choice is printed once.
+Either way that work happens only while a clip records, never in a plain training step.
+`capture_video_grid=K` tiles worlds 0..K-1 into each frame.
 
 Offscreen OpenGL: MuJoCo binds its GL backend from `MUJOCO_GL` when it is first imported. If the user set it, that
 is used. Otherwise `select_gl_backend` picks EGL (NVIDIA's driver on GPU machines, Mesa's software rasteriser on
@@ -13,6 +19,7 @@ tried once in a child process so a missing library can't leave this process with
 from __future__ import annotations
 
 import logging
+import math
 import os
 import subprocess
 import sys
@@ -21,6 +28,7 @@ from typing import Any
 
 import mujoco
 import numpy as np
+import torch
 
 # Frame size: MuJoCo's default offscreen buffer (640x480); both sides are multiples of 16, so ffmpeg needn't resize.
 VIDEO_WIDTH = 640
@@ -98,6 +106,48 @@ def select_gl_backend() -> str:
     )
 
 
+GL_OFF_VALUES = ("disable", "disabled", "off", "false", "0")  # MUJOCO_GL values that switch MuJoCo's GL off
+
+
+def available_gl_backend() -> tuple[str | None, str]:
+    """(backend, '') if offscreen OpenGL works in this process, else (None, why not); never raises.
+
+    Unlike `select_gl_backend`, a MUJOCO_GL the user set is probed too (in a child process), since mujoco bound
+    it at import whether or not its libraries load here.
+    """
+    requested = os.environ.get("MUJOCO_GL", "").strip().lower()
+    if requested in GL_OFF_VALUES:
+        return None, f"MUJOCO_GL={requested} switches MuJoCo's OpenGL off"
+    if requested:
+        error = _probe(requested)
+        return (requested, "") if not error else (None, f"MUJOCO_GL={requested}: {error}")
+    try:
+        return select_gl_backend(), ""
+    except RenderError as error:
+        return None, str(error).split("; ", 1)[-1]
+
+
+def grid_shape(worlds: int, width: int = VIDEO_WIDTH, height: int = VIDEO_HEIGHT) -> tuple[int, int, int, int]:
+    """(rows, cols, tile height, tile width) of a grid of `worlds` tiles filling about width x height; tile sides
+    are multiples of 16 (so the MP4 encoder never resizes)."""
+    cols = math.ceil(math.sqrt(worlds))
+    rows = math.ceil(worlds / cols)
+    return rows, cols, max(16, height // rows // 16 * 16), max(16, width // cols // 16 * 16)
+
+
+def tile(frames: np.ndarray | torch.Tensor, rows: int, cols: int) -> np.ndarray | torch.Tensor:
+    """(K, H, W, 3) frames -> one (rows * H, cols * W, 3) image, row-major, unused tiles black."""
+    k, h, w, c = frames.shape
+    pad = rows * cols - k
+    if pad:
+        blank = frames[:1] * 0
+        frames = np.concatenate([frames] + [blank] * pad) if isinstance(frames, np.ndarray) else \
+            torch.cat([frames, blank.expand(pad, h, w, c)])
+    grid = frames.reshape(rows, cols, h, w, c).transpose(1, 2) if isinstance(frames, torch.Tensor) else \
+        frames.reshape(rows, cols, h, w, c).swapaxes(1, 2)
+    return grid.reshape(rows * h, cols * w, c)
+
+
 def default_camera(mj_model: mujoco.MjModel) -> mujoco.MjvCamera:
     """MuJoCo's free camera framing the model; it follows the first free-joint body (a walking robot) if any."""
     camera = mujoco.MjvCamera()
@@ -130,23 +180,122 @@ class WorldMirror:
 
 
 class FrameRenderer:
-    """Renders world 0 of a task to (H, W, 3) uint8 frames with MuJoCo's offscreen renderer."""
+    """Renders worlds 0..grid-1 of a task to one (H, W, 3) uint8 frame with MuJoCo's offscreen OpenGL renderer."""
 
-    def __init__(self, task: Any, width: int = VIDEO_WIDTH, height: int = VIDEO_HEIGHT) -> None:
-        select_gl_backend()
-        self.mirror = WorldMirror(task)
-        model = self.mirror.mj_model
-        width = min(width, model.vis.global_.offwidth)
-        height = min(height, model.vis.global_.offheight)
-        self.renderer = mujoco.Renderer(model, height=height, width=width)
-        self.camera = default_camera(model)
+    description = "OpenGL"
+
+    def __init__(self, task: Any, width: int = VIDEO_WIDTH, height: int = VIDEO_HEIGHT, grid: int = 1,
+                 camera: str = "") -> None:
+        backend = select_gl_backend()
+        worlds = max(1, min(grid, task.num_envs))
+        self.mirrors = [WorldMirror(task, world) for world in range(worlds)]
+        model = self.mirrors[0].mj_model
+        self.rows, self.cols, tile_h, tile_w = grid_shape(worlds, width, height) if worlds > 1 else \
+            (1, 1, height, width)
+        tile_w = min(tile_w, model.vis.global_.offwidth)
+        tile_h = min(tile_h, model.vis.global_.offheight)
+        self.renderer = mujoco.Renderer(model, height=tile_h, width=tile_w)
+        if camera:
+            _camera_id(model, camera)
+        self.camera: Any = camera or default_camera(model)
+        self.description = f"OpenGL ({backend}), {'camera ' + camera if camera else 'the free camera'}"
 
     def render(self) -> np.ndarray:
-        self.renderer.update_scene(self.mirror.pull(), camera=self.camera)
-        return self.renderer.render()
+        frames = []
+        for mirror in self.mirrors:
+            self.renderer.update_scene(mirror.pull(), camera=self.camera)
+            frames.append(self.renderer.render())
+        return frames[0] if len(frames) == 1 else tile(np.stack(frames), self.rows, self.cols)
 
     def close(self) -> None:
         self.renderer.close()
+
+
+def _camera_id(mj_model: mujoco.MjModel, name: str) -> int:
+    cam = mujoco.mj_name2id(mj_model, mujoco.mjtObj.mjOBJ_CAMERA, name)
+    if cam < 0:
+        names = [mujoco.mj_id2name(mj_model, mujoco.mjtObj.mjOBJ_CAMERA, i) for i in range(mj_model.ncam)]
+        raise RenderError(f"capture_video_camera={name!r}: the model has no such camera; its cameras: "
+                          f"{', '.join(names) if names else 'none'}")
+    return cam
+
+
+class BatchedFrameRenderer:
+    """Renders worlds 0..grid-1 of a task to one (H, W, 3) uint8 frame with MuJoCo Warp's batched ray tracer, on
+    the simulation's device (no OpenGL). Needs an MJCF camera: `camera`, or the model's first one."""
+
+    def __init__(self, task: Any, width: int = VIDEO_WIDTH, height: int = VIDEO_HEIGHT, grid: int = 1,
+                 camera: str = "") -> None:
+        import warp as wp
+
+        from isaacgym_envs.cameras import RENDERER_NAME, _needs_subtree_com, _unpack_rgb_uint8
+        from isaacgym_envs.simulation import mjw
+
+        self.task, sim, model = task, task.sim, task.mj_model
+        if model.ncam == 0:
+            raise RenderError(f"the batched renderer draws through an MJCF camera and the {task.cfg.name} model "
+                              f"has none; add a <camera name=...> to its MJCF, or use capture_video_renderer=gl")
+        cam = _camera_id(model, camera) if camera else 0
+        name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_CAMERA, cam) or f"#{cam}"
+        self.worlds = max(1, min(grid, task.num_envs))
+        self.rows, self.cols, self.tile_h, self.tile_w = grid_shape(self.worlds, width, height) \
+            if self.worlds > 1 else (1, 1, height, width)
+        self.wp, self.mjw, self._unpack = wp, mjw, _unpack_rgb_uint8
+        self._needs_com = _needs_subtree_com(model)
+        with wp.ScopedDevice(sim.wp_device):
+            self.data = mjw.make_data(model, nworld=self.worlds, nconmax=1, njmax=1)  # poses only, no contacts
+            self.rc = mjw.create_render_context(model, nworld=self.worlds, cam_res=(self.tile_w, self.tile_h),
+                                                render_rgb=True, render_depth=False, cam_active=[cam],
+                                                use_shadows=False)
+        self.qpos = wp.to_torch(self.data.qpos)
+        self.mocap = [(wp.to_torch(self.data.mocap_pos), wp.to_torch(sim.data.mocap_pos)),
+                      (wp.to_torch(self.data.mocap_quat), wp.to_torch(sim.data.mocap_quat))] if model.nmocap else []
+        self.image = torch.zeros(self.worlds, 3, self.tile_h, self.tile_w, dtype=torch.uint8, device=sim.torch_device)
+        self._image_wp = wp.from_torch(self.image)
+        self._adr = int(self.rc.rgb_adr.numpy()[0])
+        self.description = f"{RENDERER_NAME} on {sim.wp_device}, camera {name}"
+
+    def render(self) -> np.ndarray:
+        sim, wp, mjw = self.task.sim, self.wp, self.mjw
+        k = self.worlds
+        self.qpos.copy_(sim.qpos[:k])
+        for mine, theirs in self.mocap:
+            mine.copy_(theirs[:k])
+        m, d = sim.model, self.data
+        with wp.ScopedDevice(sim.wp_device):
+            mjw.kinematics(m, d)
+            if self._needs_com:
+                mjw.com_pos(m, d)
+            mjw.camlight(m, d)
+            mjw.refit_bvh(m, d, self.rc)
+            mjw.render(m, d, self.rc)
+            wp.launch(self._unpack, dim=(k, self.tile_w * self.tile_h), inputs=[self.rc.rgb_data, self._adr,
+                      self.tile_w], outputs=[self._image_wp])
+        frames = self.image.permute(0, 2, 3, 1)
+        frame = frames[0] if k == 1 else tile(frames, self.rows, self.cols)
+        return frame.cpu().numpy()  # the one host copy: the finished frame for the encoder
+
+    def close(self) -> None:
+        self.rc = None
+        self.data = None
+
+
+def make_frame_renderer(task: Any, choice: str = "auto", grid: int = 1, camera: str = "",
+                        width: int = VIDEO_WIDTH, height: int = VIDEO_HEIGHT) -> FrameRenderer | BatchedFrameRenderer:
+    """The clip renderer for `capture_video_renderer=choice` ("auto", "gl" or "batched"); prints which it is."""
+    if choice == "gl":
+        renderer = FrameRenderer(task, width, height, grid, camera)
+    elif choice == "batched":
+        renderer = BatchedFrameRenderer(task, width, height, grid, camera)
+    else:
+        backend, why = available_gl_backend()
+        if backend is not None:
+            renderer = FrameRenderer(task, width, height, grid, camera)
+        else:
+            print(f"video: no offscreen OpenGL here ({why}); using the batched renderer")
+            renderer = BatchedFrameRenderer(task, width, height, grid, camera)
+    print(f"video: rendering with {renderer.description}" + (f", {grid} worlds per frame" if grid > 1 else ""))
+    return renderer
 
 
 class VideoRecorder:
@@ -158,7 +307,8 @@ class VideoRecorder:
 
     def __init__(self, task: Any, folder: str, every: int, length: int, *, prefix: str = "rl-video",
                  fps: float | None = None, on_video: Callable[[str, int], None] | None = None,
-                 renderer: FrameRenderer | None = None) -> None:
+                 renderer: FrameRenderer | BatchedFrameRenderer | None = None, renderer_choice: str = "auto",
+                 grid: int = 1, camera: str = "") -> None:
         if every <= 0 or length <= 0:
             raise ValueError(f"capture_video_freq={every} and capture_video_len={length} must both be > 0")
         self.task = task
@@ -172,6 +322,7 @@ class VideoRecorder:
         self.paths: list[str] = []  # finished files, in order
         self.disabled = False  # set after a failure
         self._renderer = renderer
+        self.renderer_choice, self.grid, self.camera = renderer_choice, grid, camera
         self._writer = None
         self._clip_start = 0
         self._frames = 0
@@ -198,7 +349,7 @@ class VideoRecorder:
 
     def _render(self) -> np.ndarray:
         if self._renderer is None:
-            self._renderer = FrameRenderer(self.task)
+            self._renderer = make_frame_renderer(self.task, self.renderer_choice, self.grid, self.camera)
         return self._renderer.render()
 
     def _open(self, step: int) -> None:
@@ -316,7 +467,8 @@ class RunDisplays:
                     (lambda path, step: wandb.log_video(path, key))
             recorder = VideoRecorder(task, os.path.join(run_dir, "videos"), top.capture_video_freq,
                                      top.capture_video_len, prefix="play-video" if top.test else "rl-video",
-                                     on_video=on_video)
+                                     on_video=on_video, renderer_choice=top.capture_video_renderer,
+                                     grid=top.capture_video_grid, camera=top.capture_video_camera)
         viewer = Viewer.open(task) if not top.headless and main else None
         return cls(recorder, viewer)
 

@@ -15,6 +15,7 @@ from rl_games.common import a2c_common, env_configurations, vecenv
 from rl_games.common.algo_observer import AlgoObserver
 from rl_games.torch_runner import Runner
 
+from isaacgym_envs.rl import networks  # noqa: F401  (registers network actor_critic_dict for dict observations)
 from isaacgym_envs.rl.checkpoints import atomic_torch_save, install_cpu_loading
 from isaacgym_envs.rl.progress import TrainingProgress
 from isaacgym_envs.rl.wandb_logger import ScalarTee, WandbLogger

@@ -9,6 +9,7 @@ from isaacgym_envs.utils.errors import ConfigError
 TASKS: dict[str, str] = {
     "Ant": "isaacgym_envs.tasks.ant:Ant",
     "Cartpole": "isaacgym_envs.tasks.cartpole:Cartpole",
+    "CartpoleCamera": "isaacgym_envs.tasks.cartpole_camera:CartpoleCamera",
     "Humanoid": "isaacgym_envs.tasks.humanoid:Humanoid",
     "ShadowHand": "isaacgym_envs.tasks.shadow_hand:ShadowHand",
 }

@@ -129,10 +129,21 @@ class VecTask:
             # The resets are a Warp launch that dynamo must not trace. Marked here, not with a decorator, so that
             # tasks which never compile skip importing torch._dynamo (1-2 s of start-up).
             self.sim.reset_worlds = torch.compiler.disable(self.sim.reset_worlds)
+        # Cameras (`task.env.cameras`): rendered after each step's resets; None without cameras (no extra work).
+        self.cameras = None
+        if cfg.env.cameras:
+            from isaacgym_envs.cameras import CameraSensors  # only camera tasks load the renderer's kernels
+
+            self.cameras = CameraSensors(self.sim, cfg.env.cameras, task_name=cfg.name,
+                                         per_world_fovy=randomization.randomizes_fovy(cfg), use_graph=cfg.sim.use_graph)
+            print(f"cameras: {self.cameras.description}")
+            if cfg.sim.compile_step:
+                self.cameras.render = torch.compiler.disable(self.cameras.render)
         # Domain randomization (`task.randomize`): None when off, so the plain step does no extra work.
         self.randomizer = randomization.Randomizer(self) if cfg.randomize else None
 
-        self.observation_space = gymnasium.spaces.Box(-np.inf, np.inf, (self.num_obs,), np.float32)
+        self.state_observation_space = gymnasium.spaces.Box(-np.inf, np.inf, (self.num_obs,), np.float32)
+        self.observation_space = self._observation_space()
         self.state_space = gymnasium.spaces.Box(-np.inf, np.inf, (self.num_states,), np.float32)
         self.action_space = gymnasium.spaces.Box(-1.0, 1.0, (self.num_actions,), np.float32)
 
@@ -187,6 +198,14 @@ class VecTask:
         self.post_physics_step()
         self._publish_observations()
 
+    # With cameras whose rendering cannot be captured in torch's graph: [pre, physics, post A, render, post B].
+    def _post_body_until_render(self) -> None:
+        self._post_physics_rewards_and_resets()
+
+    def _post_body_after_render(self) -> None:
+        self._post_physics_observations()
+        self._publish_observations()
+
     def _step_body(self) -> None:
         self._pre_body()
         self._physics_body()
@@ -226,19 +245,45 @@ class VecTask:
             except Exception as error:
                 warnings.warn(f"whole-step CUDA graph failed ({error}); capturing around the physics instead")
         try:
-            pre, post = self._new_graph(), self._new_graph()
+            pre = self._new_graph()
             with torch.cuda.graph(pre):
                 self._pre_body()
-            with torch.cuda.graph(post):
-                self._post_body()
-            self._step_graphs = [pre, self._physics_body, post]
-            self.step_graph_mode = "torch graphs around the physics graph"
+            render_in_graph = self.cameras is None or self.cfg.sim.capture_render
+            if render_in_graph:
+                try:
+                    post = self._new_graph()
+                    with torch.cuda.graph(post):
+                        self._post_body()
+                    self._step_graphs = [pre, self._physics_body, post]
+                    self.step_graph_mode = "torch graphs around the physics graph" + (
+                        " (cameras rendered inside)" if self.cameras is not None else "")
+                except Exception as error:
+                    if self.cameras is None:
+                        raise
+                    warnings.warn(f"capturing the camera rendering in the step's CUDA graph failed ({error}); "
+                                  f"rendering between graphs")
+                    render_in_graph = False
+            if not render_in_graph:
+                before, after = self._new_graph(), self._new_graph()
+                with torch.cuda.graph(before):
+                    self._post_body_until_render()
+                with torch.cuda.graph(after):
+                    self._post_body_after_render()
+                self._step_graphs = [pre, self._physics_body, before, self.cameras.render, after]
+                self.step_graph_mode = "torch graphs around the physics graph and the camera rendering"
         except Exception as error:
             self._capture_step = False
             self.step_graph_mode = "eager"
             warnings.warn(f"CUDA graph capture of the step failed ({error}); stepping eagerly")
 
     def post_physics_step(self) -> None:
+        """Progress, reward, time-outs, masked resets; then the cameras render that state; then the observations."""
+        self._post_physics_rewards_and_resets()
+        if self.cameras is not None:
+            self.cameras.render()
+        self._post_physics_observations()
+
+    def _post_physics_rewards_and_resets(self) -> None:
         # Written for few kernels: each small op is a ~2 us launch even inside a CUDA graph, which at 4096 worlds
         # is what separates a step from the raw simulator's rate.
         self.progress_buf += 1
@@ -255,9 +300,15 @@ class VecTask:
         self.reset_buf |= self.timeout_buf
         self._accumulate_reward_terms(unstable)
         self.reset_envs(self.reset_buf)
+        self._step_unstable = (nonfinite, overflowed)
+
+    def _post_physics_observations(self) -> None:
+        if self.cameras is not None:
+            self.cameras.update_stacks(self.reset_buf)
         self.compute_observations()
         obs_bad = ~torch.isfinite(self.obs_buf.sum(-1))
         torch.nan_to_num_(self.obs_buf, nan=0.0, posinf=0.0, neginf=0.0)
+        nonfinite, overflowed = self._step_unstable
         self._unstable_counts += torch.stack([nonfinite | obs_bad, overflowed]).sum(-1)
 
     def reset_envs(self, env_ids: torch.Tensor) -> None:
@@ -274,6 +325,9 @@ class VecTask:
         """Reset every env; returns the first observations."""
         self.reset_envs(self._all_envs)
         self.reset_buf.zero_()
+        if self.cameras is not None:
+            self.cameras.render()
+            self.cameras.update_stacks(self._all_envs)
         self.compute_observations()
         self._publish_observations()
         return self._obs_out
@@ -286,10 +340,42 @@ class VecTask:
         self._obs_out = self._obs_dict()
 
     def _obs_dict(self) -> dict[str, torch.Tensor]:
-        obs = {"obs": torch.clamp(self.obs_buf, -self.clip_obs, self.clip_obs).to(self.rl_device)}
+        entries = self.cfg.env.observations
+        if entries == ["state"]:
+            obs = {"obs": torch.clamp(self.obs_buf, -self.clip_obs, self.clip_obs).to(self.rl_device)}
+        else:
+            parts = {key: self._observation_entry(entry) for key, entry in self._observation_keys().items()}
+            obs = {"obs": next(iter(parts.values())) if len(parts) == 1 else parts}
         if self.num_states > 0:
             obs["states"] = torch.clamp(self.states_buf, -self.clip_obs, self.clip_obs).to(self.rl_device)
         return obs
+
+    def _observation_keys(self) -> dict[str, str]:
+        """obs-dict key -> `task.env.observations` entry."""
+        from isaacgym_envs.cameras import observation_key
+
+        entries = list(self.cfg.env.observations)
+        return {observation_key(entry, entries): entry for entry in entries}
+
+    def _observation_entry(self, entry: str) -> torch.Tensor:
+        """One part of the policy's observation: the clipped state vector or a camera image (the renderer's own
+        tensor, not a copy, on the simulation device; copied only when the RL device differs)."""
+        if entry == "state":
+            return torch.clamp(self.obs_buf, -self.clip_obs, self.clip_obs).to(self.rl_device)
+        camera, _, modality = entry.partition("/")
+        return self.cameras.observation(camera, modality).to(self.rl_device)
+
+    def _observation_space(self) -> gymnasium.spaces.Space:
+        """A Box for one observation entry, a Dict of them for several (rl_games reads both)."""
+        if list(self.cfg.env.observations) == ["state"]:
+            return self.state_observation_space
+        spaces = {}
+        for key, entry in self._observation_keys().items():
+            if entry == "state":
+                spaces[key] = self.state_observation_space
+            else:
+                spaces[key] = self.cameras.observation_space(*entry.partition("/")[::2])
+        return next(iter(spaces.values())) if len(spaces) == 1 else gymnasium.spaces.Dict(spaces)
 
     def _as_mask(self, env_ids: torch.Tensor) -> torch.Tensor:
         if not isinstance(env_ids, torch.Tensor):
@@ -439,6 +525,9 @@ class VecTask:
 
     def close(self) -> None:
         """Release the simulation's device memory; the task is unusable afterwards."""
+        if getattr(self, "cameras", None) is not None:
+            self.cameras.close()
+            self.cameras = None
         if getattr(self, "sim", None) is not None:
             self.sim.close()
             self.sim = None

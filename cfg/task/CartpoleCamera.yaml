@@ -1,0 +1,36 @@
+# CartpoleCamera: Cartpole from a 64x64 RGB camera (schema: isaacgym_envs/tasks/cartpole_camera.py; docs/cameras.md).
+name: CartpoleCamera
+env:
+  numEnvs: 1024
+  numActions: 1
+  episodeLength: 500
+  controlFrequencyInv: 1
+  clipObservations: 5.0
+  clipActions: 1.0
+  resetDist: 3.0
+  maxPoleAngle: 1.5707963
+  failureReward: -2.0
+  poleAngleWeight: 1.0
+  cartVelocityWeight: 0.01
+  poleVelocityWeight: 0.005
+  resetPositionNoise: 0.2
+  resetVelocityNoise: 0.5
+  cameras:
+    - name: front            # the MJCF camera in assets/cartpole_camera.xml
+      width: 64
+      height: 64
+      modalities: [rgb]      # rgb, depth, segmentation
+      dtype: uint8           # rl_games divides uint8 images by 255
+      frames: 2              # the policy sees the last 2 images stacked (6 channels): motion is visible
+  observations: [front/rgb]  # the image alone; [front/rgb, state] adds the cart's position and velocity
+sim:
+  dt: 0.0166
+  substeps: 2
+  use_graph: true
+  capture_step: true
+  capture_render: true
+  whole_step_graph: false
+  compile_step: false
+  deterministic: false
+  nconmax: null
+  njmax: null

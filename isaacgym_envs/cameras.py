@@ -1,0 +1,236 @@
+"""Camera sensors: MJCF cameras rendered for every world at once by MuJoCo Warp's batched ray tracer.
+
+`CameraSensors` owns one `mjw.create_render_context` for the task's cameras (`task.env.cameras`) and renders after
+each control step, once the resets of that step are written, so an image always shows the state the observations
+describe. `render()` is a fixed sequence of Warp launches on the simulation's device:
+
+    mjw.kinematics (+ com_pos when a camera or light tracks a centre of mass) -> mjw.camlight   poses of this state
+    mjw.refit_bvh -> mjw.render                                                                  the ray tracer
+    one unpack kernel per (camera, modality)                                   into (N, C, H, W) torch tensors
+
+No OpenGL, EGL or display is involved, and the output never leaves the device. The sequence is captured: inside
+torch's CUDA graph of the step when that is being captured (`VecTask`), else in its own Warp graph (CUDA and CPU).
+
+The batched renderer runs on Warp's CPU device too (checked with mujoco_warp 4.0.0 / warp 1.20.1 on a 2-core CPU:
+8 worlds x 32x32 RGB+depth of Cartpole in ~0.8 ms, the render kernel's first compile ~4 s, cached afterwards), so
+CPU-only machines and CI use the same path as GPUs: there is no separate CPU renderer.
+"""
+
+from __future__ import annotations
+
+import gc
+from dataclasses import dataclass
+
+import gymnasium
+import mujoco
+import numpy as np
+import torch
+import warp as wp
+
+from isaacgym_envs.config import CameraConfig
+from isaacgym_envs.simulation import Simulation, mjw
+from isaacgym_envs.utils.errors import ConfigError
+
+CHANNELS = {"rgb": 3, "depth": 1, "segmentation": 1}
+RENDERER_NAME = "MuJoCo Warp batched ray tracer"
+
+
+@wp.kernel(enable_backward=False)
+def _unpack_rgb_uint8(packed: wp.array2d[wp.uint32], adr: int, width: int, out: wp.array4d[wp.uint8]):
+    world, pixel = wp.tid()
+    value = packed[world, adr + pixel]
+    y = pixel // width
+    x = pixel - y * width
+    out[world, 0, y, x] = wp.uint8((value >> wp.uint32(16)) & wp.uint32(0xFF))
+    out[world, 1, y, x] = wp.uint8((value >> wp.uint32(8)) & wp.uint32(0xFF))
+    out[world, 2, y, x] = wp.uint8(value & wp.uint32(0xFF))
+
+
+@wp.kernel(enable_backward=False)
+def _unpack_rgb_float(packed: wp.array2d[wp.uint32], adr: int, width: int, out: wp.array4d[wp.float32]):
+    world, pixel = wp.tid()
+    value = packed[world, adr + pixel]
+    y = pixel // width
+    x = pixel - y * width
+    scale = float(1.0 / 255.0)
+    out[world, 0, y, x] = float((value >> wp.uint32(16)) & wp.uint32(0xFF)) * scale
+    out[world, 1, y, x] = float((value >> wp.uint32(8)) & wp.uint32(0xFF)) * scale
+    out[world, 2, y, x] = float(value & wp.uint32(0xFF)) * scale
+
+
+@wp.kernel(enable_backward=False)
+def _unpack_depth(depth: wp.array2d[wp.float32], adr: int, width: int, out: wp.array4d[wp.float32]):
+    world, pixel = wp.tid()
+    y = pixel // width
+    out[world, 0, y, pixel - y * width] = depth[world, adr + pixel]
+
+
+@wp.kernel(enable_backward=False)
+def _unpack_segmentation(seg: wp.array2d[wp.vec2i], adr: int, width: int, out: wp.array4d[wp.int32]):
+    world, pixel = wp.tid()
+    y = pixel // width
+    out[world, 0, y, pixel - y * width] = seg[world, adr + pixel][0]
+
+
+def model_camera_names(mj_model: mujoco.MjModel) -> list[str]:
+    return [mujoco.mj_id2name(mj_model, mujoco.mjtObj.mjOBJ_CAMERA, i) or f"#{i}" for i in range(mj_model.ncam)]
+
+
+def camera_id(mj_model: mujoco.MjModel, name: str, where: str, task_name: str) -> int:
+    """The model's id of camera `name`; a one-line ConfigError listing the model's cameras if there is none."""
+    cam = mujoco.mj_name2id(mj_model, mujoco.mjtObj.mjOBJ_CAMERA, name)
+    if cam < 0:
+        names = model_camera_names(mj_model)
+        listed = ", ".join(names) if names else "none (add a <camera name=...> to its MJCF)"
+        raise ConfigError(f"{where}={name!r}: the {task_name} model has no such camera; its cameras: {listed}")
+    return cam
+
+
+def _needs_subtree_com(mj_model: mujoco.MjModel) -> bool:
+    """Whether camlight reads subtree_com (a camera or light in trackcom / targetbodycom mode)."""
+    com_modes = (int(mujoco.mjtCamLight.mjCAMLIGHT_TRACKCOM), int(mujoco.mjtCamLight.mjCAMLIGHT_TARGETBODYCOM))
+    return bool(np.isin(mj_model.cam_mode, com_modes).any() or np.isin(mj_model.light_mode, com_modes).any())
+
+
+@dataclass
+class _Output:
+    camera: str
+    modality: str
+    kernel: object
+    source: object  # the render context's buffer it unpacks
+    adr: int
+    width: int
+    height: int
+    tensor: torch.Tensor  # (N, C, H, W) what the task reads
+    view: wp.array  # Warp view of `tensor`
+
+
+class CameraSensors:
+    """The images of `cameras` for every world of `sim`: `images[camera][modality]`, (N, C, H, W) device tensors.
+
+    `observation(camera, modality)` is the image the policy sees: the image itself, or with `frames > 1` the last
+    `frames` images stacked along channels (oldest first; a reset world's stack is filled with its first image).
+    """
+
+    def __init__(self, sim: Simulation, cameras: list[CameraConfig], *, task_name: str, per_world_fovy: bool = False,
+                 use_graph: bool = True) -> None:
+        mj_model = sim.mj_model
+        self.sim = sim
+        self.configs = {cam.name: cam for cam in cameras}
+        self.ids = [camera_id(mj_model, cam.name, f"task.env.cameras[{i}].name", task_name)
+                    for i, cam in enumerate(cameras)]
+        self.use_graph = use_graph
+        self._graph = None
+        self._needs_com = _needs_subtree_com(mj_model)
+        n = sim.num_worlds
+        with wp.ScopedDevice(sim.wp_device):
+            # Rays are precomputed from the model's field of view unless it varies per world (randomized cameras).
+            self.rc = mjw.create_render_context(
+                mj_model, nworld=n, cam_res=[(cam.width, cam.height) for cam in cameras],
+                render_rgb=["rgb" in cam.modalities for cam in cameras],
+                render_depth=["depth" in cam.modalities for cam in cameras],
+                render_seg=["segmentation" in cam.modalities for cam in cameras],
+                cam_active=self.ids, use_precomputed_rays=not per_world_fovy, use_shadows=False,
+            )
+        rc = self.rc
+        adr = {"rgb": rc.rgb_adr.numpy(), "depth": rc.depth_adr.numpy(), "segmentation": rc.seg_adr.numpy()}
+        source = {"rgb": self.rc.rgb_data, "depth": self.rc.depth_data, "segmentation": self.rc.seg_data}
+        dev = sim.torch_device
+        self.images: dict[str, dict[str, torch.Tensor]] = {}
+        self._outputs: list[_Output] = []
+        self._stacks: dict[tuple[str, str], torch.Tensor] = {}
+        for index, cam in enumerate(cameras):
+            self.images[cam.name] = {}
+            for modality in cam.modalities:
+                shape = (n, CHANNELS[modality], cam.height, cam.width)
+                if modality == "rgb":
+                    dtype = torch.uint8 if cam.dtype == "uint8" else torch.float32
+                    kernel = _unpack_rgb_uint8 if cam.dtype == "uint8" else _unpack_rgb_float
+                elif modality == "depth":
+                    dtype, kernel = torch.float32, _unpack_depth
+                else:
+                    dtype, kernel = torch.int32, _unpack_segmentation
+                tensor = torch.zeros(shape, dtype=dtype, device=dev)
+                self.images[cam.name][modality] = tensor
+                self._outputs.append(_Output(cam.name, modality, kernel, source[modality], int(adr[modality][index]),
+                                             cam.width, cam.height, tensor, wp.from_torch(tensor)))
+                if cam.frames > 1 and modality != "segmentation":
+                    self._stacks[(cam.name, modality)] = torch.zeros(
+                        (n, cam.frames * shape[1], cam.height, cam.width), dtype=dtype, device=dev)
+        self.description = (f"{RENDERER_NAME} on {sim.wp_device} ({n} worlds; "
+                            + ", ".join(f"{c.name} {c.width}x{c.height} {'+'.join(c.modalities)}" for c in cameras)
+                            + ")")
+
+    # -- rendering -----------------------------------------------------------------------------------------------
+    def _launch(self) -> None:
+        m, d, rc = self.sim.model, self.sim.data, self.rc
+        mjw.kinematics(m, d)  # the state after the step and its resets (mjw.step leaves the pre-integration poses)
+        if self._needs_com:
+            mjw.com_pos(m, d)
+        mjw.camlight(m, d)
+        mjw.refit_bvh(m, d, rc)
+        mjw.render(m, d, rc)
+        for out in self._outputs:
+            wp.launch(out.kernel, dim=(d.nworld, out.width * out.height), inputs=[out.source, out.adr, out.width],
+                      outputs=[out.view])
+
+    def render(self) -> None:
+        """Render every camera of every world into `images` (no host sync)."""
+        sim = self.sim
+        with wp.ScopedDevice(sim.wp_device):
+            if sim._torch_capturing():  # recorded into torch's CUDA graph of the step
+                with sim._torch_stream():
+                    self._launch()
+                return
+            if not self.use_graph:
+                self._launch()
+                return
+            if self._graph is None:
+                self._launch()  # compiles the kernels (a capture records launches, it cannot load modules)
+                gc_was_enabled = gc.isenabled()
+                gc.disable()
+                try:
+                    with wp.ScopedCapture() as capture:
+                        self._launch()
+                finally:
+                    if gc_was_enabled:
+                        gc.enable()
+                self._graph = capture.graph
+            wp.capture_launch(self._graph)
+
+    def update_stacks(self, reset_mask: torch.Tensor) -> None:
+        """Push this step's images into the frame stacks; worlds in `reset_mask` (N,) restart theirs."""
+        for (name, modality), stack in self._stacks.items():
+            frame = self.images[name][modality]
+            frames = self.configs[name].frames
+            shifted = torch.cat([stack[:, frame.shape[1]:], frame], 1)
+            torch.where(reset_mask.view(-1, 1, 1, 1), frame.repeat(1, frames, 1, 1), shifted, out=stack)
+
+    # -- what the policy sees ------------------------------------------------------------------------------------
+    def observation(self, camera: str, modality: str) -> torch.Tensor:
+        return self._stacks.get((camera, modality), self.images[camera][modality])
+
+    def observation_space(self, camera: str, modality: str) -> gymnasium.spaces.Box:
+        image = self.observation(camera, modality)
+        shape = tuple(image.shape[1:])
+        if image.dtype == torch.uint8:
+            return gymnasium.spaces.Box(0, 255, shape, np.uint8)
+        high = 1.0 if modality == "rgb" else np.inf
+        return gymnasium.spaces.Box(0.0, high, shape, np.float32)
+
+    def close(self) -> None:
+        self._graph = None
+        self._outputs = []
+        self.images = {}
+        self._stacks = {}
+        self.rc = None
+
+
+def observation_key(entry: str, observations: list[str]) -> str:
+    """The obs-dict key of a `task.env.observations` entry: "state", the camera's name, or <camera>_<modality> when
+    that camera gives the policy several modalities."""
+    if entry == "state":
+        return "state"
+    name, _, modality = entry.partition("/")
+    same_camera = [e for e in observations if e.partition("/")[0] == name]
+    return name if len(same_camera) == 1 else f"{name}_{modality}"
