@@ -7,6 +7,8 @@
   </option>
   <worldbody>
     <light pos="0 -4 4" dir="0 1 -1"/>
+    <!-- For clips through MuJoCo Warp's batched renderer (no OpenGL): the whole rail from the side. -->
+    <camera name="front" pos="0 -6 2.3" xyaxes="1 0 0 0 0 1" fovy="45"/>
     <geom name="rail" type="capsule" fromto="-4 0 2 4 0 2" size="0.02" rgba="0.3 0.3 0.3 1" contype="0" conaffinity="0"/>
     <body name="cart" pos="0 0 2">
       <joint name="slider" type="slide" axis="1 0 0" limited="true" range="-4 4" damping="0"/>

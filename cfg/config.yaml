@@ -28,6 +28,9 @@ wandb_name: ${experiment}
 capture_video: false
 capture_video_freq: 1464
 capture_video_len: 100
+capture_video_renderer: auto  # auto: OpenGL if it works here, else MuJoCo Warp's batched renderer; gl; batched
+capture_video_grid: 1         # K > 1: each frame tiles worlds 0..K-1
+capture_video_camera: ''      # an MJCF camera; empty: the free camera (gl) / the model's first camera (batched)
 
 hydra:
   run:

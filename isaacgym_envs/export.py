@@ -199,6 +199,9 @@ def export_policy(checkpoint: str, overrides: list[str] | None = None, export_di
     config = load_config(checkpoint, list(overrides or []), info.get("name"))
     if info.get("name") and info["name"] != config.task.name:
         raise ConfigError(f"checkpoint={checkpoint!r} was made for task {info['name']}, not {config.task.name}")
+    if list(config.task.env.observations) != ["state"]:
+        raise ConfigError(f"export handles policies of state vectors; task {config.task.name} observes "
+                          f"{', '.join(config.task.env.observations)} (task.env.observations)")
     player = build_player(checkpoint, config, num_obs, num_actions)
     actor = DeterministicActor(player.model).eval()
 

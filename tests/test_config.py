@@ -68,7 +68,8 @@ def test_misspelled_train_key():
 def test_unknown_task_lists_available():
     from isaacgym_envs.tasks import task_class
 
-    with pytest.raises(ConfigError, match=r"^Unknown task 'Antt'. Available: Ant, Cartpole, Humanoid, ShadowHand$"):
+    available = "Ant, Cartpole, CartpoleCamera, Humanoid, ShadowHand"
+    with pytest.raises(ConfigError, match=rf"^Unknown task 'Antt'. Available: {available}$"):
         task_class("Antt")
 
 
@@ -86,7 +87,7 @@ def test_train_py_prints_one_line_and_exits_2():
 def test_train_py_unknown_task():
     proc = run_train("task=Antt")
     assert proc.returncode == 2
-    expected = "error: Unknown task 'Antt'. Available: Ant, Cartpole, Humanoid, ShadowHand"
+    expected = "error: Unknown task 'Antt'. Available: Ant, Cartpole, CartpoleCamera, Humanoid, ShadowHand"
     assert proc.stderr.strip().splitlines() == [expected]
 
 

@@ -1,0 +1,231 @@
+"""Camera rendering next to physics: MuJoCo Warp's batched ray tracer frames/s vs the physics step, per task and size.
+
+    python benchmarks/render_throughput.py [tasks=Cartpole,Ant] [num_envs=1024,4096] [size=64] [steps=50]
+        [skip=step,video] out=DIR
+    python benchmarks/render_throughput.py part=train [num_envs=4096] [seconds=150] out=DIR
+
+part=render (default), for each task and world count:
+- physics: one control step of the task's model (its substeps, one Warp graph), random controls;
+- render rgb / depth: one `CameraSensors.render()` of a size x size camera in every world (poses, BVH refit, ray
+  tracing, unpack into (N, C, H, W) tensors; one Warp graph); frames/s = worlds / seconds;
+- CartpoleCamera's `VecTask.step` with and without its camera (the cost of rendering inside the captured step, and
+  which graph mode the step got), and one video frame through the batched renderer (1 world and a grid of 16), plus
+  OpenGL's where a GL context works here.
+Cartpole renders assets/cartpole_camera.xml (Cartpole's physics plus visual geoms and camera "front"); Ant renders
+assets/ant.xml with a tracking camera added here through MjSpec (the asset has none).
+
+part=train: `train.py task=CartpoleCamera` for at most `seconds`, then the time (s) and epoch at which the mean
+episode reward first reached 400, and rl_games' median `fps total` (env steps/s including learning).
+
+Writes <out>/render_throughput_<card>.json (or train_CartpoleCamera_<card>.json) and prints a table.
+"""
+
+from __future__ import annotations
+
+import json
+import platform
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "benchmarks"))
+
+import mujoco  # noqa: E402
+import torch  # noqa: E402
+
+DEFAULTS = {"part": "render", "tasks": "Cartpole,Ant", "num_envs": "1024,4096", "size": "64", "steps": "50",
+            "seconds": "150", "skip": "", "device": "auto", "out": str(ROOT / "benchmarks" / "results")}
+REWARD = 400.0
+
+
+def parse_args(argv: list[str]) -> dict:
+    args = dict(DEFAULTS)
+    for item in argv:
+        key, _, value = item.partition("=")
+        if key not in args:
+            sys.exit(f"error: unknown argument {key!r}; allowed: {', '.join(args)}")
+        args[key] = value
+    if args["part"] not in ("render", "train"):
+        sys.exit(f"error: part={args['part']!r}; allowed: render, train")
+    if args["device"] == "auto":
+        args["device"] = "cuda:0" if torch.cuda.is_available() else "cpu"
+    return args
+
+
+def card(device: str) -> str:
+    return torch.cuda.get_device_name(device) if device.startswith("cuda") else f"CPU ({platform.processor() or 'cpu'})"
+
+
+def timed(fn, repeats: int, device: str) -> float:
+    """Seconds per call of fn over `repeats` calls after one warm-up call, synchronised at both ends."""
+    fn()
+    if device.startswith("cuda"):
+        torch.cuda.synchronize()
+    start = time.perf_counter()
+    for _ in range(repeats):
+        fn()
+    if device.startswith("cuda"):
+        torch.cuda.synchronize()
+    return (time.perf_counter() - start) / repeats
+
+
+def scene(task: str) -> tuple[mujoco.MjModel, str]:
+    """(model, camera name) rendered for `task`."""
+    if task == "Cartpole":
+        return mujoco.MjModel.from_xml_path(str(ROOT / "assets" / "cartpole_camera.xml")), "front"
+    if task == "Ant":
+        spec = mujoco.MjSpec.from_file(str(ROOT / "assets" / "ant.xml"))
+        spec.body("torso").add_camera(name="track", mode=mujoco.mjtCamLight.mjCAMLIGHT_TRACKCOM,
+                                      pos=[0.0, -3.0, 1.5], quat=[0.8660254, 0.5, 0.0, 0.0], fovy=45.0)
+        return spec.compile(), "track"
+    sys.exit(f"error: task {task!r}; allowed: Cartpole, Ant")
+
+
+def build_task(name: str, num_envs: int, device: str, **env):
+    """The task as cfg/task/<name>.yaml configures it (kept in one place: isaacgym_envs.make once it exists)."""
+    from omegaconf import OmegaConf
+
+    from isaacgym_envs.config import merge_into_schema
+    from isaacgym_envs.tasks import task_class
+
+    cls = task_class(name)
+    values = OmegaConf.to_container(OmegaConf.load(ROOT / "cfg" / "task" / f"{name}.yaml"), resolve=True)
+    values["env"].update(numEnvs=num_envs, **env)
+    return cls(merge_into_schema(cls.config_class, values, "task", "benchmark"), device, device, headless=True)
+
+
+def render_rows(args: dict) -> list[dict]:
+    from isaacgym_envs.cameras import CameraSensors
+    from isaacgym_envs.config import CameraConfig
+    from isaacgym_envs.simulation import Simulation
+
+    device, size, steps = args["device"], int(args["size"]), int(args["steps"])
+    rows = []
+    for task in args["tasks"].split(","):
+        model, camera = scene(task)
+        for n in [int(v) for v in args["num_envs"].split(",")]:
+            sim = Simulation(model, n, device, substeps=2, use_graph=True)
+            sim.ctrl.uniform_(-1, 1)
+            for _ in range(5):
+                sim.step()
+            physics = timed(sim.step, steps, device)
+            row = {"task": task, "num_envs": n, "physics_step_ms": physics * 1e3, "physics_steps_per_s": n / physics}
+            for modality in ("rgb", "depth"):
+                cams = CameraSensors(sim, [CameraConfig(name=camera, width=size, height=size,
+                                                        modalities=[modality])], task_name=task)
+                seconds = timed(cams.render, steps, device)
+                row[f"{modality}_render_ms"] = seconds * 1e3
+                row[f"{modality}_frames_per_s"] = n / seconds
+                row[f"{modality}_render_over_physics"] = seconds / physics
+                cams.close()
+            sim.close()
+            rows.append(row)
+            print(f"{task:9s} {n:6d} worlds | physics {physics * 1e3:7.3f} ms | rgb {row['rgb_render_ms']:7.3f} ms "
+                  f"({row['rgb_frames_per_s']:11.0f} frames/s, x{row['rgb_render_over_physics']:.2f}) | depth "
+                  f"{row['depth_render_ms']:7.3f} ms ({row['depth_frames_per_s']:11.0f} frames/s)", flush=True)
+    return rows
+
+
+def step_rows(args: dict) -> list[dict]:
+    """CartpoleCamera's env step with its camera and without (observations: state), random actions."""
+    device, size, steps = args["device"], int(args["size"]), int(args["steps"])
+    rows = []
+    for n in [int(v) for v in args["num_envs"].split(",")]:
+        row = {"task": "CartpoleCamera", "num_envs": n}
+        for label, env in (("camera", {"cameras": [{"name": "front", "width": size, "height": size, "frames": 2}]}),
+                           ("no_camera", {"cameras": [], "observations": ["state"]})):
+            task = build_task("CartpoleCamera", n, device, **env)
+            task.reset()
+            actions = torch.rand(n, 1, device=device) * 2 - 1
+            seconds = timed(lambda: task.step(actions), max(steps, 10), device)  # the first steps capture graphs
+            seconds = timed(lambda: task.step(actions), steps, device)
+            row[f"step_ms_{label}"] = seconds * 1e3
+            row[f"graph_mode_{label}"] = task.step_graph_mode
+            task.close()
+        row["camera_cost_ms"] = row["step_ms_camera"] - row["step_ms_no_camera"]
+        rows.append(row)
+        print(f"CartpoleCamera {n:6d} envs | step {row['step_ms_camera']:.3f} ms with the camera, "
+              f"{row['step_ms_no_camera']:.3f} ms without ({row['graph_mode_camera']})", flush=True)
+    return rows
+
+
+def video_rows(args: dict) -> list[dict]:
+    """Milliseconds per 640x480 clip frame (host copy included) through each renderer that works here."""
+    from isaacgym_envs.render import FrameRenderer, available_gl_backend, make_frame_renderer
+
+    device = args["device"]
+    task = build_task("Cartpole", 64, device)
+    task.reset()
+    rows = []
+    backend, why = available_gl_backend()
+    for renderer, grid in (("batched", 1), ("batched", 16), ("gl", 1), ("gl", 16)):
+        if renderer == "gl" and backend is None:
+            rows.append({"renderer": "gl", "grid": grid, "skipped": why})
+            continue
+        frames = make_frame_renderer(task, renderer, grid=grid) if renderer == "batched" else \
+            FrameRenderer(task, grid=grid)
+        seconds = timed(frames.render, 20, device)
+        frames.close()
+        rows.append({"renderer": renderer, "grid": grid, "frame_ms": seconds * 1e3})
+        print(f"video frame 640x480, {renderer}, {grid} worlds: {seconds * 1e3:.2f} ms", flush=True)
+    task.close()
+    return rows
+
+
+def train_part(args: dict, out: Path) -> dict:
+    from summarize_run import summarize
+
+    n, seconds = int(args["num_envs"].split(",")[0]), int(args["seconds"])
+    run_dir = out / f"train_CartpoleCamera_{n}"
+    log = out / f"train_CartpoleCamera_{n}.log"
+    cmd = [sys.executable, str(ROOT / "train.py"), "task=CartpoleCamera", f"num_envs={n}", "headless=True",
+           "max_iterations=100000", f"hydra.run.dir={run_dir}"]
+    start = time.perf_counter()
+    with open(log, "w") as f:  # SIGINT at the limit: train.py saves a checkpoint and exits 0
+        proc = subprocess.Popen(cmd, cwd=ROOT, stdout=f, stderr=subprocess.STDOUT)
+        try:
+            proc.wait(timeout=seconds)
+        except subprocess.TimeoutExpired:
+            proc.send_signal(2)
+            proc.wait(timeout=120)
+    rows = [json.loads(line) for line in open(run_dir / "metrics.jsonl")]
+    summary = summarize(rows, [f"episode/reward_mean>={REWARD}"], str(log))
+    summary.update(num_envs=n, wall_s=time.perf_counter() - start, returncode=proc.returncode)
+    first = summary.get("first_all")
+    print(f"CartpoleCamera {n} envs: reward >= {REWARD:.0f} "
+          + (f"at {first['time_s']:.1f} s of training (epoch {first['epoch']})" if first else "not reached")
+          + f"; fps total (median) {summary.get('fps_total_median', float('nan')):.0f}; "
+          f"last {summary['last']}", flush=True)
+    return summary
+
+
+def main() -> None:
+    args = parse_args(sys.argv[1:])
+    out = Path(args["out"])
+    out.mkdir(parents=True, exist_ok=True)
+    import mujoco_warp
+    import warp
+
+    meta = {"card": card(args["device"]), "device": args["device"], "torch": torch.__version__,
+            "warp": warp.__version__, "mujoco": mujoco.__version__,
+            "mujoco_warp": getattr(mujoco_warp, "__version__", "4.0.0"), "args": args,
+            "commit": subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True,
+                                     text=True).stdout.strip()}
+    tag = meta["card"].replace(" ", "_").replace("(", "").replace(")", "")
+    if args["part"] == "train":
+        result = {**meta, "train": train_part(args, out)}
+        path = out / f"train_CartpoleCamera_{tag}.json"
+    else:
+        skip = args["skip"].split(",")
+        result = {**meta, "render": render_rows(args), "step": [] if "step" in skip else step_rows(args),
+                  "video": [] if "video" in skip else video_rows(args)}
+        path = out / f"render_throughput_{tag}.json"
+    path.write_text(json.dumps(result, indent=2) + "\n")
+    print(f"wrote {path}")
+
+
+if __name__ == "__main__":
+    main()
