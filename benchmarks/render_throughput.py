@@ -216,14 +216,17 @@ def main() -> None:
                                      text=True).stdout.strip()}
     tag = meta["card"].replace(" ", "_").replace("(", "").replace(")", "")
     if args["part"] == "train":
-        result = {**meta, "train": train_part(args, out)}
         path = out / f"train_CartpoleCamera_{tag}.json"
+        parts = {"train": train_part}
     else:
-        skip = args["skip"].split(",")
-        result = {**meta, "render": render_rows(args), "step": [] if "step" in skip else step_rows(args),
-                  "video": [] if "video" in skip else video_rows(args)}
         path = out / f"render_throughput_{tag}.json"
-    path.write_text(json.dumps(result, indent=2) + "\n")
+        skip = args["skip"].split(",")
+        parts = {name: fn for name, fn in (("render", render_rows), ("step", step_rows), ("video", video_rows))
+                 if name not in skip}
+    result = dict(meta)
+    for name, fn in parts.items():  # the JSON is rewritten after each part: a run cut short keeps what it measured
+        result[name] = fn(args, out) if name == "train" else fn(args)
+        path.write_text(json.dumps(result, indent=2) + "\n")
     print(f"wrote {path}")
 
 

@@ -202,9 +202,12 @@ class CameraSensors:
         """Push this step's images into the frame stacks; worlds in `reset_mask` (N,) restart theirs."""
         for (name, modality), stack in self._stacks.items():
             frame = self.images[name][modality]
-            frames = self.configs[name].frames
-            shifted = torch.cat([stack[:, frame.shape[1]:], frame], 1)
-            torch.where(reset_mask.view(-1, 1, 1, 1), frame.repeat(1, frames, 1, 1), shifted, out=stack)
+            n, c, h, w = frame.shape
+            history = stack.view(n, self.configs[name].frames, c, h, w)  # (N, frames, C, H, W), oldest first
+            history[:, :-1] = history[:, 1:].clone()
+            history[:, -1] = frame
+            # Not cat / repeat / where(out=): on the CPU those took 25x longer on uint8 images (64 worlds, 32x32).
+            history.copy_(torch.where(reset_mask.view(-1, 1, 1, 1, 1), frame.unsqueeze(1), history))
 
     # -- what the policy sees ------------------------------------------------------------------------------------
     def observation(self, camera: str, modality: str) -> torch.Tensor:
