@@ -9,8 +9,8 @@ part=render (default), for each task and world count:
 - render rgb / depth: one `CameraSensors.render()` of a size x size camera in every world (poses, BVH refit, ray
   tracing, unpack into (N, C, H, W) tensors; one Warp graph); frames/s = worlds / seconds;
 - CartpoleCamera's `VecTask.step` with and without its camera (the cost of rendering inside the captured step, and
-  which graph mode the step got), and one video frame through the batched renderer (1 world and a grid of 16), plus
-  OpenGL's where a GL context works here.
+  which graph mode the step got), and one 640x480 video frame of CartpoleCamera's scene through the batched
+  renderer (1 world and a grid of 16), plus OpenGL's where a GL context works here.
 Cartpole renders assets/cartpole_camera.xml (Cartpole's physics plus visual geoms and camera "front"); Ant renders
 assets/ant.xml with a tracking camera added here through MjSpec (the asset has none).
 
@@ -157,7 +157,7 @@ def video_rows(args: dict) -> list[dict]:
     from isaacgym_envs.render import FrameRenderer, available_gl_backend, make_frame_renderer
 
     device = args["device"]
-    task = build_task("Cartpole", 64, device)
+    task = build_task("CartpoleCamera", 64, device, cameras=[], observations=["state"])  # its model: no new compile
     task.reset()
     rows = []
     backend, why = available_gl_backend()
