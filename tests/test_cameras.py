@@ -209,6 +209,21 @@ def test_dict_network_builds_from_rl_games_parts_and_normalizes_the_state(cam):
     assert mu.shape == (N, 1) and value.shape == (N, 1) and torch.isfinite(mu).all()
 
 
+def test_train_configs_that_cannot_take_the_observations_are_refused(cam):
+    from isaacgym_envs.launch import check_observation_network
+
+    def train(**config):
+        network = {"name": config.pop("network", "actor_critic_dict")}
+        return {"params": {"network": network, "config": {"normalize_input": False, **config}}}
+
+    check_observation_network(cam, train())
+    with pytest.raises(ConfigError, match=r"returns dict observations \(front, state\); set "
+                                          r"train.params.network.name=actor_critic_dict"):
+        check_observation_network(cam, train(network="actor_critic"))
+    with pytest.raises(ConfigError, match=r"normalize_input=true does not work with dict observations"):
+        check_observation_network(cam, train(normalize_input=True))
+
+
 def test_grid_tiles_worlds_row_major():
     assert grid_shape(1) == (1, 1, 480, 640) and grid_shape(4) == (2, 2, 240, 320)
     rows, cols, h, w = grid_shape(3)
