@@ -2,7 +2,7 @@
 
     python benchmarks/render_throughput.py [tasks=Cartpole,Ant] [num_envs=1024,4096] [size=64] [steps=50]
         [skip=step,video] out=DIR
-    python benchmarks/render_throughput.py part=train [num_envs=4096] [seconds=150] out=DIR
+    python benchmarks/render_throughput.py part=train [num_envs=1024] [seconds=150] [train_overrides="k=v ..."] out=DIR
 
 part=render (default), for each task and world count:
 - physics: one control step of the task's model (its substeps, one Warp graph), random controls;
@@ -14,8 +14,9 @@ part=render (default), for each task and world count:
 Cartpole renders assets/cartpole_camera.xml (Cartpole's physics plus visual geoms and camera "front"); Ant renders
 assets/ant.xml with a tracking camera added here through MjSpec (the asset has none).
 
-part=train: `train.py task=CartpoleCamera` for at most `seconds`, then the time (s) and epoch at which the mean
-episode reward first reached 400, and rl_games' median `fps total` (env steps/s including learning).
+part=train: `train.py task=CartpoleCamera` for at most `seconds` (run dir under runs/), then the time (s) and epoch
+at which the mean episode reward first reached 400, and rl_games' median `fps total` (env steps/s including
+learning); out/ gets the log, metrics.jsonl and the learning curve beside the JSON.
 
 Writes <out>/render_throughput_<card>.json (or train_CartpoleCamera_<card>.json) and prints a table.
 """
@@ -24,6 +25,7 @@ from __future__ import annotations
 
 import json
 import platform
+import shutil
 import subprocess
 import sys
 import time
@@ -37,7 +39,8 @@ import mujoco  # noqa: E402
 import torch  # noqa: E402
 
 DEFAULTS = {"part": "render", "tasks": "Cartpole,Ant", "num_envs": "1024,4096", "size": "64", "steps": "50",
-            "seconds": "150", "skip": "", "device": "auto", "out": str(ROOT / "benchmarks" / "results")}
+            "seconds": "150", "skip": "", "train_overrides": "", "device": "auto",
+            "out": str(ROOT / "benchmarks" / "results")}
 REWARD = 400.0
 
 
@@ -179,10 +182,11 @@ def train_part(args: dict, out: Path) -> dict:
     from summarize_run import summarize
 
     n, seconds = int(args["num_envs"].split(",")[0]), int(args["seconds"])
-    run_dir = out / f"train_CartpoleCamera_{n}"
-    log = out / f"train_CartpoleCamera_{n}.log"
+    run_dir = ROOT / "runs" / f"render_throughput_CartpoleCamera_{n}_{time.strftime('%Y-%m-%d_%H-%M-%S')}"
+    log = out / f"train_CartpoleCamera_{n}.log"  # out gets a few files: log, metrics, learning curve, JSON
     cmd = [sys.executable, str(ROOT / "train.py"), "task=CartpoleCamera", f"num_envs={n}", "headless=True",
-           "max_iterations=100000", f"hydra.run.dir={run_dir}"]
+           "max_iterations=100000", f"sim_device={args['device']}", f"rl_device={args['device']}",
+           f"hydra.run.dir={run_dir}", *args["train_overrides"].split()]
     start = time.perf_counter()
     with open(log, "w") as f:  # SIGINT at the limit: train.py saves a checkpoint and exits 0
         proc = subprocess.Popen(cmd, cwd=ROOT, stdout=f, stderr=subprocess.STDOUT)
@@ -191,9 +195,15 @@ def train_part(args: dict, out: Path) -> dict:
         except subprocess.TimeoutExpired:
             proc.send_signal(2)
             proc.wait(timeout=120)
+    if not (run_dir / "metrics.jsonl").exists():
+        print(f"CartpoleCamera {n} envs: no epoch finished in {seconds} s (log: {log})", flush=True)
+        return {"num_envs": n, "error": f"no epoch finished in {seconds} s", "returncode": proc.returncode}
     rows = [json.loads(line) for line in open(run_dir / "metrics.jsonl")]
+    shutil.copy(run_dir / "metrics.jsonl", out / f"train_CartpoleCamera_{n}_metrics.jsonl")
+    if (run_dir / "summary.png").exists():
+        shutil.copy(run_dir / "summary.png", out / f"train_CartpoleCamera_{n}_curve.png")
     summary = summarize(rows, [f"episode/reward_mean>={REWARD}"], str(log))
-    summary.update(num_envs=n, wall_s=time.perf_counter() - start, returncode=proc.returncode)
+    summary.update(num_envs=n, wall_s=time.perf_counter() - start, returncode=proc.returncode, run_dir=str(run_dir))
     first = summary.get("first_all")
     print(f"CartpoleCamera {n} envs: reward >= {REWARD:.0f} "
           + (f"at {first['time_s']:.1f} s of training (epoch {first['epoch']})" if first else "not reached")
