@@ -87,17 +87,11 @@ def scene(task: str) -> tuple[mujoco.MjModel, str]:
     sys.exit(f"error: task {task!r}; allowed: Cartpole, Ant")
 
 
-def build_task(name: str, num_envs: int, device: str, **env):
-    """The task as cfg/task/<name>.yaml configures it (kept in one place: isaacgym_envs.make once it exists)."""
-    from omegaconf import OmegaConf
+def build_task(name: str, num_envs: int, device: str, *overrides: str):
+    """The task as cfg/task/<name>.yaml configures it, with command-line style `overrides`."""
+    from isaacgym_envs import make
 
-    from isaacgym_envs.config import merge_into_schema
-    from isaacgym_envs.tasks import task_class
-
-    cls = task_class(name)
-    values = OmegaConf.to_container(OmegaConf.load(ROOT / "cfg" / "task" / f"{name}.yaml"), resolve=True)
-    values["env"].update(numEnvs=num_envs, **env)
-    return cls(merge_into_schema(cls.config_class, values, "task", "benchmark"), device, device, headless=True)
+    return make(task=name, num_envs=num_envs, sim_device=device, rl_device=device, seed=0, overrides=list(overrides))
 
 
 def render_rows(args: dict) -> list[dict]:
@@ -138,9 +132,9 @@ def step_rows(args: dict) -> list[dict]:
     rows = []
     for n in [int(v) for v in args["num_envs"].split(",")]:
         row = {"task": "CartpoleCamera", "num_envs": n}
-        for label, env in (("camera", {"cameras": [{"name": "front", "width": size, "height": size, "frames": 2}]}),
-                           ("no_camera", {"cameras": [], "observations": ["state"]})):
-            task = build_task("CartpoleCamera", n, device, **env)
+        for label, overrides in (("camera", (f"task.env.cameras.0.width={size}", f"task.env.cameras.0.height={size}")),
+                                 ("no_camera", ("task.env.cameras=[]", "task.env.observations=[state]"))):
+            task = build_task("CartpoleCamera", n, device, *overrides)
             task.reset()
             actions = torch.rand(n, 1, device=device) * 2 - 1
             seconds = timed(lambda: task.step(actions), max(steps, 10), device)  # the first steps capture graphs
@@ -160,7 +154,7 @@ def video_rows(args: dict) -> list[dict]:
     from isaacgym_envs.render import FrameRenderer, available_gl_backend, make_frame_renderer
 
     device = args["device"]
-    task = build_task("CartpoleCamera", 64, device, cameras=[], observations=["state"])  # its model: no new compile
+    task = build_task("CartpoleCamera", 64, device, "task.env.cameras=[]", "task.env.observations=[state]")
     task.reset()
     rows = []
     backend, why = available_gl_backend()

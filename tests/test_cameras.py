@@ -46,7 +46,7 @@ def camera_task(randomize: bool = False, camera_jitter: dict | None = None, **si
                                             camera=dataclasses.replace(RandomizationConfig().camera, enabled=True,
                                                                        **jitter))
         cfg = dataclasses.replace(cfg, randomize=True, randomization=randomization)
-    return cls(cfg, "cpu", "cpu", headless=True, seed=0)
+    return cls(cfg, "cpu", "cpu", seed=0)
 
 
 @pytest.fixture(scope="module")
@@ -169,7 +169,7 @@ def cfg_error(**camera) -> str:
         name = camera.get("name", "front")
         env = {"numEnvs": 2, "cameras": [dict(CAMERA, **camera)], "observations": [f"{name}/rgb"]}
         cfg = merge_into_schema(cls.config_class, {"env": env}, "task", "test")
-        cls(cfg, "cpu", "cpu", headless=True, seed=0).close()
+        cls(cfg, "cpu", "cpu", seed=0).close()
     message = str(info.value)
     assert "\n" not in message
     return message

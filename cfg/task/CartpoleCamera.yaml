@@ -8,7 +8,7 @@ env:
   clipObservations: 5.0
   clipActions: 1.0
   resetDist: 3.0
-  maxPoleAngle: 1.5707963
+  maxPoleAngle: 1.5707963267948966   # pi / 2
   failureReward: -2.0
   poleAngleWeight: 1.0
   cartVelocityWeight: 0.01
@@ -34,3 +34,4 @@ sim:
   deterministic: false
   nconmax: null
   njmax: null
+  max_unstable_fraction: 0.01

@@ -43,10 +43,13 @@ class CartpoleCameraTaskConfig(CartpoleTaskConfig):
 
 
 class CartpoleCamera(Cartpole):
-    """Observations: the camera image(s) of `task.env.observations`; "state" (2) is cart position and velocity."""
+    """Observations: the camera image(s) of `task.env.observations`; "state" follows `obs_layout` (2 values)."""
 
     config_class = CartpoleCameraTaskConfig
-    num_obs = 2
+    obs_layout: tuple[tuple[str, int], ...] = (
+        ("cart_pos", 1),  # m along the rail
+        ("cart_vel", 1),  # m/s
+    )
 
     def create_model(self) -> mujoco.MjModel:
         return mujoco.MjModel.from_xml_path(str(ASSETS_DIR / "cartpole_camera.xml"))
