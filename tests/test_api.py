@@ -47,6 +47,8 @@ def schema_drift(path: Path, default: object) -> list[str]:
                                                             or isinstance(expected, dict)):
                 walk(value_node, value, expected, f"{prefix}{key}.")
             elif not (isinstance(value, str) and "${" in value) and "# override" not in lines[key_node.start_mark.line]:
+                if isinstance(expected, list):  # lists of dataclasses (task.env.cameras) compare as dicts
+                    expected = [dataclasses.asdict(e) if dataclasses.is_dataclass(e) else e for e in expected]
                 if value != expected:
                     found.append(f"{where}: YAML {value!r}, schema {expected!r}")
 
@@ -149,8 +151,8 @@ def test_task_class_errors_are_one_line(tmp_path):
         compose(["task=NoClass", "train=CartpolePPO"], [tmp_path])
     with pytest.raises(ConfigError, match=r"^task.class='no_such_module:Task' .*: cannot import no_such_module"):
         compose(["task=BadClass", "train=CartpolePPO"], [tmp_path])
-    with pytest.raises(ConfigError, match=r"^Unknown task 'Antt'. Available: Ant, BadClass, Cartpole, Humanoid, "
-                                          r"NoClass, ShadowHand$"):
+    with pytest.raises(ConfigError, match=r"^Unknown task 'Antt'. Available: Ant, BadClass, Cartpole, CartpoleCamera, "
+                                          r"Humanoid, NoClass, ShadowHand$"):
         compose(["task=Antt"], [tmp_path])
 
 
@@ -214,7 +216,7 @@ def test_config_errors_are_reported_before_any_run_dir(tmp_path):
         "task.env.episodeLenght=100": "error: Unknown config key 'task.env.episodeLenght' (cfg/task/Cartpole.yaml). "
                                       "Did you mean 'episodeLength'? Allowed here: ",
         "num_envs=-5": "error: num_envs=-5 is not allowed: it must be > 0",
-        "task=Antt": "error: Unknown task 'Antt'. Available: Ant, Cartpole, Humanoid, ShadowHand",
+        "task=Antt": "error: Unknown task 'Antt'. Available: Ant, Cartpole, CartpoleCamera, Humanoid, ShadowHand",
         "test=True": "error: test=True needs checkpoint=PATH",
         "sim_device=gpu0": "error: sim_device='gpu0' is not a device; allowed: auto, cpu, cuda, cuda:N",
     }

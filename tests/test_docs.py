@@ -508,7 +508,7 @@ def schema_fields(what: str) -> list[tuple[str, str]]:
     schema = {"task.sim": SimConfig, "task.env": EnvConfig}[what]
     rows = []
     for f in dataclasses.fields(schema):
-        default = f.default
+        default = f.default_factory() if f.default is dataclasses.MISSING else f.default  # lists: their factory
         text = "null" if default is None else f"{default:.6g}" if isinstance(default, float) else str(default)
         rows.append((f.name, text.lower() if isinstance(default, bool) else text))
     return rows
