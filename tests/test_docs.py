@@ -416,17 +416,16 @@ SKIPPED_TRAIN = [(b, line) for b in SKIP_BLOCKS for line in b.commands() if "tra
 
 @pytest.mark.parametrize("block,line", SKIPPED_TRAIN, ids=[f"{b.name}:{i}" for i, (b, _) in enumerate(SKIPPED_TRAIN)])
 def test_skipped_train_commands_compose_and_validate(block, line):
-    from hydra import compose, initialize_config_dir
     from omegaconf import open_dict
 
     import isaacgym_envs.sweep  # noqa: F401  (registers the resolvers that cfg/hydra/launcher uses)
+    from isaacgym_envs.api import compose_config
     from isaacgym_envs.config import validate_config
 
     tokens = shlex.split(line, comments=True)
     args = [a for a in tokens[next(i for i, t in enumerate(tokens) if t.endswith("train.py")) + 1:]
             if not a.startswith("-")]
-    with initialize_config_dir(config_dir=str(ROOT / "cfg"), version_base="1.3"):
-        cfg = compose("config", overrides=first_sweep_values(args), return_hydra_config=True)
+    cfg = compose_config(first_sweep_values(args), return_hydra_config=True)
     with open_dict(cfg):
         del cfg["hydra"]
     validate_config(cfg)

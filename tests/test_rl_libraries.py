@@ -11,9 +11,9 @@ import sys
 
 import pytest
 import torch
-from hydra import compose, initialize_config_dir
 
 from isaacgym_envs import launch
+from isaacgym_envs.api import compose_config
 from isaacgym_envs.config import validate_config
 from isaacgym_envs.rl import libraries
 from isaacgym_envs.utils.errors import ConfigError
@@ -86,8 +86,7 @@ def test_skrl14_isaacgym_wrapper_drives_the_vectask_unchanged():
 
 
 def compose_cfg(*overrides: str):
-    with initialize_config_dir(config_dir=str(ROOT / "cfg"), version_base="1.3"):
-        return compose(config_name="config", overrides=list(overrides))
+    return compose_config(list(overrides))
 
 
 @pytest.mark.parametrize("overrides, message", [
