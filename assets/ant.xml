@@ -19,6 +19,7 @@
           friction="1 0.5 0.5" rgba="0.3 0.4 0.5 1"/>
     <body name="torso" pos="0 0 0.62">
       <freejoint name="root"/>
+      <camera name="track" mode="trackcom" pos="0 -3 1.5" xyaxes="1 0 0 0 0.5 0.866"/>
       <geom name="torso_geom" type="sphere" size="0.25"/>
       <body name="front_left_leg">
         <geom name="aux_1_geom" fromto="0 0 0 0.2 0.2 0"/>

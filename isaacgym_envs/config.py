@@ -501,8 +501,9 @@ def validate_config(cfg: DictConfig) -> ValidatedConfig:
     check_train_config(cfg.train, task_name)
     resolved = OmegaConf.to_container(cfg, resolve=True)
     train = OmegaConf.to_container(cfg.train, resolve=True)
-    map_seq_len(train["params"]["config"])
-    map_seq_len(resolved["train"]["params"]["config"])
+    if "params" in train:  # rl_games; the other libraries' configs hold their own `runner:` section
+        map_seq_len(train["params"]["config"])
+        map_seq_len(resolved["train"]["params"]["config"])
     task_values = OmegaConf.to_container(cfg.task, resolve=True)
     class_path = task_values.pop("class", None)
     if class_path is None and task_name not in TASKS:
