@@ -13,6 +13,7 @@ import os
 import platform
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -107,14 +108,15 @@ def mujoco_c_rate(mj_model: mujoco.MjModel, substeps: int, steps: int) -> tuple[
     return nworld * steps / seconds, threads
 
 
-def training_rate(task_name: str, num_envs: int, epochs: int, device: str, run_dir: Path,
-                  overrides: tuple[str, ...] = ()) -> dict:
-    """Env steps/s of rl_games PPO training (rl_games' own 'fps total'), over `epochs` epochs after the first."""
-    cmd = [sys.executable, str(ROOT / "train.py"), f"task={task_name}", f"num_envs={num_envs}",
-           f"max_iterations={epochs}", "headless=True", f"sim_device={device}", f"rl_device={device}",
-           f"hydra.run.dir={run_dir}", "train.params.config.save_best_after=100000",
-           "train.params.config.save_frequency=0", *overrides]
-    proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
+def training_rate(task_name: str, num_envs: int, epochs: int, device: str, overrides: tuple[str, ...] = ()) -> dict:
+    """Env steps/s of rl_games PPO training (rl_games' own 'fps total'), over `epochs` epochs after the first.
+    The run dir is a temporary one (nothing is saved)."""
+    with tempfile.TemporaryDirectory(prefix="bench_train_") as run_dir:
+        cmd = [sys.executable, str(ROOT / "train.py"), f"task={task_name}", f"num_envs={num_envs}",
+               f"max_iterations={epochs}", "headless=True", f"sim_device={device}", f"rl_device={device}",
+               f"hydra.run.dir={run_dir}", "train.params.config.save_best_after=100000",
+               "train.params.config.save_frequency=0", *overrides]
+        proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
     if proc.returncode != 0:
         return {"error": proc.stderr[-2000:]}
     lines = [line for line in proc.stdout.splitlines() if line.startswith("fps step:")]
@@ -199,8 +201,7 @@ def main() -> None:
             eager.close()
         del task, mem_before
         if epochs > 0:
-            run_dir = ROOT / "runs" / f"bench_{args['task']}_{num_envs}"
-            train = training_rate(args["task"], num_envs, epochs, device, run_dir)
+            train = training_rate(args["task"], num_envs, epochs, device)
             row["train"] = train
         rows.append(row)
         print(json.dumps(row), flush=True)

@@ -48,9 +48,8 @@ def main() -> None:
     rows = []
     for variant in args["variants"].split(","):
         start = time.perf_counter()
-        run_dir = ROOT / "runs" / f"bench_train_{args['task']}_{variant}"
         row = {"variant": variant, "overrides": list(VARIANTS[variant]),
-               **training_rate(args["task"], num_envs, epochs, device, run_dir, VARIANTS[variant])}
+               **training_rate(args["task"], num_envs, epochs, device, VARIANTS[variant])}
         row["wall_s"] = time.perf_counter() - start
         rows.append(row)
         print(json.dumps(row), flush=True)

@@ -22,7 +22,6 @@ from __future__ import annotations
 import dataclasses
 import difflib
 import math
-from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -338,8 +337,3 @@ class Randomizer:
             self.push_count.zero_()
         return scalars
 
-    def state_tensors(self) -> Mapping[str, torch.Tensor]:
-        """Every tensor of randomizer state that evolves over steps (for snapshots in tests and debugging)."""
-        return {"step_count": self.step_count, "push_force": self.push_force, "push_left": self.push_left,
-                "push_since": self.push_since, "action_history": self.action_history,
-                **{f"drawn/{p.name}": p.drawn for p in self.physics}}

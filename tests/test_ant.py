@@ -8,7 +8,21 @@ import math
 
 import torch
 
-from isaacgym_envs.utils.rotations import euler_xyz_from_quat, normalize_angle
+
+def euler_xyz_from_quat(q: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+    """Roll, pitch, yaw (rad, each in [0, 2 pi)) of unit quaternions (N, 4), as IsaacGym's get_euler_xyz."""
+    w, x, y, z = q.unbind(-1)
+    roll = torch.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
+    sin_pitch = (2.0 * (w * y - z * x)).clamp(-1.0, 1.0)
+    pitch = torch.asin(sin_pitch)
+    yaw = torch.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+    two_pi = 2.0 * math.pi
+    return roll % two_pi, pitch % two_pi, yaw % two_pi
+
+
+def normalize_angle(x: torch.Tensor) -> torch.Tensor:
+    """Wrap angles to (-pi, pi] (IsaacGymEnvs' normalize_angle)."""
+    return torch.atan2(torch.sin(x), torch.cos(x))
 
 
 def _random_torso_state(task, generator: torch.Generator) -> None:
@@ -45,17 +59,20 @@ def test_observations_match_isaacgymenvs_formulas(ant):
         _random_torso_state(ant, generator)
         ant.compute_observations()
         ref = _reference(ant)
-        obs = ant.obs_buf
-        torch.testing.assert_close(obs[:, 7], ref["yaw"], atol=1e-5, rtol=0)
-        torch.testing.assert_close(obs[:, 8], ref["roll"], atol=1e-5, rtol=0)
+        obs = {name: ant.obs_buf[:, columns].squeeze(-1) for name, columns in ant.obs_slices.items()}
+        torch.testing.assert_close(obs["yaw"], ref["yaw"], atol=1e-5, rtol=0)
+        torch.testing.assert_close(obs["roll"], ref["roll"], atol=1e-5, rtol=0)
         # Angles near +-pi may wrap to the other end: compare on the circle.
-        wrapped = normalize_angle(obs[:, 9] - ref["angle_to_target"])
+        wrapped = normalize_angle(obs["angle_to_target"] - ref["angle_to_target"])
         torch.testing.assert_close(wrapped, torch.zeros_like(wrapped), atol=1e-5, rtol=0)
-        torch.testing.assert_close(obs[:, 10], ref["up_proj"], atol=1e-5, rtol=0)
-        torch.testing.assert_close(obs[:, 11], ref["heading_proj"], atol=1e-5, rtol=0)
-        torch.testing.assert_close(obs[:, 12:20], ref["dof_pos_scaled"], atol=1e-5, rtol=0)
-        assert obs[:, 7:9].min() >= 0.0 and obs[:, 7:9].max() < 2.0 * math.pi
-        assert obs[:, 9].abs().max() <= math.pi + 1e-6
+        torch.testing.assert_close(obs["up_proj"], ref["up_proj"], atol=1e-5, rtol=0)
+        torch.testing.assert_close(obs["heading_proj"], ref["heading_proj"], atol=1e-5, rtol=0)
+        torch.testing.assert_close(obs["dof_pos_scaled"], ref["dof_pos_scaled"], atol=1e-5, rtol=0)
+        # IsaacGymEnvs' column order: yaw, roll, angle to target at 7-9, scaled joint positions at 12-19.
+        assert ant.obs_slices["yaw"] == slice(7, 8) and ant.obs_slices["dof_pos_scaled"] == slice(12, 20)
+        angles = torch.stack([obs["yaw"], obs["roll"]])
+        assert angles.min() >= 0.0 and angles.max() < 2.0 * math.pi
+        assert obs["angle_to_target"].abs().max() <= math.pi + 1e-6
 
 
 def test_angle_to_target_differs_from_isaacgymenvs_by_whole_turns_only(ant):

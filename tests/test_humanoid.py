@@ -24,11 +24,12 @@ from isaacgym_envs.rl.rlgames import build_rlgames_params
 from isaacgym_envs.tasks.humanoid import (
     FALL_REWARD,
     REWARD_COMPONENTS,
-    Humanoid,
     HumanoidTaskConfig,
     compute_locomotion_reward,
 )
 from isaacgym_envs.utils.errors import ConfigError
+
+from conftest import make_task
 
 REPO = Path(__file__).resolve().parent.parent
 TASK_YAML = REPO / "cfg" / "task" / "Humanoid.yaml"
@@ -147,8 +148,7 @@ def test_train_yaml_sizes_at_4096_envs():
 @pytest.fixture(scope="module")
 def task():
     # A non-default alive bonus checks that the reward's weights come from the config.
-    cfg = _task_config(numEnvs=NUM_ENVS, reward={"alive_bonus": 3.0})
-    env = Humanoid(cfg, "cpu", "cpu", seed=0)
+    env = make_task("Humanoid", NUM_ENVS, "task.env.reward.alive_bonus=3.0")
     yield env
     env.close()
 

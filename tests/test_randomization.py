@@ -63,6 +63,13 @@ def rant():
     task.close()
 
 
+def randomizer_state(randomizer) -> dict[str, torch.Tensor]:
+    """Every tensor of randomizer state that evolves over steps."""
+    return {"step_count": randomizer.step_count, "push_force": randomizer.push_force,
+            "push_left": randomizer.push_left, "push_since": randomizer.push_since,
+            "action_history": randomizer.action_history, **{f"drawn/{p.name}": p.drawn for p in randomizer.physics}}
+
+
 def field(task, name: str) -> torch.Tensor:
     return task.sim.model_field(name).clone()
 
@@ -113,7 +120,7 @@ def snapshot(task) -> dict:
     state = {name: field(task, name) for name in MODEL_FIELDS}
     state.update(qpos=task.sim.qpos.clone(), qvel=task.sim.qvel.clone(), ctrl=task.sim.ctrl.clone(),
                  generator=task.generator.get_state(), progress=task.progress_buf.clone())
-    state.update({k: v.clone() for k, v in task.randomizer.state_tensors().items()})
+    state.update({k: v.clone() for k, v in randomizer_state(task.randomizer).items()})
     return state
 
 
@@ -123,7 +130,7 @@ def restore(task, state: dict) -> None:
     task.sim.ctrl.copy_(state["ctrl"])
     task.generator.set_state(state["generator"])
     task.progress_buf.copy_(state["progress"])
-    for k, v in task.randomizer.state_tensors().items():
+    for k, v in randomizer_state(task.randomizer).items():
         v.copy_(state[k])
     for name in MODEL_FIELDS:
         task.sim.model_field(name).copy_(state[name])

@@ -33,6 +33,7 @@ from isaacgym_envs.tasks.shadow_hand import (
 from isaacgym_envs.utils.errors import ConfigError
 from isaacgym_envs.utils.rotations import quat_conjugate, quat_from_angle_axis, quat_mul
 
+from conftest import make_task
 from test_no_host_sync import host_syncs_forbidden
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -43,9 +44,7 @@ STATED_SIZES = {"full_state": 162, "full_no_vel": 77, "openai": 42}
 @pytest.fixture(scope="module")
 def hand():
     """One task for the module: openai observations for the policy, full_state for an asymmetric critic."""
-    cfg = ShadowHandTaskConfig(env=ShadowHandEnvConfig(numEnvs=NUM_ENVS, observationType="openai",
-                                                       asymmetric_observations=True))
-    task = ShadowHand(cfg, "cpu", "cpu", seed=0)
+    task = make_task("ShadowHand", NUM_ENVS, observationType="openai", asymmetric_observations=True)
     task.reset()
     yield task
     task.close()

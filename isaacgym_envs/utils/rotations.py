@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import math
-
 import torch
 
 
@@ -36,22 +34,6 @@ def quat_rotate(q: torch.Tensor, v: torch.Tensor) -> torch.Tensor:
 def quat_rotate_inverse(q: torch.Tensor, v: torch.Tensor) -> torch.Tensor:
     """Rotate vectors v (N, 3) by the inverse of q (N, 4): world frame -> body frame."""
     return quat_rotate(quat_conjugate(q), v)
-
-
-def euler_xyz_from_quat(q: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
-    """Roll, pitch, yaw (rad, each in [0, 2 pi)) of unit quaternions (N, 4), as IsaacGym's get_euler_xyz."""
-    w, x, y, z = q.unbind(-1)
-    roll = torch.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
-    sin_pitch = (2.0 * (w * y - z * x)).clamp(-1.0, 1.0)
-    pitch = torch.asin(sin_pitch)
-    yaw = torch.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
-    two_pi = 2.0 * math.pi
-    return roll % two_pi, pitch % two_pi, yaw % two_pi
-
-
-def normalize_angle(x: torch.Tensor) -> torch.Tensor:
-    """Wrap angles to (-pi, pi]."""
-    return torch.atan2(torch.sin(x), torch.cos(x))
 
 
 def quat_from_angle_axis(angle: torch.Tensor, axis: torch.Tensor) -> torch.Tensor:
