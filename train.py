@@ -1,7 +1,8 @@
 """Train or play back a policy: `python train.py task=Ant num_envs=4096 headless=True`.
 
 Compose and validate (before Hydra makes a run dir, and before torch and the simulator load) -> Hydra's job: build
-the task -> register it with rl_games -> train, resume or play.
+the task -> register it with rl_games -> train or resume. A playback (`test=True`) runs without a Hydra job, so it
+writes only what it produces (videos).
 Sweeps: `python train.py -m task=Ant train.params.config.learning_rate=3e-4,1e-3 seed=1,2,3` (README "Sweeps").
 A task of your own: `python train.py -cd my_project/cfg task=MyTask` (docs/writing-your-own-task.md).
 """
@@ -14,14 +15,17 @@ import hydra
 from omegaconf import DictConfig
 
 from isaacgym_envs import sweep
-from isaacgym_envs.api import compose
+from isaacgym_envs.api import compose_with_run_dir
+from isaacgym_envs.config import ValidatedConfig
 from isaacgym_envs.utils.errors import ConfigError
 
 
-def preflight(argv: list[str]) -> None:
+def preflight(argv: list[str]) -> tuple[ValidatedConfig, str] | None:
     """Validate a single run's command line as the job will see it; a mistake raises a one-line ConfigError.
+    Returns the validated config and its run dir (not made yet).
 
-    Hydra's own flags (`--help`, `--cfg`, ...) and sweeps are left to Hydra: a sweep's jobs record their errors.
+    Hydra's own flags (`--help`, `--cfg`, ...) and sweeps are left to Hydra (None): a sweep's jobs record their
+    errors.
     """
     config_dirs, overrides, args = [], [], iter(argv)
     for arg in args:
@@ -30,10 +34,22 @@ def preflight(argv: list[str]) -> None:
         elif arg.startswith("--config-dir="):
             config_dirs.append(arg.partition("=")[2])
         elif arg.startswith("-"):
-            return
+            return None
         else:
             overrides.append(arg)
-    compose(overrides, config_dirs)
+    return compose_with_run_dir(overrides, config_dirs)
+
+
+def play_back(config: ValidatedConfig, run_dir: str) -> int:
+    """`test=True` outside a Hydra job: no run dir with Hydra's logs, only what the playback produces."""
+    from isaacgym_envs.launch import run
+
+    try:
+        run(config, run_dir)
+    except ConfigError as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 2
+    return 0
 
 
 @hydra.main(version_base="1.3", config_path="cfg", config_name="config")
@@ -53,10 +69,12 @@ def main(cfg: DictConfig) -> float | None:
 
 if __name__ == "__main__":
     try:
-        preflight(sys.argv[1:])
+        checked = preflight(sys.argv[1:])
     except ConfigError as error:
         print(f"error: {error}", file=sys.stderr)
         sys.exit(2)
+    if checked is not None and checked[0].top.test:
+        sys.exit(play_back(*checked))
     try:
         main()
     finally:

@@ -116,6 +116,18 @@ def compose(overrides: Sequence[str] = (), config_dirs: Sequence[str | Path] = (
     return validate(compose_config(overrides, config_dirs))
 
 
+def compose_with_run_dir(overrides: Sequence[str] = (),
+                         config_dirs: Sequence[str | Path] = ()) -> tuple[ValidatedConfig, str]:
+    """`compose`, and the run dir that Hydra would give this command line (`hydra.run.dir`, its time taken now)."""
+    from omegaconf import open_dict
+
+    cfg = compose_config(overrides, config_dirs, return_hydra_config=True)
+    run_dir = str(cfg.hydra.run.dir)
+    with open_dict(cfg):
+        del cfg["hydra"]
+    return validate(cfg), run_dir
+
+
 def resolve_device(requested: str, what: str) -> str:
     """'auto' -> cuda:0 when CUDA is available, else cpu (with a one-line notice)."""
     import torch

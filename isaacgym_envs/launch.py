@@ -123,8 +123,9 @@ def with_seed(config: ValidatedConfig, seed: int) -> ValidatedConfig:
 
 
 def run(config: ValidatedConfig, run_dir: str, save_config: bool = False) -> PlaybackResult | TrainResult:
-    """Train (or resume, or play back) one policy; checkpoints and summaries go under `run_dir`
-    (and with `save_config` the resolved config, as config.yaml)."""
+    """Train (or resume, or play back) one policy; checkpoints and summaries go under `run_dir` (and with
+    `save_config` the resolved config, as config.yaml). A playback (`test=True`) writes only what it produces
+    there (videos, wandb), each saying where."""
     start = time.perf_counter()
     for note in config.top.notes():
         print(note)
@@ -145,9 +146,10 @@ def run(config: ValidatedConfig, run_dir: str, save_config: bool = False) -> Pla
         checkpoint = top.checkpoint
     checkpoint_info = read_checkpoint_info(checkpoint) if checkpoint else None
     seed_everything(ranks.seed, top.torch_deterministic)
-    os.makedirs(run_dir, exist_ok=True)
     resolved = config.resolved
-    if save_config and ranks.is_logger:
+    if not top.test:
+        os.makedirs(run_dir, exist_ok=True)
+    if save_config and not top.test and ranks.is_logger:
         OmegaConf.save(OmegaConf.create(resolved), os.path.join(run_dir, "config.yaml"))
 
     task = build_task(config, sim_device, rl_device, seed=ranks.seed)

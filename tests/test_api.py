@@ -136,6 +136,7 @@ def test_example_task_outside_the_package_trains_and_plays_back(tmp_path):
     assert play.returncode == 0, play.stderr[-3000:]
     line = next(line for line in play.stdout.splitlines() if line.startswith("playback:"))
     assert line.startswith("playback: 8 episodes finished in 40 steps x 4 envs"), line
+    assert not (tmp_path / "play").exists()  # a playback without videos writes nothing
 
 
 def test_task_class_errors_are_one_line(tmp_path):
