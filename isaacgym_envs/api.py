@@ -83,7 +83,7 @@ def _unknown_key_error(key: str, overrides: list[str]) -> ConfigError:
     if not parent_path:  # the same line as the schema's for `+key=value`
         allowed, source = [f.name for f in fields(TopLevelConfig)], "command line or cfg/config.yaml"
     elif parent_path in ("train.params", "train.params.config"):  # as check_train_config words it
-        keys = RL_GAMES_PARAMS_KEYS if parent_path == "train.params" else RL_GAMES_CONFIG_KEYS | {"seq_len"}
+        keys = RL_GAMES_PARAMS_KEYS if parent_path == "train.params" else RL_GAMES_CONFIG_KEYS
         source = f"cfg/train/{task_name}PPO.yaml"
         if leaf in keys:
             return ConfigError(f"'{key}' is not in {source}: to add this rl_games key, use +{key}=VALUE")
@@ -101,11 +101,6 @@ def _unknown_key_error(key: str, overrides: list[str]) -> ConfigError:
     return ConfigError(f"Unknown config key '{key}' ({source}).{suggestion}{where}")
 
 
-def validate(cfg: DictConfig) -> ValidatedConfig:
-    """Validate a composed config (what `hydra.main` hands a train.py job); one-line ConfigError on a mistake."""
-    return validate_config(cfg)
-
-
 def compose(overrides: Sequence[str] = (), config_dirs: Sequence[str | Path] = ()) -> ValidatedConfig:
     """Compose `cfg/` (and `config_dirs`) with `overrides` as on train.py's command line, and validate it.
 
@@ -113,7 +108,7 @@ def compose(overrides: Sequence[str] = (), config_dirs: Sequence[str | Path] = (
     >>> config.task.env.numEnvs
     64
     """
-    return validate(compose_config(overrides, config_dirs))
+    return validate_config(compose_config(overrides, config_dirs))
 
 
 def compose_with_run_dir(overrides: Sequence[str] = (),
@@ -125,7 +120,7 @@ def compose_with_run_dir(overrides: Sequence[str] = (),
     run_dir = str(cfg.hydra.run.dir)
     with open_dict(cfg):
         del cfg["hydra"]
-    return validate(cfg), run_dir
+    return validate_config(cfg), run_dir
 
 
 def resolve_device(requested: str, what: str) -> str:

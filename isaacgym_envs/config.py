@@ -274,7 +274,7 @@ def pick_seed(seed: int) -> int:
 
 
 # Keys rl_games 1.6.5 reads from `train.params.config` (from its source), plus ours: `num_minibatches`,
-# `sync_free_rollout`, `fused_adam`.
+# `sync_free_rollout`, `fused_adam`, and IsaacGymEnvs' `seq_len` (renamed to `seq_length`: map_seq_len).
 RL_GAMES_CONFIG_KEYS = frozenset(
     """adv_rms_momentum balance_env_rewards bound_loss_type bounds_loss_coef bptt_length central_value_config
     clip_actions clip_value critic_coef device device_name e_clip entropy_coef env_config env_name
@@ -283,7 +283,7 @@ RL_GAMES_CONFIG_KEYS = frozenset(
     mixed_precision multi_gpu name normalize_advantage normalize_input normalize_rms_advantage normalize_value
     num_actors player ppo print_stats reward_shaper save_best_after save_frequency schedule_entropy schedule_type
     score_to_win seq_length tau torch_compile train_dir truncate_grads use_diagnostics use_smooth_clamp
-    value_bootstrap weight_decay zero_rnn_on_done num_minibatches sync_free_rollout fused_adam""".split()
+    value_bootstrap weight_decay zero_rnn_on_done num_minibatches sync_free_rollout fused_adam seq_len""".split()
 )
 RL_GAMES_PARAMS_KEYS = frozenset("seed algo model network config torch_threads".split())
 
@@ -330,7 +330,7 @@ def check_train_config(train: DictConfig, task_name: str) -> None:
         raise ConfigError(f"The train config ({source}) needs a 'params.config' section")
     for keys, allowed, prefix in (
         (params.keys(), RL_GAMES_PARAMS_KEYS, "train.params"),
-        (params.config.keys(), RL_GAMES_CONFIG_KEYS | {"seq_len"}, "train.params.config"),
+        (params.config.keys(), RL_GAMES_CONFIG_KEYS, "train.params.config"),
     ):
         for key in keys:
             if key not in allowed:

@@ -25,8 +25,8 @@ import numpy as np
 import torch
 from omegaconf import OmegaConf
 
-from isaacgym_envs.api import compose, validate
-from isaacgym_envs.config import ValidatedConfig
+from isaacgym_envs.api import compose
+from isaacgym_envs.config import ValidatedConfig, validate_config
 from isaacgym_envs.utils.errors import ConfigError
 
 NORMALIZED_OBS_CLIP = 5.0  # rl_games' RunningMeanStd clamps normalized observations to +-5
@@ -117,7 +117,7 @@ def load_config(checkpoint: str, overrides: list[str], task_name: str | None) ->
     if run_config.is_file() and not selects_task:
         saved = OmegaConf.load(run_config)
         saved.pop("task_name", None)  # written by runs made before the key was dropped (it was never read)
-        return validate(OmegaConf.merge(saved, OmegaConf.from_dotlist(overrides)))
+        return validate_config(OmegaConf.merge(saved, OmegaConf.from_dotlist(overrides)))
     return compose(([f"task={task_name}"] if task_name and not selects_task else []) + overrides)
 
 

@@ -19,8 +19,8 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 from rl_games.common import env_configurations, vecenv
 
-from isaacgym_envs.api import build_task, resolve_devices, validate
-from isaacgym_envs.config import ValidatedConfig, pick_seed
+from isaacgym_envs.api import build_task, resolve_devices
+from isaacgym_envs.config import ValidatedConfig, pick_seed, validate_config
 from isaacgym_envs.distributed import assign_rank
 from isaacgym_envs.render import RunDisplays
 from isaacgym_envs.rl.checkpoints import check_checkpoint_matches, read_checkpoint_info
@@ -110,7 +110,7 @@ def stop_on_first_interrupt(observer: TaskObserver):
 
 
 def run_from_config(cfg: DictConfig) -> PlaybackResult | TrainResult:
-    return run(validate(cfg), run_dir_of_job(), save_config=True)
+    return run(validate_config(cfg), run_dir_of_job(), save_config=True)
 
 
 def with_seed(config: ValidatedConfig, seed: int) -> ValidatedConfig:
