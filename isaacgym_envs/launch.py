@@ -19,8 +19,8 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 from rl_games.common import env_configurations, vecenv
 
-from isaacgym_envs.api import build_task, resolve_devices, validate
-from isaacgym_envs.config import ValidatedConfig, pick_seed
+from isaacgym_envs.api import build_task, resolve_devices
+from isaacgym_envs.config import ValidatedConfig, pick_seed, validate_config
 from isaacgym_envs.distributed import assign_rank
 from isaacgym_envs.render import RunDisplays
 from isaacgym_envs.rl.checkpoints import check_checkpoint_matches, read_checkpoint_info
@@ -111,7 +111,7 @@ def stop_on_first_interrupt(observer: TaskObserver):
 
 
 def run_from_config(cfg: DictConfig) -> PlaybackResult | TrainResult:
-    return run(validate(cfg), run_dir_of_job(), save_config=True)
+    return run(validate_config(cfg), run_dir_of_job(), save_config=True)
 
 
 def with_seed(config: ValidatedConfig, seed: int) -> ValidatedConfig:
@@ -124,8 +124,9 @@ def with_seed(config: ValidatedConfig, seed: int) -> ValidatedConfig:
 
 
 def run(config: ValidatedConfig, run_dir: str, save_config: bool = False) -> PlaybackResult | TrainResult:
-    """Train (or resume, or play back) one policy; checkpoints and summaries go under `run_dir`
-    (and with `save_config` the resolved config, as config.yaml)."""
+    """Train (or resume, or play back) one policy; checkpoints and summaries go under `run_dir` (and with
+    `save_config` the resolved config, as config.yaml). A playback (`test=True`) writes only what it produces
+    there (videos, wandb), each saying where."""
     start = time.perf_counter()
     for note in config.top.notes():
         print(note)
@@ -153,9 +154,10 @@ def run(config: ValidatedConfig, run_dir: str, save_config: bool = False) -> Pla
     if checkpoint:
         check_checkpoint_algo(checkpoint, checkpoint_info, algo)
     seed_everything(ranks.seed, top.torch_deterministic)
-    os.makedirs(run_dir, exist_ok=True)
     resolved = config.resolved
-    if save_config and ranks.is_logger:
+    if not top.test:
+        os.makedirs(run_dir, exist_ok=True)
+    if save_config and not top.test and ranks.is_logger:
         OmegaConf.save(OmegaConf.create(resolved), os.path.join(run_dir, "config.yaml"))
 
     task = build_task(config, sim_device, rl_device, seed=ranks.seed)
