@@ -132,8 +132,8 @@ def load_checkpoint_state(path: str) -> dict:
 
 def run_library(config: ValidatedConfig, run_dir: str, resolved: dict | None = None):
     """`launch.run` for a `train.library` other than rl_games: train, continue from or play back a checkpoint."""
-    from isaacgym_envs.api import build_task
-    from isaacgym_envs.launch import resolve_device, seed_everything, summarize_training
+    from isaacgym_envs.api import build_task, resolve_devices
+    from isaacgym_envs.launch import seed_everything, summarize_training
     from isaacgym_envs.rl.summary_plot import plot_summary
 
     start = time.perf_counter()
@@ -146,8 +146,7 @@ def run_library(config: ValidatedConfig, run_dir: str, resolved: dict | None = N
         raise ConfigError(f"test=True needs checkpoint=PATH (a {module.CHECKPOINT_GLOB} under runs/<run>/)")
     if top.checkpoint == "auto":
         raise ConfigError(f"checkpoint=auto is for rl_games runs; with {library} pass checkpoint=PATH")
-    sim_device = resolve_device(top.sim_device, "sim_device")
-    rl_device = sim_device if top.rl_device == "auto" else resolve_device(top.rl_device, "rl_device")
+    sim_device, rl_device = resolve_devices(top)
     seed_everything(top.seed, top.torch_deterministic)
     os.makedirs(run_dir, exist_ok=True)
     if resolved is not None:
