@@ -18,6 +18,7 @@ checkpoint: ''                # with test: the policy; without test: resume trai
 test_steps: 1000
 multi_gpu: false
 randomize: null               # true/false: overrides task.randomize (domain randomization, README "Domain randomization")
+verbose: false                # true: also print rl_games' own output (per-epoch fps lines, checkpoint saves, ...)
 
 wandb_activate: false
 wandb_project: isaacgym_envs
@@ -36,6 +37,8 @@ hydra:
     dir: runs/${experiment}_multirun_${now:%Y-%m-%d_%H-%M-%S-%f}
     subdir: ${hydra:job.num}_${hydra:job.override_dirname}
   callbacks:
+    run_dir_check:  # a run or sweep dir that cannot be written is one line (exit 2), before Hydra creates it
+      _target_: isaacgym_envs.run_dirs.RunDirCheck
     sweep_summary:  # multirun: summary.md/.csv and rewards.png in the sweep dir; exit 1 if a job failed
       _target_: isaacgym_envs.sweep.SweepSummary
   job:

@@ -61,6 +61,16 @@ def _compose(overrides: list[str]):
         return compose(config_name="config", overrides=overrides)
 
 
+def _check_task_names(overrides: list[str]) -> None:
+    """A one-line ConfigError listing the tasks there are, for a `task=` override that names none of them."""
+    from isaacgym_envs.tasks import task_class
+
+    for arg in overrides:
+        key, _, value = arg.partition("=")
+        if key in ("task", "+task"):
+            task_class(value)
+
+
 def run_check(overrides: list[str], seconds: float = DEFAULT_SECONDS) -> CheckReport:
     """Compose + validate + build + step; never raises for a user mistake (it becomes a problem in the report)."""
     from isaacgym_envs.config import validate_config
@@ -68,6 +78,7 @@ def run_check(overrides: list[str], seconds: float = DEFAULT_SECONDS) -> CheckRe
 
     report = CheckReport()
     try:
+        _check_task_names(overrides)  # before Hydra, whose own message ("Could not find 'task/Antt'") lists none
         cfg = _compose(overrides)
         config = validate_config(cfg)
         sim_device = resolve_device(config.top.sim_device, "sim_device")

@@ -207,6 +207,7 @@ class TopLevelConfig:
     capture_video_len: int = 100
     multi_gpu: bool = False
     randomize: Optional[bool] = None  # alias of task.randomize (null: keep the task YAML's value)
+    verbose: bool = False  # also print rl_games' own output (fps lines, checkpoint saves, start-up details)
     task: Any = None
     train: Any = None
 

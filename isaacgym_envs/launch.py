@@ -5,10 +5,12 @@ from __future__ import annotations
 import contextlib
 import csv
 import glob
+import io
 import math
 import os
 import random
 import signal
+import sys
 import threading
 import time
 from dataclasses import dataclass, field
@@ -35,6 +37,7 @@ from isaacgym_envs.rl.rlgames import (
 )
 from isaacgym_envs.rl.summary_plot import plot_summary
 from isaacgym_envs.rl.wandb_logger import start_from_config as start_wandb
+from isaacgym_envs.run_dirs import is_storage_error, make_run_dir, storage_error, write_text_atomic
 from isaacgym_envs.tasks import task_class
 from isaacgym_envs.utils.errors import ConfigError
 
@@ -88,10 +91,11 @@ def summarize_training(run_dir: str, history: list[dict], wall_time_s: float) ->
     fps = last.get("frame", 0) / last["time"] if last.get("time") else math.nan
     if history:
         keys = sorted({key for row in history for key in row}, key=lambda k: (k not in ("epoch", "frame", "time"), k))
-        with open(os.path.join(run_dir, "metrics.csv"), "w", newline="") as f:
-            writer = csv.DictWriter(f, fieldnames=keys)
-            writer.writeheader()
-            writer.writerows(history)
+        text = io.StringIO()
+        writer = csv.DictWriter(text, fieldnames=keys)
+        writer.writeheader()
+        writer.writerows(history)
+        write_text_atomic(os.path.join(run_dir, "metrics.csv"), text.getvalue())
     return TrainResult(run_dir=run_dir, final_reward=rewards[-1] if rewards else math.nan,
                        best_reward=max(rewards) if rewards else math.nan, env_steps_per_s=fps,
                        wall_time_s=wall_time_s, history=history)
@@ -106,15 +110,29 @@ def latest_checkpoint(runs_dir: str, experiment: str, exclude: str) -> str | Non
 
 @contextlib.contextmanager
 def stop_on_first_interrupt(observer: TaskObserver):
-    """First Ctrl-C: finish the epoch, save a checkpoint, stop cleanly. A second Ctrl-C interrupts at once."""
+    """First Ctrl-C: finish the epoch, save a checkpoint, stop cleanly. A second Ctrl-C aborts at once: one line,
+    exit status 130, no cleanup (a KeyboardInterrupt raised at an arbitrary point, such as inside tensorboard's
+    writer while it holds its lock, can make the cleanup hang; checkpoints and metrics.jsonl lines are whole
+    files and lines either way, tensorboard may lose its last unflushed scalars)."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
 
+    def abort_now(signum, frame):
+        try:
+            sys.stdout.flush()
+        except Exception:  # interrupted inside a write to stdout: leave it
+            pass
+        os.write(2, ("\n" + aborted_line(observer) + "\n").encode())
+        os._exit(130)
+
     def request_stop(signum, frame):
-        print("\nCtrl-C: saving a checkpoint at the end of this epoch (press again to abort without saving)")
+        # First of all: a second Ctrl-C from now on aborts, also where the process started with SIGINT ignored (a
+        # background job of a script, as benchmarks/parallel_train.sh starts them).
+        signal.signal(signal.SIGINT, abort_now)
         observer.stop_requested = True
-        signal.signal(signal.SIGINT, previous)
+        print("\nCtrl-C: saving a checkpoint at the end of this epoch (press again to abort without saving)",
+              flush=True)
 
     previous = signal.signal(signal.SIGINT, request_stop)
     try:
@@ -129,7 +147,35 @@ def run_from_config(cfg: DictConfig) -> PlaybackResult | TrainResult:
 
 
 def run(config: ValidatedConfig, run_dir: str, resolved: dict | None = None) -> PlaybackResult | TrainResult:
-    """Train (or resume, or play back) one policy; checkpoints and summaries go under `run_dir`."""
+    """Train (or resume, or play back) one policy; checkpoints and summaries go under `run_dir`.
+
+    A Ctrl-C outside training (start-up, playback) ends the process with one line and exit status 130, as a second
+    Ctrl-C during training does (`stop_on_first_interrupt`). A write that fails for lack of space or permission is
+    one OutputError line naming the file.
+    """
+    observer_box: list[TaskObserver] = []
+    try:
+        return _run(config, run_dir, resolved, observer_box)
+    except KeyboardInterrupt:
+        print("\n" + aborted_line(observer_box[0] if observer_box else None), file=sys.stderr, flush=True)
+        raise SystemExit(130) from None
+    except OSError as error:  # rl_games' mkdirs, tensorboard's event file, ...: name the path, not a traceback
+        if is_storage_error(error) and error.filename:
+            raise storage_error(str(error.filename), error) from None
+        raise
+
+
+def aborted_line(observer: TaskObserver | None) -> str:
+    """The one line a Ctrl-C that aborts (the second one, or one before training) leaves."""
+    epochs = observer.history[-1]["epoch"] if observer is not None and observer.history else 0
+    saved = observer.checkpoints if observer is not None else {}
+    latest = saved.get("last") or saved.get("best")
+    where = f"during epoch {epochs + 1}, which is not saved" if epochs else "before the first epoch ended"
+    return f"aborted (Ctrl-C) {where}; " + (f"latest checkpoint: {latest}" if latest else "no checkpoint was saved")
+
+
+def _run(config: ValidatedConfig, run_dir: str, resolved: dict | None,
+         observer_box: list[TaskObserver]) -> PlaybackResult | TrainResult:
     start = time.perf_counter()
     top = config.top
     ranks = assign_rank(top.seed, top.multi_gpu)  # under torchrun: this rank's GPU and seed
@@ -150,13 +196,15 @@ def run(config: ValidatedConfig, run_dir: str, resolved: dict | None = None) -> 
         checkpoint = top.checkpoint
     checkpoint_info = read_checkpoint_info(checkpoint) if checkpoint else None
     seed_everything(ranks.seed, top.torch_deterministic)
-    os.makedirs(run_dir, exist_ok=True)
+    make_run_dir(run_dir)
     if resolved is not None and ranks.is_logger:
-        OmegaConf.save(OmegaConf.create(resolved), os.path.join(run_dir, "config.yaml"))
+        write_text_atomic(os.path.join(run_dir, "config.yaml"), OmegaConf.to_yaml(OmegaConf.create(resolved)))
 
     task = task_class(config.task.name)(config.task, sim_device, rl_device, headless=True, seed=ranks.seed)
     wandb_run = displays = None
-    observer = TaskObserver(progress=not top.test)
+    observer = TaskObserver(progress=not top.test, verbose=top.verbose, experiment=top.experiment,
+                            cpu=sim_device == "cpu")
+    observer_box.append(observer)
     try:
         wandb_run = start_wandb(top, run_dir, resolved)  # None unless wandb_activate (offline without a key)
         observer.wandb = wandb_run
@@ -168,12 +216,10 @@ def run(config: ValidatedConfig, run_dir: str, resolved: dict | None = None) -> 
             config.train, task_name=config.task.name, num_envs=task.num_envs, rl_device=rl_device, seed=top.seed,
             run_dir=run_dir, max_epochs=top.max_iterations, multi_gpu=top.multi_gpu,
         )
-        runner = make_runner(params, observer)
+        runner = make_runner(params, observer, verbose=top.verbose)
         if top.test:
-            result = play(runner, RlGamesVecEnv(task, displays.on_step), checkpoint, top.test_steps)
-            print(f"playback: {result.episodes} episodes finished in {top.test_steps} steps x {task.num_envs} envs; "
-                  f"mean episode reward {result.mean_reward:.2f}, mean episode length {result.mean_length:.1f}"
-                  + "".join(f"; {k} {v:.3f}" for k, v in result.task_scalars.items()))
+            result = play(runner, RlGamesVecEnv(task, displays.on_step), checkpoint, top.test_steps, top.verbose)
+            print(result.summary_line(top.test_steps, task.num_envs))
             return result
         try:
             with stop_on_first_interrupt(observer):
@@ -181,7 +227,9 @@ def run(config: ValidatedConfig, run_dir: str, resolved: dict | None = None) -> 
         except TrainingInterrupted as stop:
             print(f"interrupted: saved checkpoint {stop.checkpoint}")
         result = summarize_training(run_dir, observer.history, time.perf_counter() - start)
-        plot_summary(result.history, os.path.join(run_dir, "summary.png"), title=os.path.basename(run_dir))
+        if ranks.is_logger:
+            print_training_summary(result, observer)
+            plot_summary(result.history, os.path.join(run_dir, "summary.png"), title=os.path.basename(run_dir))
         print(f"run dir: {run_dir}")
         return result
     finally:
@@ -192,6 +240,27 @@ def run(config: ValidatedConfig, run_dir: str, resolved: dict | None = None) -> 
             wandb_run.finish()
         release_rlgames(observer)
         task.close()
+
+
+def print_training_summary(result: TrainResult, observer: TaskObserver) -> None:
+    """The end-of-run lines: epochs, env steps and time; the rewards (or, if no episode finished, the running
+    returns, labelled so); the checkpoints written and the runs/<experiment> link."""
+    last = result.history[-1] if result.history else {}
+    done = (f"training finished: {last.get('epoch', 0)} epochs, {observer.frames:,} env steps in "
+            f"{result.wall_time_s:.0f} s")
+    if math.isfinite(result.final_reward):
+        done += f"; mean episode reward {result.final_reward:.2f} (best {result.best_reward:.2f})"
+    elif "episode/running_reward_mean" in last:
+        done += (f"; no episode finished yet, so no episode reward: mean running reward "
+                 f"{last['episode/running_reward_mean']:.2f} over {last['episode/running_length_mean']:.0f} steps "
+                 f"(unfinished episodes)")
+    print(done)
+    saved = [f"{path} ({kind})" for kind, path in observer.checkpoints.items()]
+    if saved:
+        print("checkpoints: " + ", ".join(saved))
+    if observer.latest_link:
+        print(f"latest run of experiment '{observer.experiment}': {observer.latest_link} -> "
+              f"{os.readlink(observer.latest_link)}")
 
 
 def release_rlgames(observer: TaskObserver) -> None:

@@ -8,25 +8,33 @@ from typing import Any
 
 import torch
 
+from isaacgym_envs.run_dirs import check_checkpoint_path, default_file_mode, is_storage_error, storage_error
 from isaacgym_envs.utils.errors import ConfigError
 
 
 def atomic_torch_save(state: Any, path: str) -> None:
-    """Write `state` to `path` via a temporary file in the same folder and a rename, so a kill never truncates it."""
+    """Write `state` to `path` via a temporary file in the same folder and a rename, so a kill never truncates it.
+
+    A failed write (disk full, read-only dir) removes the temporary file and raises one `OutputError` line naming
+    `path` and the cause; the previous file of that name, if any, is untouched.
+    """
     folder = os.path.dirname(os.path.abspath(path))
-    os.makedirs(folder, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=".tmp_", suffix=".pth", dir=folder)
+    tmp = None
     try:
+        os.makedirs(folder, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=".tmp_", suffix=".pth", dir=folder)
+        os.fchmod(fd, default_file_mode())  # as a plain open() would (mkstemp's 0o600 hides it from the group)
         with os.fdopen(fd, "wb") as f:
             torch.save(state, f)
             f.flush()
             os.fsync(f.fileno())
         os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
+    except BaseException as error:
+        if tmp is not None and os.path.exists(tmp):
             os.unlink(tmp)
+        if is_storage_error(error):
+            raise storage_error(path, error) from None
         raise
-    print(f"=> saved checkpoint '{path}'")
 
 
 def read_checkpoint_info(path: str) -> dict | None:
@@ -34,8 +42,7 @@ def read_checkpoint_info(path: str) -> dict | None:
 
     Fails with one line if `path` is missing, truncated or not an rl_games checkpoint.
     """
-    if not os.path.isfile(path):
-        raise ConfigError(f"checkpoint={path!r} not found")
+    check_checkpoint_path(path)  # a directory or a missing file: one line listing the checkpoints there are
     try:
         state = torch.load(path, map_location="cpu", weights_only=False)
     except Exception as error:  # truncated or foreign file: torch raises many kinds

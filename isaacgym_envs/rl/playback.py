@@ -7,21 +7,37 @@ from dataclasses import dataclass, field
 import torch
 from rl_games.torch_runner import Runner
 
-from isaacgym_envs.rl.rlgames import RlGamesVecEnv
+from isaacgym_envs.rl.rlgames import RlGamesVecEnv, set_rl_games_output
 
 
 @dataclass
 class PlaybackResult:
     episodes: int  # episodes that finished during playback
-    mean_reward: float  # mean return of finished episodes (of all envs' partial returns if none finished)
+    mean_reward: float  # mean return of finished episodes; with none finished, of all envs' running (partial) returns
     mean_length: float
     # The task's own measures over the playback (`tracking/*`, `successes/*` of `pop_log_scalars`), e.g. Humanoid's
     # `tracking/vx_abs_error`: episode reward alone does not say whether the policy does the task.
     task_scalars: dict[str, float] = field(default_factory=dict)
 
+    @property
+    def running(self) -> bool:
+        """No episode finished: `mean_reward`/`mean_length` are of the unfinished episodes."""
+        return self.episodes == 0
 
-def play(runner: Runner, env: RlGamesVecEnv, checkpoint: str, steps: int) -> PlaybackResult:
+    def summary_line(self, steps: int, num_envs: int) -> str:
+        """`playback: 16 episodes finished in 1000 steps x 16 envs; mean episode reward ..., ...`."""
+        head = f"playback: {self.episodes} episodes finished in {steps} steps x {num_envs} envs; "
+        if self.running:
+            body = (f"no episode finished, so these are running returns of unfinished episodes: mean running reward "
+                    f"{self.mean_reward:.2f} over {self.mean_length:.0f} steps (raise test_steps for whole episodes)")
+        else:
+            body = f"mean episode reward {self.mean_reward:.2f}, mean episode length {self.mean_length:.1f}"
+        return head + body + "".join(f"; {k} {v:.3f}" for k, v in self.task_scalars.items())
+
+
+def play(runner: Runner, env: RlGamesVecEnv, checkpoint: str, steps: int, verbose: bool = False) -> PlaybackResult:
     """Run the deterministic policy for `steps` control steps in every env and report episode statistics."""
+    set_rl_games_output(verbose)
     runner.params["config"]["env_info"] = env.get_env_info()
     runner.params["config"]["vec_env"] = env
     player = runner.create_player()

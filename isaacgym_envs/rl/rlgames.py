@@ -2,9 +2,13 @@
 
 from __future__ import annotations
 
+import builtins
 import copy
 import json
+import math
 import os
+import re
+import sys
 import time
 from collections.abc import Callable
 from typing import Any
@@ -16,13 +20,37 @@ from rl_games.common.algo_observer import AlgoObserver
 from rl_games.torch_runner import Runner
 
 from isaacgym_envs.rl.checkpoints import atomic_torch_save, install_cpu_loading
-from isaacgym_envs.rl.progress import TrainingProgress
+from isaacgym_envs.rl.progress import CpuRun, TrainingProgress
 from isaacgym_envs.rl.wandb_logger import ScalarTee, WandbLogger
+from isaacgym_envs.run_dirs import append_line, update_latest_link
 from isaacgym_envs.tasks.base.vec_task import VecTask
 from isaacgym_envs.utils.errors import ConfigError
 
 ENV_NAME = "mjwarp"
 install_cpu_loading()  # GPU-trained checkpoints load on CPU-only machines
+
+
+def _quiet_print(*args: Any, **kwargs: Any) -> None:
+    """rl_games' `print` without `verbose=True`: its per-epoch fps lines, 'saving next best rewards', 'self.seed =
+    42', 'seq_length: 4', 'build mlp' and the like are dropped (our progress line and end-of-run lines say what
+    matters); what it writes to stderr still shows."""
+    if kwargs.get("file") not in (None, sys.stdout):
+        builtins.print(*args, **kwargs)
+
+
+def set_rl_games_output(verbose: bool) -> None:
+    """Show rl_games' own console output (`verbose=True`) or drop it, for every rl_games module loaded so far.
+
+    Replaces the name `print` in those modules' globals only (our own prints and everyone else's are untouched).
+    Call it again after rl_games imports more modules (its player is created lazily).
+    """
+    for name, module in list(sys.modules.items()):
+        if module is None or not (name == "rl_games" or name.startswith("rl_games.")):
+            continue
+        if verbose:
+            module.__dict__.pop("print", None)
+        else:
+            module.__dict__["print"] = _quiet_print
 
 
 class RlGamesVecEnv(vecenv.IVecEnv):
@@ -75,7 +103,8 @@ class TaskObserver(AlgoObserver):
     With `progress`, also drives the progress display; with `wandb`, every tensorboard scalar also goes to wandb.
     """
 
-    def __init__(self, progress: bool = False, wandb: WandbLogger | None = None) -> None:
+    def __init__(self, progress: bool = False, wandb: WandbLogger | None = None, *, verbose: bool = False,
+                 experiment: str = "", cpu: bool = False) -> None:
         super().__init__()
         self.algo = None
         self.history: list[dict[str, float]] = []  # one row per epoch, for summaries and tests
@@ -83,6 +112,12 @@ class TaskObserver(AlgoObserver):
         self.progress: TrainingProgress | None = None
         self.wandb = wandb
         self.stop_requested = False  # set by the Ctrl-C handler: save and stop at the end of this epoch
+        self.verbose = verbose  # print each checkpoint saved (rl_games' own output is `set_rl_games_output`'s)
+        self.experiment = experiment  # the first checkpoint points runs/<experiment> at this run
+        self.cpu = cpu  # training on the CPU: a note if the run would take long
+        self.checkpoints: dict[str, str] = {}  # "best" / "last" / "interrupted" -> path of the latest such save
+        self.latest_link: str | None = None
+        self.frames = 0  # env steps so far (all envs), counting those of a resumed checkpoint
 
     def after_init(self, algo) -> None:
         self.algo = algo
@@ -90,27 +125,42 @@ class TaskObserver(AlgoObserver):
             algo.writer = ScalarTee(algo.writer, self.wandb)
             self.wandb.frame_counter = lambda: algo.frame  # during a rollout: the step its epoch's scalars get
         if self.show_progress and algo.writer is not None:  # rank 0 only (the others have no writer)
-            self.progress = TrainingProgress(algo.max_epochs, algo.max_frames)
+            cpu = CpuRun(algo.num_actors, algo.horizon_length) if self.cpu else None
+            self.progress = TrainingProgress(algo.max_epochs, algo.max_frames, cpu=cpu)
             self.progress.start()
+
+    def checkpoint_saved(self, path: str) -> None:
+        """Called by the agent after each checkpoint it wrote."""
+        name = os.path.basename(path)
+        kind = "last" if name.startswith("last_") else "interrupted" if "_interrupted_ep_" in name else "best"
+        self.checkpoints[kind] = path
+        if self.verbose:
+            print(f"=> saved checkpoint '{path}'")
+        if self.latest_link is None and self.experiment:
+            self.latest_link = update_latest_link(os.path.dirname(os.path.dirname(path)), self.experiment) or ""
 
     def after_print_stats(self, frame: int, epoch_num: int, total_time: float) -> None:
         task = self.algo.vec_env.task
+        self.frames = self.algo.frame  # `frame` is the count before this epoch (rl_games' x axis)
         scalars = task.pop_log_scalars()
-        if self.algo.game_rewards.current_size > 0:
+        running = self.algo.game_rewards.current_size == 0
+        if not running:
             scalars["episode/reward_mean"] = float(self.algo.game_rewards.get_mean()[0])
             scalars["episode/length_mean"] = float(self.algo.game_lengths.get_mean())
+        else:  # no episode has finished yet: the returns and lengths so far of the unfinished ones, labelled so
+            scalars["episode/running_reward_mean"] = float(self.algo.current_rewards.mean())
+            scalars["episode/running_length_mean"] = float(self.algo.current_lengths.float().mean())
         scalars.update(gpu_memory_scalars(task.device))
         for key, value in scalars.items():
             self.algo.writer.add_scalar(key, value, frame)
         if self.progress is not None:
+            prefix = "episode/running_" if running else "episode/"
             self.progress.update(epoch_num, self.algo.frame, self.algo.curr_frames, total_time,
-                                 scalars.get("episode/reward_mean", float("nan")),
-                                 scalars.get("episode/length_mean", float("nan")))
+                                 scalars[prefix + "reward_mean"], scalars[prefix + "length_mean"], running=running)
         row = {"epoch": epoch_num, "frame": frame, "time": total_time, **scalars}
         self.history.append(row)
-        # Appended every epoch, so a killed or pre-empted run keeps its learning curve.
-        with open(os.path.join(self.algo.experiment_dir, "metrics.jsonl"), "a") as f:
-            f.write(json.dumps(row) + "\n")
+        # Appended every epoch, so a killed or pre-empted run keeps its learning curve (never half a line).
+        append_line(os.path.join(self.algo.experiment_dir, "metrics.jsonl"), json.dumps(row))
         if self.stop_requested:
             path = os.path.join(self.algo.nn_dir, f"{self.algo.config['name']}_interrupted_ep_{epoch_num}")
             self.algo.save(path)
@@ -141,7 +191,11 @@ class A2CAgent(a2c_continuous.A2CAgent):
         state = self.get_full_state_weights()
         task = self.vec_env.task
         state["task_info"] = {"name": task.cfg.name, "num_obs": task.num_obs, "num_actions": task.num_actions}
-        atomic_torch_save(state, fn + ".pth")
+        path = checkpoint_file_name(fn) + ".pth"
+        atomic_torch_save(state, path)
+        notify = getattr(self.algo_observer, "checkpoint_saved", None)
+        if notify is not None:
+            notify(path)
 
     def play_steps(self):
         """rl_games 1.6.5's `play_steps`, except for the episode statistics.
@@ -230,6 +284,29 @@ class A2CAgent(a2c_continuous.A2CAgent):
                 meter.update(chunk)
 
 
+_FINAL_REWARD = re.compile(r"_rew__\s*(\S+?)[\s_]*$")  # rl_games' final name: str(np.array([r])), brackets as _
+_NO_REWARD = re.compile(r"_rew_-?inf$")  # no episode had finished: rl_games names the reward -inf
+
+
+def checkpoint_file_name(fn: str) -> str:
+    """rl_games' checkpoint name, tidied: the final checkpoint gets the same name as the periodic one of its epoch
+    (`last_X_ep_100_rew__491.6_` -> `last_X_ep_100_rew_491.6`, so it replaces that file instead of doubling it), and
+    a run where no episode finished gets no reward in the name (`last_X_ep_5_rew_-inf` -> `last_X_ep_5`)."""
+    folder, name = os.path.split(fn)
+    name = _FINAL_REWARD.sub(r"_rew_\1", name)
+    match = re.search(r"_rew_(\S+)$", name)
+    if _NO_REWARD.search(name) or (match and not _is_finite_number(match.group(1))):
+        name = name[:name.rindex("_rew_")]
+    return os.path.join(folder, name)
+
+
+def _is_finite_number(text: str) -> bool:
+    try:
+        return math.isfinite(float(text))
+    except ValueError:
+        return False
+
+
 def _reads_process_infos(observer: AlgoObserver) -> bool:
     """Whether `observer` overrides AlgoObserver.process_infos (which needs each step's done indices)."""
     return type(observer).process_infos is not AlgoObserver.process_infos
@@ -282,7 +359,8 @@ def build_rlgames_params(train: dict, *, task_name: str, num_envs: int, rl_devic
     return {"params": params}
 
 
-def make_runner(params: dict, observer: AlgoObserver) -> Runner:
+def make_runner(params: dict, observer: AlgoObserver, verbose: bool = False) -> Runner:
+    set_rl_games_output(verbose)
     runner = Runner(algo_observer=observer)
     runner.algo_factory.register_builder("a2c_continuous", lambda **kwargs: A2CAgent(**kwargs))
     runner.load(params)
