@@ -17,7 +17,7 @@ for i in $(seq $#); do
   mkdir -p "$dir"
   echo "$overrides" > "$dir/overrides.txt"
   # shellcheck disable=SC2086  # overrides are space-separated Hydra arguments
-  timeout -s INT "$seconds" python train.py headless=True max_iterations=1000000 hydra.run.dir="$dir/run" \
+  timeout -s INT "$seconds" python train.py headless=True verbose=True max_iterations=1000000 hydra.run.dir="$dir/run" \
     $overrides > "$dir/train.log" 2>&1 &
   pids+=($!)
   sleep "${STAGGER_S:-2}"

@@ -119,7 +119,7 @@ def training_rate(task_name: str, num_envs: int, epochs: int, device: str, run_d
     """Env steps/s of rl_games PPO training (rl_games' own 'fps total'), over `epochs` epochs after the first."""
     cmd = [sys.executable, str(ROOT / "train.py"), f"task={task_name}", f"num_envs={num_envs}",
            f"max_iterations={epochs}", "headless=True", f"sim_device={device}", f"rl_device={device}",
-           f"hydra.run.dir={run_dir}", "train.params.config.save_best_after=100000",
+           f"hydra.run.dir={run_dir}", "verbose=True", "train.params.config.save_best_after=100000",
            "train.params.config.save_frequency=0", *overrides]
     proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
     if proc.returncode != 0:

@@ -284,7 +284,7 @@ def _train_py(*overrides: str) -> subprocess.CompletedProcess:
 @pytest.fixture(scope="module")
 def trained_run(tmp_path_factory):
     run_dir = tmp_path_factory.mktemp("humanoid") / "run"
-    result = _train_py("num_envs=16", "max_iterations=2", "train.params.config.save_best_after=1",
+    result = _train_py("num_envs=16", "max_iterations=2", "train.params.config.save_best_after=1", "verbose=True",
                        f"hydra.run.dir={run_dir}")
     return run_dir, result
 
@@ -295,7 +295,7 @@ def test_short_cpu_training_run(trained_run):
     run_dir, result = trained_run
     output = result.stdout + result.stderr
     assert result.returncode == 0, output[-4000:]
-    assert "fps step" in output and not re.search(r"\bnan\b", output, re.IGNORECASE)
+    assert "fps step" in output and not re.search(r"\bnan\b", output, re.IGNORECASE)  # verbose: rl_games' lines
     assert glob.glob(str(run_dir / "nn" / "*.pth"))
     events = EventAccumulator(str(run_dir / "summaries"))
     events.Reload()

@@ -69,9 +69,9 @@ def test_sigint_saves_a_checkpoint_and_exits_0(tmp_path):
         cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
     )
     lines = []
-    for line in proc.stdout:  # wait until training is under way
+    for line in proc.stdout:  # wait until training is under way (the CPU note comes after the second epoch)
         lines.append(line)
-        if line.startswith("fps step:") and "epoch: 3/" in line:
+        if line.startswith("note: on the CPU this run needs about"):
             proc.send_signal(signal.SIGINT)
             break
     out, _ = proc.communicate(timeout=120)
@@ -81,7 +81,7 @@ def test_sigint_saves_a_checkpoint_and_exits_0(tmp_path):
     assert saved, output[-3000:]
     path = saved[0].removeprefix("interrupted: saved checkpoint ")
     state = torch.load(path, weights_only=False)
-    assert state["epoch"] >= 3 and "model" in state
+    assert state["epoch"] >= 2 and "model" in state
 
 
 def test_checkpoint_auto_resumes_the_newest_run_of_the_experiment(tmp_path):
@@ -93,7 +93,7 @@ def test_checkpoint_auto_resumes_the_newest_run_of_the_experiment(tmp_path):
                       f"hydra.run.dir={runs / 'preempted_2'}")
     assert again.returncode == 0, again.stderr[-3000:]
     assert f"checkpoint=auto: resuming {runs / 'preempted_1' / 'nn'}" in again.stdout
-    assert "epoch: 3/4" in again.stdout and "epoch: 1/4" not in again.stdout
+    assert "epoch 3/4 |" in again.stdout and "epoch 1/4 |" not in again.stdout
 
 
 def test_rl_games_loads_checkpoints_onto_the_cpu(tmp_path, monkeypatch):

@@ -92,7 +92,7 @@ def test_progress_line_in_non_tty_output(trained):
     lines = [line for line in proc.stdout.splitlines() if line.startswith("epoch ") and " steps/s | " in line]
     assert [line.split(" | ")[0] for line in lines] == [f"epoch {e}/{TRAIN_EPOCHS}" for e in range(1, 4)], lines
     assert "| reward " in lines[-1] and "| length " in lines[-1] and "| ETA 0:00:00" in lines[-1]
-    assert any(line.startswith("fps step:") for line in proc.stdout.splitlines())  # rl_games' own line is kept
+    assert not any(line.startswith("fps step:") for line in proc.stdout.splitlines())  # rl_games': verbose=True
 
 
 def test_summary_png_written(trained):
@@ -176,14 +176,16 @@ def test_progress_formats_and_counts_from_a_resumed_epoch():
     out = io.StringIO()
     progress = TrainingProgress(max_epochs=10, stream=out, every=5)
     assert not progress.live  # StringIO is not a terminal
-    stats = progress.update(epoch=4, frames=4000, epoch_frames=1000, elapsed_s=2.0, reward=float("nan"),
-                            length=float("nan"))
-    assert stats.steps_per_s == pytest.approx(500.0) and stats.eta_s == pytest.approx(12.0)  # 6 epochs x 2 s
+    stats = progress.update(epoch=4, frames=4000, epoch_frames=1000, elapsed_s=2.0, reward=-3.21, length=40.0,
+                            running=True)
+    assert stats.steps_per_s == pytest.approx(500.0) and stats.warming_up  # no ETA from the compiling epoch
     progress.update(epoch=5, frames=5000, epoch_frames=1000, elapsed_s=3.0, reward=12.34, length=56.0)
     progress.update(epoch=6, frames=6000, epoch_frames=1000, elapsed_s=4.0, reward=12.34, length=56.0)
     assert out.getvalue().splitlines() == [
-        "epoch 4/10 | 500 steps/s | reward n/a | length n/a | ETA 0:00:12",  # first epoch of this process
-        "epoch 5/10 | 1,000 steps/s | reward 12.3 | length 56 | ETA 0:00:08",  # every 5th
+        # first epoch of this process (a resumed run: epoch 4); no episode had finished yet
+        "epoch 4/10 | 500 steps/s | no episode finished yet: running reward -3.2, length 40 | "
+        "ETA ? (first epoch compiles kernels)",
+        "epoch 5/10 | 1,000 steps/s | reward 12.3 | length 56 | ETA 0:00:05",  # every 5th; 5 epochs x 1 s
     ]
 
 

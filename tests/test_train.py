@@ -5,11 +5,13 @@ from __future__ import annotations
 import glob
 import math
 import os
+import subprocess
+import sys
 
 import torch
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
-from conftest import run_train
+from conftest import ROOT, run_train
 
 BALANCED_REWARD = 400.0  # Cartpole episodes last 500 steps with reward <= 1 per step: 400 means it stays up
 
@@ -20,18 +22,29 @@ def scalars(run_dir: str) -> dict[str, list[float]]:
     return {tag: [e.value for e in events.Scalars(tag)] for tag in events.Tags()["scalars"]}
 
 
+def train_in(cwd, *overrides: str) -> subprocess.CompletedProcess:
+    """`python <checkout>/train.py <overrides>` on the CPU from `cwd`: its default run dirs go to `cwd/runs/`."""
+    return subprocess.run([sys.executable, str(ROOT / "train.py"), "sim_device=cpu", "rl_device=cpu", "headless=True",
+                           *overrides], cwd=cwd, env=dict(os.environ, PYTHONUNBUFFERED="1"), capture_output=True,
+                          text=True, timeout=900)
+
+
 def test_cartpole_readme_command_balances_and_plays_back(tmp_path):
-    run_dir = tmp_path / "cartpole"
-    proc = run_train("task=Cartpole", f"hydra.run.dir={run_dir}")  # the README quick start, on the CPU
+    proc = train_in(tmp_path, "task=Cartpole")  # the README quick start, on the CPU, in runs/Cartpole_<date>_<time>
     assert proc.returncode == 0, proc.stderr[-3000:]
+    (run_dir,) = [p for p in (tmp_path / "runs").iterdir() if not p.is_symlink()]
     best = run_dir / "nn" / "Cartpole.pth"
     state = torch.load(best, weights_only=False)
     assert state["last_mean_rewards"] >= BALANCED_REWARD
     assert state["task_info"] == {"name": "Cartpole", "num_obs": 4, "num_actions": 1}
     assert (run_dir / "config.yaml").exists()
+    final = [p.name for p in (run_dir / "nn").iterdir() if p.name.startswith("last_Cartpole_ep_100_")]
+    assert len(final) == 1 and "__" not in final[0], final  # one final checkpoint, not two identical ones
+    assert f"checkpoints: {best} (best), {run_dir / 'nn' / final[0]} (last)" in proc.stdout
 
-    play = run_train("task=Cartpole", "test=True", f"checkpoint={best}", "num_envs=16", "test_steps=600",
-                     f"hydra.run.dir={tmp_path / 'play'}")
+    # The textbook's playback path: runs/<experiment> links to the newest run of the experiment.
+    play = train_in(tmp_path, "task=Cartpole", "test=True", "checkpoint=runs/Cartpole/nn/Cartpole.pth",
+                    "num_envs=16", "test_steps=600")
     assert play.returncode == 0, play.stderr[-3000:]
     line = next(line for line in play.stdout.splitlines() if line.startswith("playback:"))
     mean_reward = float(line.split("mean episode reward ")[1].split(",")[0])
@@ -65,7 +78,7 @@ def test_resume_continues_epochs(tmp_path):
     proc = run_train("task=Cartpole", "num_envs=32", "max_iterations=5", f"checkpoint={checkpoint}",
                      f"hydra.run.dir={second}")
     assert proc.returncode == 0, proc.stderr[-3000:]
-    assert "epoch: 4/5" in proc.stdout and "epoch: 1/5" not in proc.stdout
+    assert "epoch 4/5 |" in proc.stdout and "epoch 1/5 |" not in proc.stdout
     assert glob.glob(str(second / "nn" / "last_Cartpole_ep_5_*.pth"))
 
 
