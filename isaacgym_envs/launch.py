@@ -170,7 +170,10 @@ def aborted_line(observer: TaskObserver | None) -> str:
     epochs = observer.history[-1]["epoch"] if observer is not None and observer.history else 0
     saved = observer.checkpoints if observer is not None else {}
     latest = saved.get("last") or saved.get("best")
-    where = f"during epoch {epochs + 1}, which is not saved" if epochs else "before the first epoch ended"
+    if observer is not None and not observer.show_progress:
+        where = "during playback"
+    else:
+        where = f"during epoch {epochs + 1}, which is not saved" if epochs else "before the first epoch ended"
     return f"aborted (Ctrl-C) {where}; " + (f"latest checkpoint: {latest}" if latest else "no checkpoint was saved")
 
 
@@ -221,14 +224,16 @@ def _run(config: ValidatedConfig, run_dir: str, resolved: dict | None,
             result = play(runner, RlGamesVecEnv(task, displays.on_step), checkpoint, top.test_steps, top.verbose)
             print(result.summary_line(top.test_steps, task.num_envs))
             return result
+        interrupted = False
         try:
             with stop_on_first_interrupt(observer):
                 runner.run({"train": True, "play": False, "checkpoint": checkpoint or None, "sigma": None})
         except TrainingInterrupted as stop:
             print(f"interrupted: saved checkpoint {stop.checkpoint}")
+            interrupted = True
         result = summarize_training(run_dir, observer.history, time.perf_counter() - start)
         if ranks.is_logger:
-            print_training_summary(result, observer)
+            print_training_summary(result, observer, interrupted)
             plot_summary(result.history, os.path.join(run_dir, "summary.png"), title=os.path.basename(run_dir))
         print(f"run dir: {run_dir}")
         return result
@@ -242,12 +247,12 @@ def _run(config: ValidatedConfig, run_dir: str, resolved: dict | None,
         task.close()
 
 
-def print_training_summary(result: TrainResult, observer: TaskObserver) -> None:
+def print_training_summary(result: TrainResult, observer: TaskObserver, interrupted: bool = False) -> None:
     """The end-of-run lines: epochs, env steps and time; the rewards (or, if no episode finished, the running
     returns, labelled so); the checkpoints written and the runs/<experiment> link."""
     last = result.history[-1] if result.history else {}
-    done = (f"training finished: {last.get('epoch', 0)} epochs, {observer.frames:,} env steps in "
-            f"{result.wall_time_s:.0f} s")
+    done = (f"training {'stopped' if interrupted else 'finished'}: {last.get('epoch', 0)} epochs, "
+            f"{observer.frames:,} env steps in {result.wall_time_s:.0f} s")
     if math.isfinite(result.final_reward):
         done += f"; mean episode reward {result.final_reward:.2f} (best {result.best_reward:.2f})"
     elif "episode/running_reward_mean" in last:
@@ -255,12 +260,13 @@ def print_training_summary(result: TrainResult, observer: TaskObserver) -> None:
                  f"{last['episode/running_reward_mean']:.2f} over {last['episode/running_length_mean']:.0f} steps "
                  f"(unfinished episodes)")
     print(done)
-    saved = [f"{path} ({kind})" for kind, path in observer.checkpoints.items()]
+    saved = [f"{observer.checkpoints[kind]} ({kind})" for kind in ("best", "last", "interrupted")
+             if kind in observer.checkpoints]
     if saved:
         print("checkpoints: " + ", ".join(saved))
     if observer.latest_link:
         print(f"latest run of experiment '{observer.experiment}': {observer.latest_link} -> "
-              f"{os.readlink(observer.latest_link)}")
+              f"{os.path.basename(os.path.abspath(result.run_dir))}")
 
 
 def release_rlgames(observer: TaskObserver) -> None:

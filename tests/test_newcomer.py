@@ -221,7 +221,7 @@ def test_long_cpu_run_note_and_second_ctrl_c(tmp_path):
     assert "Traceback" not in output and "KeyboardInterrupt" not in output, output[-3000:]
     assert output.strip().splitlines()[-1].startswith("aborted (Ctrl-C) during epoch "), output[-3000:]
     (note,) = [line for line in output.splitlines() if line.startswith("note: on the CPU this run needs about ")]
-    assert "of 64 envs x 64 steps" in note and " num_envs=64 max_iterations=" in note, note
+    assert "of 64 envs x 64 steps" in note and "; max_iterations=" in note, note
 
 
 def _interrupt_twice(run_dir: Path) -> tuple[str, int]:
@@ -255,8 +255,7 @@ def test_progress_eta_leaves_out_the_compiling_epoch_and_notes_long_cpu_runs():
     assert second.eta_s == pytest.approx(98 * 16.0)  # 16 s epochs, not (40 + 16) / 2
     lines = out.getvalue().splitlines()
     assert lines[-1] == ("note: on the CPU this run needs about 0:26:08 more (98 epochs of 4096 envs x 16 steps at "
-                         "4,096 env steps/s); for about 0:05:00: num_envs=256 max_iterations=100 (Ctrl-C stops it "
-                         "and saves)")
+                         "4,096 env steps/s); max_iterations=18 takes about 0:04:48 (Ctrl-C stops a run and saves it)")
     progress.update(epoch=3, frames=196608, epoch_frames=65536, elapsed_s=72.0, reward=1.0, length=9.0)
     assert sum(line.startswith("note:") for line in out.getvalue().splitlines()) == 1  # said once
 

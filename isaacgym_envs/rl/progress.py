@@ -4,7 +4,7 @@ rl_games' own `fps step: ...` line is printed only with `verbose=True` (benchmar
 measured env steps per second, mean episode reward and length (or, before any episode has finished, the running
 returns, labelled as such) and the time left. The time left leaves out this process's first epoch, which includes
 Warp's kernel compilation (tens of seconds per model on a cold cache). On the CPU a run that would take long gets
-one note with its estimated time and a `num_envs`/`max_iterations` that would finish in minutes.
+one note with its estimated time and a `max_iterations` that would finish in minutes.
 """
 
 from __future__ import annotations
@@ -69,23 +69,23 @@ class CpuRun:
     num_envs: int
     horizon: int  # env steps per env per epoch
     long_s: float = 600.0  # note runs whose estimated time exceeds this
-    target_s: float = 300.0  # suggest a size that would take about this long
-    small_envs: int = 256  # suggested num_envs (at most the run's own)
+    target_s: float = 300.0  # suggest a max_iterations that takes about this long
 
 
 def long_cpu_run_note(cpu: CpuRun, max_epochs: int, epochs_left: int, eta_s: float, steps_per_s: float) -> str | None:
-    """One line when the run's estimated time passes `cpu.long_s`: the estimate, and num_envs/max_iterations that
-    would take about `cpu.target_s` at the measured rate (the CPU's env steps/s barely depend on num_envs)."""
+    """One line when the run's estimated time passes `cpu.long_s`: the estimate, and the max_iterations that takes
+    about `cpu.target_s` at the measured rate. It keeps num_envs: fewer envs do not make PPO on the CPU faster per
+    env step (Ant, 2-core machine: 980 env steps/s at 256 envs, 4,500-5,200 at 4096), so only this rate is known."""
     if not math.isfinite(eta_s) or eta_s <= cpu.long_s or steps_per_s <= 0:
         return None
-    envs = min(cpu.num_envs, cpu.small_envs)
-    epochs = int(cpu.target_s * steps_per_s / (envs * cpu.horizon))
+    epochs = int(cpu.target_s * steps_per_s / (cpu.num_envs * cpu.horizon))
     if epochs >= 100:
         epochs = epochs // 10 * 10
     epochs = max(1, min(epochs, max_epochs if max_epochs > 0 else epochs))
     return (f"note: on the CPU this run needs about {format_duration(eta_s)} more ({epochs_left} epochs of "
-            f"{cpu.num_envs} envs x {cpu.horizon} steps at {steps_per_s:,.0f} env steps/s); for about "
-            f"{format_duration(cpu.target_s)}: num_envs={envs} max_iterations={epochs} (Ctrl-C stops it and saves)")
+            f"{cpu.num_envs} envs x {cpu.horizon} steps at {steps_per_s:,.0f} env steps/s); max_iterations={epochs} "
+            f"takes about {format_duration(epochs * cpu.num_envs * cpu.horizon / steps_per_s)} "
+            f"(Ctrl-C stops a run and saves it)")
 
 
 class TrainingProgress:

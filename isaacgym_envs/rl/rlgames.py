@@ -132,7 +132,8 @@ class TaskObserver(AlgoObserver):
     def checkpoint_saved(self, path: str) -> None:
         """Called by the agent after each checkpoint it wrote."""
         name = os.path.basename(path)
-        kind = "last" if name.startswith("last_") else "interrupted" if "_interrupted_ep_" in name else "best"
+        best = self.algo is not None and name == f"{self.algo.config['name']}.pth"
+        kind = "best" if best else "interrupted" if "_interrupted_ep_" in name else "last"
         self.checkpoints[kind] = path
         if self.verbose:
             print(f"=> saved checkpoint '{path}'")
