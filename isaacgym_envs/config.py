@@ -333,6 +333,7 @@ class TopLevelConfig:
     capture_video_camera: str = ""  # an MJCF camera; empty: the free camera (gl) or the model's first camera (batched)
     multi_gpu: bool = False
     randomize: Optional[bool] = None  # alias of task.randomize (null: keep the task YAML's value)
+    verbose: bool = False  # also print rl_games' own output (fps lines, checkpoint saves, start-up details)
     # Isaac Gym only (IGNORED_ISAACGYM_KEYS): null unless given; a given one prints that it is ignored.
     pipeline: Optional[str] = None
     physics_engine: Optional[str] = None

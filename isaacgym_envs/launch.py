@@ -5,10 +5,12 @@ from __future__ import annotations
 import contextlib
 import csv
 import glob
+import io
 import math
 import os
 import random
 import signal
+import sys
 import threading
 import time
 from dataclasses import dataclass, field, replace
@@ -37,6 +39,7 @@ from isaacgym_envs.rl.rlgames import (
 from isaacgym_envs.rl.sac import build_sac_params, check_checkpoint_algo
 from isaacgym_envs.rl.summary_plot import plot_summary
 from isaacgym_envs.rl.wandb_logger import start_from_config as start_wandb
+from isaacgym_envs.run_dirs import is_storage_error, make_run_dir, storage_error, write_text_atomic
 from isaacgym_envs.utils.errors import ConfigError
 
 
@@ -75,10 +78,11 @@ def summarize_training(run_dir: str, history: list[dict], wall_time_s: float) ->
     fps = last.get("frame", 0) / last["time"] if last.get("time") else math.nan
     if history:
         keys = sorted({key for row in history for key in row}, key=lambda k: (k not in ("epoch", "frame", "time"), k))
-        with open(os.path.join(run_dir, "metrics.csv"), "w", newline="") as f:
-            writer = csv.DictWriter(f, fieldnames=keys)
-            writer.writeheader()
-            writer.writerows(history)
+        text = io.StringIO()
+        writer = csv.DictWriter(text, fieldnames=keys)
+        writer.writeheader()
+        writer.writerows(history)
+        write_text_atomic(os.path.join(run_dir, "metrics.csv"), text.getvalue())
     return TrainResult(run_dir=run_dir, final_reward=rewards[-1] if rewards else math.nan,
                        best_reward=max(rewards) if rewards else math.nan, env_steps_per_s=fps,
                        wall_time_s=wall_time_s, history=history)
@@ -93,15 +97,29 @@ def latest_checkpoint(runs_dir: str, experiment: str, exclude: str) -> str | Non
 
 @contextlib.contextmanager
 def stop_on_first_interrupt(observer: TaskObserver):
-    """First Ctrl-C: finish the epoch, save a checkpoint, stop cleanly. A second Ctrl-C interrupts at once."""
+    """First Ctrl-C: finish the epoch, save a checkpoint, stop cleanly. A second Ctrl-C aborts at once: one line,
+    exit status 130, no cleanup (a KeyboardInterrupt raised at an arbitrary point, such as inside tensorboard's
+    writer while it holds its lock, can make the cleanup hang; checkpoints and metrics.jsonl lines are whole
+    files and lines either way, tensorboard may lose its last unflushed scalars)."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
 
+    def abort_now(signum, frame):
+        try:
+            sys.stdout.flush()
+        except Exception:  # interrupted inside a write to stdout: leave it
+            pass
+        os.write(2, ("\n" + aborted_line(observer) + "\n").encode())
+        os._exit(130)
+
     def request_stop(signum, frame):
-        print("\nCtrl-C: saving a checkpoint at the end of this epoch (press again to abort without saving)")
+        # First of all: a second Ctrl-C from now on aborts, also where the process started with SIGINT ignored (a
+        # background job of a script, as benchmarks/parallel_train.sh starts them).
+        signal.signal(signal.SIGINT, abort_now)
         observer.stop_requested = True
-        signal.signal(signal.SIGINT, previous)
+        print("\nCtrl-C: saving a checkpoint at the end of this epoch (press again to abort without saving)",
+              flush=True)
 
     previous = signal.signal(signal.SIGINT, request_stop)
     try:
@@ -126,7 +144,38 @@ def with_seed(config: ValidatedConfig, seed: int) -> ValidatedConfig:
 def run(config: ValidatedConfig, run_dir: str, save_config: bool = False) -> PlaybackResult | TrainResult:
     """Train (or resume, or play back) one policy; checkpoints and summaries go under `run_dir` (and with
     `save_config` the resolved config, as config.yaml). A playback (`test=True`) writes only what it produces
-    there (videos, wandb), each saying where."""
+    there (videos, wandb), each saying where.
+
+    A Ctrl-C outside training (start-up, playback) ends the process with one line and exit status 130, as a second
+    Ctrl-C during training does (`stop_on_first_interrupt`). A write that fails for lack of space or permission is
+    one OutputError line naming the file.
+    """
+    observer_box: list[TaskObserver] = []
+    try:
+        return _run(config, run_dir, save_config, observer_box)
+    except KeyboardInterrupt:
+        print("\n" + aborted_line(observer_box[0] if observer_box else None), file=sys.stderr, flush=True)
+        raise SystemExit(130) from None
+    except OSError as error:  # rl_games' mkdirs, tensorboard's event file, ...: name the path, not a traceback
+        if is_storage_error(error) and error.filename:
+            raise storage_error(str(error.filename), error) from None
+        raise
+
+
+def aborted_line(observer: TaskObserver | None) -> str:
+    """The one line a Ctrl-C that aborts (the second one, or one before training) leaves."""
+    epochs = observer.history[-1]["epoch"] if observer is not None and observer.history else 0
+    saved = observer.checkpoints if observer is not None else {}
+    latest = saved.get("last") or saved.get("best")
+    if observer is not None and not observer.show_progress:
+        where = "during playback"
+    else:
+        where = f"during epoch {epochs + 1}, which is not saved" if epochs else "before the first epoch ended"
+    return f"aborted (Ctrl-C) {where}; " + (f"latest checkpoint: {latest}" if latest else "no checkpoint was saved")
+
+
+def _run(config: ValidatedConfig, run_dir: str, save_config: bool,
+         observer_box: list[TaskObserver]) -> PlaybackResult | TrainResult:
     start = time.perf_counter()
     for note in config.top.notes():
         print(note)
@@ -156,13 +205,15 @@ def run(config: ValidatedConfig, run_dir: str, save_config: bool = False) -> Pla
     seed_everything(ranks.seed, top.torch_deterministic)
     resolved = config.resolved
     if not top.test:
-        os.makedirs(run_dir, exist_ok=True)
+        make_run_dir(run_dir)
     if save_config and not top.test and ranks.is_logger:
-        OmegaConf.save(OmegaConf.create(resolved), os.path.join(run_dir, "config.yaml"))
+        write_text_atomic(os.path.join(run_dir, "config.yaml"), OmegaConf.to_yaml(OmegaConf.create(resolved)))
 
     task = build_task(config, sim_device, rl_device, seed=ranks.seed)
     wandb_run = displays = None
-    observer = TaskObserver(progress=not top.test)
+    observer = TaskObserver(progress=not top.test, verbose=top.verbose, experiment=top.experiment,
+                            cpu=sim_device == "cpu")
+    observer_box.append(observer)
     try:
         wandb_run = start_wandb(top, run_dir, resolved)  # None unless wandb_activate (offline without a key)
         observer.wandb = wandb_run
@@ -176,20 +227,22 @@ def run(config: ValidatedConfig, run_dir: str, save_config: bool = False) -> Pla
             config.train, task_name=config.task.name, num_envs=task.num_envs, rl_device=rl_device, seed=top.seed,
             run_dir=run_dir, max_epochs=top.max_iterations, multi_gpu=top.multi_gpu,
         )
-        runner = make_runner(params, observer)
+        runner = make_runner(params, observer, verbose=top.verbose)
         if top.test:
-            result = play(runner, RlGamesVecEnv(task, displays.on_step), checkpoint, top.test_steps)
-            print(f"playback: {result.episodes} episodes finished in {top.test_steps} steps x {task.num_envs} envs; "
-                  f"mean episode reward {result.mean_reward:.2f}, mean episode length {result.mean_length:.1f}"
-                  + "".join(f"; {k} {v:.3f}" for k, v in result.task_scalars.items()))
+            result = play(runner, RlGamesVecEnv(task, displays.on_step), checkpoint, top.test_steps, top.verbose)
+            print(result.summary_line(top.test_steps, task.num_envs))
             return result
+        interrupted = False
         try:
             with stop_on_first_interrupt(observer):
                 runner.run({"train": True, "play": False, "checkpoint": checkpoint or None, "sigma": top.sigma})
         except TrainingInterrupted as stop:
             print(f"interrupted: saved checkpoint {stop.checkpoint}")
+            interrupted = True
         result = summarize_training(run_dir, observer.history, time.perf_counter() - start)
-        plot_summary(result.history, os.path.join(run_dir, "summary.png"), title=os.path.basename(run_dir))
+        if ranks.is_logger:
+            print_training_summary(result, observer, interrupted)
+            plot_summary(result.history, os.path.join(run_dir, "summary.png"), title=os.path.basename(run_dir))
         print(f"run dir: {run_dir}")
         return result
     finally:
@@ -221,6 +274,28 @@ def check_observation_network(task, train: dict) -> None:
     elif len(task.observation_space.shape) == 3 and "cnn" not in network:
         raise ConfigError(f"task {task.cfg.name} returns images {task.observation_space.shape}; the network needs "
                           f"a cnn section (type: conv2d, permute_input: false) ({source})")
+
+
+def print_training_summary(result: TrainResult, observer: TaskObserver, interrupted: bool = False) -> None:
+    """The end-of-run lines: epochs, env steps and time; the rewards (or, if no episode finished, the running
+    returns, labelled so); the checkpoints written and the runs/<experiment> link."""
+    last = result.history[-1] if result.history else {}
+    done = (f"training {'stopped' if interrupted else 'finished'}: {last.get('epoch', 0)} epochs, "
+            f"{observer.frames:,} env steps in {result.wall_time_s:.0f} s")
+    if math.isfinite(result.final_reward):
+        done += f"; mean episode reward {result.final_reward:.2f} (best {result.best_reward:.2f})"
+    elif "episode/running_reward_mean" in last:
+        done += (f"; no episode finished yet, so no episode reward: mean running reward "
+                 f"{last['episode/running_reward_mean']:.2f} over {last['episode/running_length_mean']:.0f} steps "
+                 f"(unfinished episodes)")
+    print(done)
+    saved = [f"{observer.checkpoints[kind]} ({kind})" for kind in ("best", "last", "interrupted")
+             if kind in observer.checkpoints]
+    if saved:
+        print("checkpoints: " + ", ".join(saved))
+    if observer.latest_link:
+        print(f"latest run of experiment '{observer.experiment}': {observer.latest_link} -> "
+              f"{os.path.basename(os.path.abspath(result.run_dir))}")
 
 
 def release_rlgames(observer: TaskObserver) -> None:
