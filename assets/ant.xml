@@ -1,7 +1,8 @@
 <!-- Quadruped "ant" with the geometry, joints, gears and joint/contact parameters of IsaacGymEnvs' nv_ant.xml
      (joint armature 0.01, damping 0.1, geom friction 1.5): a spherical torso on a free joint and four two-segment
      legs, 8 actuated hinges (hip about the torso's z axis, ankle lifting the shin). An earlier version used
-     gymnasium Ant's armature 1 / damping 1 with IsaacGymEnvs' gear 15, a leg 100x more sluggish than either.
+     gymnasium Ant's armature 1 / damping 1 with IsaacGymEnvs' gear 15:
+     30-60x the joint inertia of IsaacGymEnvs' legs (links of 0.008-0.026 kg m^2 about their joints).
      Only legs and torso touch the floor (no self-collision), which keeps the contact count low. Foot sites carry 6-axis force/torque sensors
      (IsaacGymEnvs Ant observes these). -->
 <mujoco model="ant">

@@ -112,6 +112,16 @@ def test_docs_api_example_steps_an_env():
     assert scope["total_reward"].shape == (16,)
 
 
+def test_readme_python_example_steps_an_env():
+    """The README's "From Python" block, run as written (on the CPU here: sim_device auto finds no CUDA)."""
+    text = (ROOT / "README.md").read_text()
+    code = re.search(r"```python\n(.*?)```", text, re.S).group(1)
+    scope: dict = {}
+    exec(compile(code, "README.md", "exec"), scope)
+    assert scope["obs"]["obs"].shape == (64, 60) and scope["rewards"].shape == (64,)
+    scope["env"].close()
+
+
 def test_make_matches_isaacgymenvs_signature_and_overrides():
     import isaacgym_envs
 

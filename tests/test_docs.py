@@ -16,7 +16,8 @@ the output must contain; `{tmp}` in a tag value is a fresh temporary directory. 
 `train.py`: `sim_device=cpu rl_device=cpu headless=True` and a run dir under a temporary `runs/` (`hydra.run.dir`,
 or `hydra.sweep.dir` with -m; never the checkout's runs/); for `python -m isaacgym_envs.check`: `sim_device=cpu
 rl_device=cpu`; and WANDB_MODE=offline for all. Placeholders in a run block: `runs/<run>` is the newest run dir of
-the same page that holds checkpoints (`nn/`), `runs/<sweep>` the page's newest sweep dir, and any other `<...>` in
+the same page that holds checkpoints (`nn/`), `runs/<experiment>/` (a plain name) the page's newest run of that
+experiment, `runs/<sweep>` the page's newest sweep dir, and any other `<...>` in
 an argument is a wildcard that must match an existing path (the newest match is taken).
 
 Cost: all run commands execute in one Python process (`python tests/test_docs.py --run SPEC RESULTS`), in page
@@ -237,6 +238,14 @@ class PageState:
             raise LookupError("runs/<run>: no earlier command on this page wrote checkpoints")
         return trained[-1]
 
+    def newest_run_of(self, experiment: str) -> Path:
+        """For `runs/<experiment>/...`, train.py's link to that experiment's newest run (the link itself is made
+        only for run dirs that Hydra names, not for the explicit `hydra.run.dir` this runner passes)."""
+        trained = [run for run in self.runs if (run / "nn").is_dir() and run.name.startswith(experiment + "_")]
+        if not trained:
+            raise LookupError(f"runs/{experiment}: no earlier command on this page trained experiment {experiment}")
+        return trained[-1]
+
     def newest_sweep(self) -> Path:
         if not self.sweeps:
             raise LookupError("runs/<sweep>: no earlier sweep on this page")
@@ -250,6 +259,7 @@ def resolve_placeholders(args: list[str], state: PageState) -> list[str]:
             arg = arg.replace("runs/<run>", str(state.newest_run()))
         if "runs/<sweep>" in arg:
             arg = arg.replace("runs/<sweep>", str(state.newest_sweep()))
+        arg = re.sub(r"(?<![\w/.])runs/(\w+)/", lambda m: f"{state.newest_run_of(m[1])}/", arg)
         if re.search(r"<[^<>]+>", arg):
             key, sep, value = arg.partition("=") if argument_key(arg) else ("", "", arg)
             pattern = re.sub(r"<[^<>]+>", "*", value)

@@ -323,8 +323,10 @@ def test_shipped_policy_walks_at_the_target_speed(tmp_path):
                        "test_steps=300", f"hydra.run.dir={tmp_path / 'play'}")
     assert played.returncode == 0, (played.stdout + played.stderr)[-4000:]
     line = next(line for line in played.stdout.splitlines() if line.startswith("playback:"))
-    match = re.search(r"(\d+) episodes finished.*mean episode length ([\d.]+); tracking/vx_abs_error ([\d.]+)", line)
+    # No episode ends in 300 steps (a fall would end one early), so playback reports the running returns.
+    match = re.search(r"(\d+) episodes finished.*running reward [\d.]+ over ([\d.]+) steps.*"
+                      r"tracking/vx_abs_error ([\d.]+)", line)
     assert match, line
     episodes, length, vx_error = int(match[1]), float(match[2]), float(match[3])
-    assert episodes == 0 and length == 300.0, line  # nobody fell (a fall ends the episode early)
+    assert episodes == 0 and length == 300.0, line  # nobody fell
     assert vx_error < 0.1, line

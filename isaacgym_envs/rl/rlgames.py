@@ -127,7 +127,9 @@ class TaskObserver(AlgoObserver):
             algo.writer = ScalarTee(algo.writer, self.wandb)
             self.wandb.frame_counter = lambda: algo.frame  # during a rollout: the step its epoch's scalars get
         if self.show_progress and algo.writer is not None:  # rank 0 only (the others have no writer)
-            cpu = CpuRun(algo.num_actors, algo.horizon_length) if self.cpu else None
+            # env steps per env per epoch: PPO's horizon, SAC's num_steps_per_episode
+            horizon = getattr(algo, "horizon_length", None) or getattr(algo, "num_steps_per_episode", 1)
+            cpu = CpuRun(algo.num_actors, horizon) if self.cpu else None
             self.progress = TrainingProgress(algo.max_epochs, algo.max_frames, cpu=cpu)
             self.progress.start()
 
