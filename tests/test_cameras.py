@@ -268,7 +268,7 @@ def test_cartpole_camera_trains_from_pixels_and_records_grid_video_without_gl(tm
 
 
 def test_render_benchmark_writes_its_json(tmp_path):
-    proc = subprocess.run([sys.executable, "benchmarks/render_throughput.py", "tasks=Cartpole", "num_envs=4",
+    proc = subprocess.run([sys.executable, "-m", "benchmarks", "cameras", "tasks=Cartpole", "num_envs=4",
                            "size=8", "steps=2", "skip=step,video", "device=cpu", f"out={tmp_path}"],
                           cwd=ROOT, capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stderr[-3000:]

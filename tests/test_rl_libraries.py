@@ -129,8 +129,8 @@ def test_missing_library_names_the_pip_command(monkeypatch):
 
 def test_library_benchmark_stops_at_the_budget_and_writes_json(tmp_path):
     env = dict(os.environ, OMP_NUM_THREADS="1")
-    proc = subprocess.run([sys.executable, "benchmarks/rl_libraries.py", "task=Cartpole", "num_envs=16", "budget_s=1",
-                           "libraries=rsl_rl", "device=cpu", f"out={tmp_path}"], cwd=ROOT, env=env,
+    proc = subprocess.run([sys.executable, "-m", "benchmarks", "libraries", "task=Cartpole", "num_envs=16",
+                           "budget_s=1", "libraries=rsl_rl", "device=cpu", f"out={tmp_path}"], cwd=ROOT, env=env,
                           capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-3000:]
     (path,) = tmp_path.glob("Cartpole_*_rl_libraries.json")

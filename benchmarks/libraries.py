@@ -1,6 +1,6 @@
 """RL libraries side by side on one task: mean episode reward after a fixed training wall time, and env steps/s.
 
-    python benchmarks/rl_libraries.py task=Ant num_envs=4096 budget_s=120 [libraries=rl_games_ppo,rl_games_sac,rsl_rl]
+    python -m benchmarks libraries task=Ant num_envs=4096 budget_s=120 [libraries=rl_games_ppo,rl_games_sac,rsl_rl]
         [sac_num_envs=...] [device=auto] [out=benchmarks/results]
 
 Each library is one `train.py` run (a fresh process) with `train=<Task><suffix>` (LIBRARIES). The run's
@@ -21,9 +21,7 @@ import sys
 import time
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-
-from throughput import ROOT, card_name, commit, parse_args, write_result  # noqa: E402
+from benchmarks.common import RESULTS, ROOT, check_choices, parse_args, stamp, write_result
 
 LIBRARIES = {  # name -> train config suffix (cfg/train/<Task><suffix>.yaml)
     "rl_games_ppo": "PPO",
@@ -99,14 +97,15 @@ def run_library(library: str, task: str, num_envs: int, budget_s: float, device:
     }
 
 
-def main() -> None:
-    args = parse_args(sys.argv[1:], {"task": "Ant", "num_envs": "4096", "sac_num_envs": "", "budget_s": "120",
-                                     "libraries": "rl_games_ppo,rl_games_sac,rsl_rl", "device": "auto",
-                                     "startup_limit_s": "600", "out": str(ROOT / "benchmarks" / "results")})
+DEFAULTS = {"task": "Ant", "num_envs": "4096", "sac_num_envs": "", "budget_s": "120",
+            "libraries": "rl_games_ppo,rl_games_sac,rsl_rl", "device": "auto", "startup_limit_s": "600",
+            "out": str(RESULTS)}
+
+
+def main(argv: list[str]) -> None:
+    args = parse_args(argv, DEFAULTS)
     libraries = args["libraries"].split(",")
-    unknown = [name for name in libraries if name not in LIBRARIES]
-    if unknown:
-        sys.exit(f"error: unknown libraries {unknown}; allowed: {', '.join(LIBRARIES)}")
+    check_choices("libraries", libraries, LIBRARIES)
     task, device, budget_s = args["task"], args["device"], float(args["budget_s"])
     rows = []
     for library in libraries:
@@ -116,8 +115,9 @@ def main() -> None:
         row = run_library(library, task, num_envs, budget_s, device, run_dir, float(args["startup_limit_s"]))
         rows.append(row)
         print(json.dumps({k: v for k, v in row.items() if k != "curve"}), flush=True)
-    card = card_name(device)
-    print(f"\n{task} on {card} (commit {commit()}): mean episode reward after {budget_s:.0f} s of training")
+    meta = stamp(device)
+    print(f"\n{task} on {meta['card']} (commit {meta['commit']}): mean episode reward after {budget_s:.0f} s "
+          "of training")
     print(f"{'library':<14} {'envs':>6} {'reward':>9} {'env steps/s':>12} {'epochs':>7} {'start-up s':>10}")
     for r in rows:
         if "error" in r:
@@ -126,9 +126,5 @@ def main() -> None:
         reward = "n/a" if r["reward_at_budget"] is None else f"{r['reward_at_budget']:.1f}"
         print(f"{r['library']:<14} {r['num_envs']:>6} {reward:>9} {r['env_steps_per_s']:>12.0f} {r['epochs']:>7} "
               f"{r['startup_s'] or float('nan'):>10.1f}")
-    write_result({"task": task, "card": card, "commit": commit(), "budget_s": budget_s, "rows": rows}, args["out"],
-                 "_rl_libraries")
+    write_result({"task": task, **meta, "budget_s": budget_s, "rows": rows}, args["out"], "_rl_libraries")
 
-
-if __name__ == "__main__":
-    main()

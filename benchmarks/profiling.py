@@ -1,6 +1,6 @@
 """Where a PPO epoch's time goes, and where it waits for the GPU.
 
-    python benchmarks/profile_training.py task=Ant num_envs=4096 [warmup=3] [epochs=3] [device=auto]
+    python -m benchmarks profile task=Ant num_envs=4096 [warmup=3] [epochs=3] [device=auto]
         [overrides="train.params.config.sync_free_rollout=false ..."] [out=benchmarks/results]
 
 Trains in this process through `isaacgym_envs.launch.run`: `warmup` epochs first, not profiled (they include graph
@@ -22,16 +22,16 @@ import time
 import warnings
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
+import torch
+from torch.profiler import ProfilerActivity, profile
 
-import torch  # noqa: E402
-from torch.profiler import ProfilerActivity, profile  # noqa: E402
+from benchmarks.common import RESULTS, card_slug, parse_args, stamp
+from isaacgym_envs import compose
+from isaacgym_envs.launch import run
+from isaacgym_envs.rl.rlgames import A2CAgent
 
-from isaacgym_envs import compose  # noqa: E402
-from isaacgym_envs.launch import run  # noqa: E402
-from isaacgym_envs.rl.rlgames import A2CAgent  # noqa: E402
-
-from throughput import ROOT, card_name, card_slug, commit, parse_args  # noqa: E402
+DEFAULTS = {"task": "Ant", "num_envs": "4096", "warmup": "3", "epochs": "3", "device": "auto", "overrides": "",
+            "out": str(RESULTS)}
 
 
 class EpochProfiler:
@@ -113,10 +113,8 @@ def top_ops(prof, sort_by: str, limit: int = 15) -> list[dict]:
     return rows
 
 
-def main() -> None:
-    args = parse_args(sys.argv[1:], {"task": "Ant", "num_envs": "4096", "warmup": "3", "epochs": "3",
-                                     "device": "auto", "overrides": "",
-                                     "out": str(ROOT / "benchmarks" / "results")})
+def main(argv: list[str]) -> None:
+    args = parse_args(argv, DEFAULTS)
     device, warmup, epochs = args["device"], int(args["warmup"]), int(args["epochs"])
     if epochs < 1 or warmup < 0:
         sys.exit(f"error: epochs={epochs} must be >= 1 and warmup={warmup} >= 0")
@@ -131,8 +129,7 @@ def main() -> None:
         run(config, run_dir)
     prof = profiler.profiler
     device_key = "self_device_time_total" if profiler.cuda else "self_cpu_time_total"
-    result = {"task": args["task"], "num_envs": int(args["num_envs"]), "device": device,
-              "card": card_name(device), "commit": commit(), "overrides": args["overrides"],
+    result = {"task": args["task"], "num_envs": int(args["num_envs"]), **stamp(device), "overrides": args["overrides"],
               "epochs": profiler.rows, "sync_sites": dict(profiler.sync_sites.most_common()),
               "top_device_ops": top_ops(prof, device_key), "top_host_ops": top_ops(prof, "self_cpu_time_total")}
     print(f"\n{args['task']} PPO at {args['num_envs']} envs on {result['card']} (commit {result['commit']})")
@@ -152,6 +149,3 @@ def main() -> None:
     (out / f"{stem}_profile.json").write_text(json.dumps(result, indent=2) + "\n")
     print(f"wrote {out / (stem + '_profile.json')} and {out / (stem + '_trace.json')}")
 
-
-if __name__ == "__main__":
-    main()

@@ -1,6 +1,6 @@
 """Torch ops one control step dispatches around the physics, per task: a CPU proxy for launch overhead on a GPU.
 
-    python benchmarks/count_step_ops.py [tasks=Ant,Humanoid,ShadowHand] [randomize=0|1] [num_envs=64]
+    python -m benchmarks ops [tasks=Ant,Humanoid,ShadowHand] [randomize=0|1] [num_envs=64]
 
 Each op that is not a view is about one kernel launch on CUDA (~2 us each inside a graph on an H100). Counts the
 aten ops of `_pre_body` and `_post_body` after three warm-up steps, on the CPU device.
@@ -9,15 +9,11 @@ aten ops of `_pre_body` and `_post_body` after three warm-up steps, on the CPU d
 from __future__ import annotations
 
 import collections
-import sys
-from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
+import torch
+from torch.utils._python_dispatch import TorchDispatchMode
 
-import torch  # noqa: E402
-from torch.utils._python_dispatch import TorchDispatchMode  # noqa: E402
-
-from throughput import make_task, parse_args  # noqa: E402
+from benchmarks.common import make_task, parse_args
 
 VIEW_OPS = ("view", "slice", "select", "unsqueeze", "expand", "alias", "detach", "unbind", "split", "as_strided")
 
@@ -35,9 +31,11 @@ class OpCounter(TorchDispatchMode):
         return sum(n for op, n in self.counts.items() if not any(v in op for v in VIEW_OPS))
 
 
-def main() -> None:
-    args = parse_args(sys.argv[1:], {"tasks": "Ant,Humanoid,ShadowHand", "randomize": "0", "num_envs": "64",
-                                     "device": "cpu"})
+DEFAULTS = {"tasks": "Ant,Humanoid,ShadowHand", "randomize": "0", "num_envs": "64", "device": "cpu"}
+
+
+def main(argv: list[str]) -> None:
+    args = parse_args(argv, DEFAULTS)
     n = int(args["num_envs"])
     for name in args["tasks"].split(","):
         task = make_task(name, n, args["device"], randomize=args["randomize"] == "1")
@@ -55,6 +53,3 @@ def main() -> None:
               f"({sum(counts)} per step, views not counted)")
         task.close()
 
-
-if __name__ == "__main__":
-    main()

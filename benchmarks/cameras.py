@@ -1,8 +1,8 @@
 """Camera rendering next to physics: MuJoCo Warp's batched ray tracer frames/s vs the physics step, per task and size.
 
-    python benchmarks/render_throughput.py [tasks=Cartpole,Ant] [num_envs=1024,4096] [size=64] [steps=50]
+    python -m benchmarks cameras [tasks=Cartpole,Ant] [num_envs=1024,4096] [size=64] [steps=50]
         [skip=step,video] out=DIR
-    python benchmarks/render_throughput.py part=train [num_envs=1024] [seconds=150] [train_overrides="k=v ..."] out=DIR
+    python -m benchmarks cameras part=train [num_envs=1024] [seconds=150] [train_overrides="k=v ..."] out=DIR
 
 part=render (default), for each task and world count:
 - physics: one control step of the task's model (its substeps, one Warp graph), random controls;
@@ -31,48 +31,27 @@ import sys
 import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT))
-sys.path.insert(0, str(ROOT / "benchmarks"))
+import mujoco
+import torch
 
-import mujoco  # noqa: E402
-import torch  # noqa: E402
+from benchmarks import common
+from benchmarks.common import RESULTS, ROOT, timed
 
 DEFAULTS = {"part": "render", "tasks": "Cartpole,Ant", "num_envs": "1024,4096", "size": "64", "steps": "50",
             "seconds": "150", "skip": "", "train_overrides": "", "device": "auto",
-            "out": str(ROOT / "benchmarks" / "results")}
+            "out": str(RESULTS)}
 REWARD = 400.0
 
 
 def parse_args(argv: list[str]) -> dict:
-    args = dict(DEFAULTS)
-    for item in argv:
-        key, _, value = item.partition("=")
-        if key not in args:
-            sys.exit(f"error: unknown argument {key!r}; allowed: {', '.join(args)}")
-        args[key] = value
+    args = common.parse_args(argv, DEFAULTS)
     if args["part"] not in ("render", "train"):
         sys.exit(f"error: part={args['part']!r}; allowed: render, train")
-    if args["device"] == "auto":
-        args["device"] = "cuda:0" if torch.cuda.is_available() else "cpu"
     return args
 
 
 def card(device: str) -> str:
     return torch.cuda.get_device_name(device) if device.startswith("cuda") else f"CPU ({platform.processor() or 'cpu'})"
-
-
-def timed(fn, repeats: int, device: str) -> float:
-    """Seconds per call of fn over `repeats` calls after one warm-up call, synchronised at both ends."""
-    fn()
-    if device.startswith("cuda"):
-        torch.cuda.synchronize()
-    start = time.perf_counter()
-    for _ in range(repeats):
-        fn()
-    if device.startswith("cuda"):
-        torch.cuda.synchronize()
-    return (time.perf_counter() - start) / repeats
 
 
 def scene(task: str) -> tuple[mujoco.MjModel, str]:
@@ -173,7 +152,7 @@ def video_rows(args: dict) -> list[dict]:
 
 
 def train_part(args: dict, out: Path) -> dict:
-    from summarize_run import summarize
+    from benchmarks.summarize import summarize
 
     n, seconds = int(args["num_envs"].split(",")[0]), int(args["seconds"])
     run_dir = ROOT / "runs" / f"render_throughput_CartpoleCamera_{n}_{time.strftime('%Y-%m-%d_%H-%M-%S')}"
@@ -206,8 +185,8 @@ def train_part(args: dict, out: Path) -> dict:
     return summary
 
 
-def main() -> None:
-    args = parse_args(sys.argv[1:])
+def main(argv: list[str]) -> None:
+    args = parse_args(argv)
     out = Path(args["out"])
     out.mkdir(parents=True, exist_ok=True)
     import mujoco_warp
@@ -215,9 +194,9 @@ def main() -> None:
 
     meta = {"card": card(args["device"]), "device": args["device"], "torch": torch.__version__,
             "warp": warp.__version__, "mujoco": mujoco.__version__,
-            "mujoco_warp": getattr(mujoco_warp, "__version__", "4.0.0"), "args": args,
-            "commit": subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True,
-                                     text=True).stdout.strip()}
+            "mujoco_warp": getattr(mujoco_warp, "__version__", "4.0.0"), "args": args, "commit": common.commit(),
+            "date": common.utc_date(),
+            "versions": common.versions()}
     tag = meta["card"].replace(" ", "_").replace("(", "").replace(")", "")
     if args["part"] == "train":
         path = out / f"train_CartpoleCamera_{tag}.json"
@@ -233,6 +212,3 @@ def main() -> None:
         path.write_text(json.dumps(result, indent=2) + "\n")
     print(f"wrote {path}")
 
-
-if __name__ == "__main__":
-    main()

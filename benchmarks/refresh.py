@@ -1,22 +1,18 @@
 """What the refresh after the substeps costs: `Simulation.step` time per control step for each REFRESH_MODES mode.
 
-    python benchmarks/refresh_cost.py [task=ShadowHand] [num_envs=16] [steps=20] [device=auto]
+    python -m benchmarks refresh [task=ShadowHand] [num_envs=16] [steps=20] [device=auto]
 """
 
 from __future__ import annotations
 
-import sys
-from pathlib import Path
+from benchmarks.common import make_task, parse_args, timed
+from isaacgym_envs.simulation import REFRESH_MODES, Simulation
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-
-from isaacgym_envs.simulation import REFRESH_MODES, Simulation  # noqa: E402
-
-from throughput import make_task, parse_args, timed  # noqa: E402
+DEFAULTS = {"task": "ShadowHand", "num_envs": "16", "steps": "20", "device": "auto"}
 
 
-def main() -> None:
-    args = parse_args(sys.argv[1:], {"task": "ShadowHand", "num_envs": "16", "steps": "20", "device": "auto"})
+def main(argv: list[str]) -> None:
+    args = parse_args(argv, DEFAULTS)
     device, num_envs = args["device"], int(args["num_envs"])
     task = make_task(args["task"], num_envs, device)
     for mode in REFRESH_MODES:
@@ -28,6 +24,3 @@ def main() -> None:
         sim.close()
     task.close()
 
-
-if __name__ == "__main__":
-    main()

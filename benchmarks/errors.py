@@ -1,6 +1,6 @@
 """Time from process start to train.py's one-line error for the usual mistakes (issue: < 1.5 s on a 2-core CPU).
 
-    python benchmarks/error_latency.py [repeats=5] [out=DIR]
+    python -m benchmarks errors [repeats=5] [out=DIR]
 
 Runs each command `repeats` times from a scratch working dir (so no run dir could land in the checkout), checks that it
 exits 2 with one line on stderr and left nothing behind, and prints the median wall time. With `out=DIR` it writes
@@ -19,7 +19,9 @@ import tempfile
 import time
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
+from benchmarks.common import ROOT, commit, parse_args, utc_date
+
+DEFAULTS = {"repeats": "5", "out": ""}
 TARGET_S = 1.5
 MISTAKES = {
     "unknown task": ["task=Antt"],
@@ -47,12 +49,9 @@ def time_mistake(args: list[str], repeats: int) -> dict:
     return {"args": args, "median_s": statistics.median(times), "max_s": max(times), "error": lines[0]}
 
 
-def main() -> None:
-    args = dict(arg.split("=", 1) for arg in sys.argv[1:])
-    repeats = int(args.pop("repeats", "5"))
-    out = args.pop("out", None)
-    if args:
-        sys.exit(f"error: unknown argument(s) {sorted(args)}; allowed: repeats, out")
+def main(argv: list[str]) -> None:
+    args = parse_args(argv, DEFAULTS)
+    repeats, out = int(args["repeats"]), args["out"]
     rows = {name: time_mistake(mistake, repeats) for name, mistake in MISTAKES.items()}
     host = f"{platform.node()} ({os.cpu_count()} CPUs)"
     print(f"train.py, process start to its one-line error, median of {repeats} ({host}); target < {TARGET_S} s")
@@ -61,9 +60,8 @@ def main() -> None:
     if out:
         path = Path(out) / f"error_latency_{platform.node()}.json"
         path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(json.dumps({"host": host, "repeats": repeats, "target_s": TARGET_S, "rows": rows}, indent=2))
+        result = {"host": host, "date": utc_date(), "commit": commit(), "repeats": repeats, "target_s": TARGET_S,
+                  "rows": rows}
+        path.write_text(json.dumps(result, indent=2))
         print(f"wrote {path}")
 
-
-if __name__ == "__main__":
-    main()

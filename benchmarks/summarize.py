@@ -1,6 +1,6 @@
 """Summarise a training run's metrics.jsonl: when it first met thresholds, health totals, GPU memory drift.
 
-    python benchmarks/summarize_run.py runs/<name>/metrics.jsonl [episode/length_mean>=900] \
+    python -m benchmarks summarize runs/<name>/metrics.jsonl [episode/length_mean>=900] \
         [tracking/vx_abs_error<0.25] [--log runs/<name>/train.log] [--out summary.json]
 
 Each threshold is KEY>=VALUE or KEY<VALUE (ditto <=, >); the summary gives the first epoch and training time (s)
@@ -58,10 +58,10 @@ def summarize(rows: list[dict], thresholds: list[str], log: str | None = None) -
     return summary
 
 
-def main() -> None:
-    args = sys.argv[1:]
-    if not args:
-        sys.exit(__doc__)
+def main(argv: list[str]) -> None:
+    args = list(argv)
+    if not args or args[0].startswith("-"):
+        sys.exit(f"error: give a metrics.jsonl first; usage:\n{__doc__}")
     options = {}
     for flag in ("--log", "--out"):
         if flag in args:
@@ -77,6 +77,3 @@ def main() -> None:
         with open(options["--out"], "w") as f:
             f.write(text + "\n")
 
-
-if __name__ == "__main__":
-    main()
