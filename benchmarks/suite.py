@@ -64,6 +64,7 @@ PARTS = {
              timeout_s=1500),
     ],
 }
+NO_OUT = {"ops", "refresh"}  # commands that write no JSON
 FULL = ["ant", "humanoid", "shadowhand", "cameras", "libraries"]
 DEFAULTS = {"out": str(RESULTS), "timeout_s": "300", "dry": "0"}
 
@@ -78,7 +79,7 @@ def plan(parts: list[str], out: str) -> list[tuple[str, list[str], float | None]
     for name in names:
         for command, args, limit in PARTS[name]:
             args = [a.replace("{out}", out) for a in args]
-            if not any(a.startswith("out=") for a in args):
+            if command not in NO_OUT and not any(a.startswith("out=") for a in args):
                 args.append(f"out={out}")
             steps.append((command, args, limit))
     return steps
@@ -130,7 +131,7 @@ def main(argv: list[str]) -> None:
         for n, (command, step_args, limit) in enumerate(steps, 1):
             cmd = [sys.executable, "-m", "benchmarks", command, *step_args]
             log_path = out / "logs" / f"{n:02d}_{command}.log"
-            say(f"== {time.monotonic() - start:.0f} s: {' '.join(cmd[1:])}")
+            say(f"== {time.monotonic() - start:.0f} s: python {' '.join(cmd[1:])}")
             status = run_step(cmd, log_path, limit or timeout_s)
             failures += status != "ok"
             say(f"   {status} (log: {log_path})")

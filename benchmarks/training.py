@@ -37,6 +37,9 @@ DEFAULTS = {"task": "Ant", "num_envs": "4096", "epochs": "10", "device": "auto",
 
 
 def median(values: list[float]) -> float:
+    """The median; nan for no values (a run of one epoch has none after the first)."""
+    if not values:
+        return float("nan")
     values = sorted(values)
     mid = len(values) // 2
     return values[mid] if len(values) % 2 else (values[mid - 1] + values[mid]) / 2

@@ -61,7 +61,7 @@ def test_every_suite_step_names_a_command_and_its_arguments(part):
         module = importlib.import_module(f"benchmarks.{COMMANDS[command][0]}")
         values = dict(arg.split("=", 1) for arg in args)
         assert set(values) <= set(module.DEFAULTS), (command, args)
-        assert values["out"].startswith("/tmp/out")
+        assert values["out"].startswith("/tmp/out") if "out" in module.DEFAULTS else "out" not in values
         for key, table_name in (("variants", "VARIANTS"), ("libraries", "LIBRARIES")):
             if key in values:
                 assert set(values[key].split(",")) <= set(getattr(module, table_name)), (command, values[key])
@@ -155,7 +155,7 @@ def test_profile_training_reports_rollout_and_update_time(tmp_path):
 
 def test_parallel_runs_stop_at_their_budget_and_are_summarised(tmp_path):
     job = "task=Cartpole num_envs=8 sim_device=cpu rl_device=cpu"
-    proc = bench("parallel", str(tmp_path), "25", job, "--thresholds", "episode/length_mean>=1", "--stagger-s", "0",
+    proc = bench("parallel", str(tmp_path), "15", job, "--thresholds", "episode/length_mean>=1", "--stagger-s", "0",
                  timeout=400)
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-3000:]
     assert (tmp_path / "job1" / "rc").read_text() == "job1 rc=124\n"  # stopped by SIGINT at the budget
