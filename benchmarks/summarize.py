@@ -1,6 +1,6 @@
 """Summarise a training run's metrics.jsonl: when it first met thresholds, health totals, GPU memory drift.
 
-    python -m benchmarks summarize runs/<name>/metrics.jsonl [episode/length_mean>=900] \
+    python -m benchmarks summarize runs/<name>/metrics.jsonl [episode/length_mean>=900]
         [tracking/vx_abs_error<0.25] [--log runs/<name>/train.log] [--out summary.json]
 
 Each threshold is KEY>=VALUE or KEY<VALUE (ditto <=, >); the summary gives the first epoch and training time (s)

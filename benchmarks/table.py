@@ -45,7 +45,7 @@ class Page:
             line = (f"- {self.link(path)}: {data.get('card', 'card ' + NOT_RECORDED)}, {date_of(data)}, "
                     f"commit {data.get('commit', NOT_RECORDED)}, {versions_of(data)}")
             if data.get("command"):
-                line += f"; `{data['command']}`"
+                line += f"; command as run then: `{data['command']}`"
             lines.append(line)
         return lines
 
@@ -206,8 +206,9 @@ class Page:
                               f"| {health['health/overflow_worlds']:.0f} "
                               f"| {mib(summary.get('gpu/torch_reserved_mib'))} "
                               f"| {mib(summary.get('gpu/device_used_mib'))} " + tail)
-        notes = [f"- {self.link(path)}: {cell(data[key])}" for path, data in self.runs.items()
-                 for key in ("what", "note", "command", "provenance") if data.get(key)]
+        labels = {"what": "", "note": "", "command": "command as run then: ", "provenance": ""}
+        notes = [f"- {self.link(path)}: {labels[key]}{cell(data[key])}" for path, data in self.runs.items()
+                 for key in labels if data.get(key)]
         return lines + memory + (["", "Notes recorded with the runs:", "", *notes] if notes else [])
 
     def others(self) -> list[str]:
