@@ -115,7 +115,7 @@ def stop_on_first_interrupt(observer: TaskObserver):
 
     def request_stop(signum, frame):
         # First of all: a second Ctrl-C from now on aborts, also where the process started with SIGINT ignored (a
-        # background job of a script, as benchmarks/parallel_train.sh starts them).
+        # background job of a script, as `python -m benchmarks parallel` starts them).
         signal.signal(signal.SIGINT, abort_now)
         observer.stop_requested = True
         print("\nCtrl-C: saving a checkpoint at the end of this epoch (press again to abort without saving)",

@@ -26,10 +26,9 @@ from isaacgym_envs.tasks.shadow_hand import (
     observation_layout,
     observation_size,
     rotation_distance,
-    shadow_hand_buffer_sizes,
     shadow_hand_reward,
-    shadow_hand_spec,
 )
+from isaacgym_envs.tasks.shadow_hand_model import shadow_hand_buffer_sizes, shadow_hand_spec
 from isaacgym_envs.utils.errors import ConfigError
 from isaacgym_envs.utils.rotations import quat_conjugate, quat_from_angle_axis, quat_mul
 

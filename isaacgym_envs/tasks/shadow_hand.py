@@ -1,66 +1,13 @@
 """ShadowHand: a dexterous hand rotates a cube to random goal orientations (IsaacGymEnvs ShadowHand).
 
-Model: the OpenAI Shadow Hand of the `gymnasium-robotics` package (MIT), `envs/assets/hand/manipulate_block.xml`,
-read from the installed package (its files are located with `importlib.util.find_spec`, so the package itself,
-which imports PettingZoo, is never imported) and edited at load time through `mujoco.MjSpec`:
+The model is gymnasium-robotics' Shadow Hand with the cube, edited for MuJoCo Warp in `shadow_hand_model.py` (the
+goal marker a mocap body, no floor, primitive colliders only, fingertip frame sensors). Control at 60 Hz with 8
+substeps (a 2.08 ms physics step, the cheapest that converges: docs/tasks.md#shadowhand has the measurements).
+Contact and constraint buffers default to the model's worst case, so no world can overflow.
 
-- `target`, the goal marker, loses its free joint and becomes a mocap body: as shipped it is a second free body
-  that falls under gravity (it does not collide), adding 7 qpos / 6 dofs of useless integration per world. Its pose
-  lives in the task's torch buffers; the mocap pose is written only so a viewer shows it (displaced beside the
-  hand, as IsaacGymEnvs shows its goal).
-- `floor0` is removed: the hand is fixed 14 cm above it, so a dropped cube would come to rest within
-  `fallDistance` (0.24 m) of the goal and its episode would never end. Without it a dropped cube falls past
-  `fallDistance` in about 0.2 s and its env resets, as in IsaacGymEnvs.
-- `robot0:V_thbase` and `robot0:V_thhub`, 1 mm placeholder boxes in the visual group, inherit contype=1
-  conaffinity=1 from `robot0:asset_class` and so collide with every hand capsule and the cube; they are made
-  visual-only (contype=conaffinity=0), as their `V_` name and group say they are meant to be.
-- `meshCollision=False` (default): `robot0:C_forearm`, the only mesh collider (the finger and palm colliders are
-  already capsules and boxes; the 23 other meshes are visual-only), becomes a box of the same pose and of the
-  mesh's bounding box, and native CCD is disabled (`mjDSBL_NATIVECCD`): MuJoCo Warp 4.0 otherwise sends box-box
-  pairs (cube vs palm) through its convex GJK/EPA pipeline too; disabled, they use its primitive box-box collider,
-  as MuJoCo C always does. Every collision pair is then primitive and no convex kernel is compiled. Measured on
-  the 2-core CPU device (Warp 1.19, MuJoCo Warp 4.0.0), 16 worlds, 8 substeps: cold kernel compile up to the
-  first step 81 s as shipped, 71 s with the box forearm (box-box still convex), 68 s all-primitive; warm-cache
-  CPU time of one control step's physics (8 substeps + forward, same buffers) 34.0 ms, 31.9 ms and 29.6 ms.
-  In random rollouts (MuJoCo C, 10 episodes) the cube never touched the forearm: the box changes no in-hand contact.
-- Sensors added for the five fingertips (sites `robot0:S_<f>tip`): framepos, framequat, framelinvel and
-  frameangvel, world frame, so fingertip poses and velocities are read by name from `sensordata`.
-
-Everything else (20 position actuators with their gains and force limits, 44 fixed tendons with the distal-joint
-couplings, the finger-finger contact pairs (19 declared, one twice), joint damping/armature/frictionloss, the 5
-fingertip touch sensors, the 5 cm 71 g cube, the Newton solver with 20 iterations) is used as shipped.
-
-Timestep: control at 60 Hz (`sim.dt` 1/60 s) with 8 substeps, a 2.08 ms physics step (shipped: 2 ms; 1/60 s is
-not a multiple of it). Measured with random actions held for one control step and resets as in training, 16
-worlds x 600 control steps in MuJoCo Warp on the CPU device (penetration: the deepest contact of any world at each
-step, p99 / max; cost: CPU time of `sim.step()`, 16 worlds):
-
-    substeps  timestep  NaN  penetration p99 / max  solver iterations mean / max  cost
-    2         8.33 ms   0    8.2 / 9.9 mm           4.2 / 10                      10.6 ms
-    4         4.17 ms   0    7.2 / 8.6 mm           3.8 / 9                       15.7 ms
-    6         2.78 ms   0    7.0 / 8.1 mm           3.4 / 11                      22.8 ms
-    8         2.08 ms   0    6.4 / 7.3 mm           3.1 / 9                       29.8 ms
-    16        1.04 ms   0    6.5 / 7.1 mm           2.4 / 9                       55.4 ms
-
-None diverged; from 8 substeps on the penetration no longer shrinks with the timestep, so 8 is the cheapest
-converged setting (MuJoCo C, float64, one world x 20 episodes, agrees: p99 4.4 / 4.25 / 4.18 mm at 4 / 8 / 16).
-What remains, about 4 mm typical and 7 mm at worst, is the shipped contact softness (default solref, 20 ms) under
-the random actuator forces, mostly between the condim-1 ring and little finger capsules and between cube and
-palm; stiffer contacts would be a model change, not a timestep one. `task.sim.substeps=4` also never diverged
-and costs about half (+10% p99 penetration).
-
-Buffers: `nconmax` and `njmax` default to the model's worst case (`shadow_hand_buffer_sizes`: 100 contacts, 512
-rows per world), so no world can overflow however the hand moves; the rollouts above peaked at 12 contacts, 176
-broadphase candidates over 16 worlds and 92 rows. On the CPU these sizes cost about 20% of the physics time over
-a 2-3x-headroom rollout estimate (24 / 208); pass smaller `task.sim.nconmax` / `task.sim.njmax` to trade the
-guarantee for speed: worlds that overflow are counted on the device every step and reported per epoch
-(`health/overflow_worlds`, with a warning) and the overflowed worlds are reset by the base class.
-
-Current fingertip data: after the substeps the simulation recomputes kinematics, velocities and the frame sensors
+After the substeps the simulation recomputes kinematics, velocities and the frame sensors
 (`refresh_after_physics = "kinematics"`), not a whole forward pass: the touch sensors keep the contact forces of the
-last substep (2.08 ms earlier). Measured on the 2-core CPU device, 16 worlds, one control step
-(`python benchmarks/refresh_cost.py device=cpu`): 32.0 ms without a refresh, 32.2 ms with this one, 35.9 ms with a
-full `mjw.forward` (the previous choice; about one more substep).
+last substep (2.08 ms earlier).
 
 Stale data after a reset: `reset_idx` writes qpos/qvel of the reset worlds, but derived quantities (fingertip
 sensors, touch) are recomputed only by the next control step's refresh. The object's pose and velocity are
@@ -70,24 +17,19 @@ reset are the zeros the reset leaves in `sensordata`, for one step.
 
 from __future__ import annotations
 
-import importlib.util
 import math
 from dataclasses import dataclass, field, replace
-from pathlib import Path
 
 import mujoco
-import mujoco_warp as mjw
-import numpy as np
 import torch
 import warp as wp
 
 from isaacgym_envs.config import EnvConfig, SimConfig, TaskConfig
-from isaacgym_envs.simulation import BufferSizes
 from isaacgym_envs.tasks.base.vec_task import VecTask
+from isaacgym_envs.tasks.shadow_hand_model import FINGERTIPS, shadow_hand_buffer_sizes, shadow_hand_spec
 from isaacgym_envs.utils.errors import ConfigError
 from isaacgym_envs.utils.rotations import quat_conjugate, quat_from_angle_axis, quat_mul, quat_rotate
 
-FINGERTIPS = ("ff", "mf", "rf", "lf", "th")  # first, middle, ring, little finger, thumb
 NUM_DOFS = 24  # hand joints (wrist 2, fingers 4+4+4+5, thumb 5); 20 are actuated, 4 distal joints are coupled
 NUM_ACTIONS = 20
 
@@ -189,99 +131,6 @@ class ShadowHandTaskConfig(TaskConfig):
     name: str = "ShadowHand"
     env: ShadowHandEnvConfig = field(default_factory=ShadowHandEnvConfig)
     sim: ShadowHandSimConfig = field(default_factory=ShadowHandSimConfig)
-
-
-# -- the model ---------------------------------------------------------------------------------------------------
-def shadow_hand_asset_dir() -> Path:
-    """`envs/assets/hand` of the installed gymnasium-robotics package (located, not imported)."""
-    spec = importlib.util.find_spec("gymnasium_robotics")
-    if spec is None or not spec.submodule_search_locations:
-        raise ConfigError("task ShadowHand needs the gymnasium-robotics package (its Shadow Hand model); "
-                          "install it with `pip install gymnasium-robotics`")
-    return Path(next(iter(spec.submodule_search_locations))) / "envs" / "assets" / "hand"
-
-
-def shadow_hand_spec(mesh_collision: bool = False) -> mujoco.MjSpec:
-    """The package's `manipulate_block.xml` with the edits listed in the module docstring."""
-    spec = mujoco.MjSpec.from_file(str(shadow_hand_asset_dir() / "manipulate_block.xml"))
-    target = spec.body("target")
-    for joint in list(target.joints):
-        spec.delete(joint)
-    target.mocap = True
-    spec.delete(spec.geom("floor0"))
-    for name in ("robot0:V_thbase", "robot0:V_thhub"):
-        geom = spec.geom(name)
-        geom.contype, geom.conaffinity = 0, 0
-    if not mesh_collision:
-        _replace_mesh_with_box(spec, "robot0:C_forearm")
-        # MuJoCo Warp sends box-box pairs (cube vs palm) through its convex (GJK/EPA) pipeline unless native CCD
-        # is disabled; disabled, they use the primitive box-box collider, as MuJoCo C always does.
-        spec.option.disableflags |= mujoco.mjtDisableBit.mjDSBL_NATIVECCD
-    for sensor_type, suffix in ((mujoco.mjtSensor.mjSENS_FRAMEPOS, "pos"),
-                                (mujoco.mjtSensor.mjSENS_FRAMEQUAT, "quat"),
-                                (mujoco.mjtSensor.mjSENS_FRAMELINVEL, "linvel"),
-                                (mujoco.mjtSensor.mjSENS_FRAMEANGVEL, "angvel")):
-        for finger in FINGERTIPS:  # one contiguous sensordata block per quantity
-            spec.add_sensor(name=f"task:{finger}tip_{suffix}", type=sensor_type, objtype=mujoco.mjtObj.mjOBJ_SITE,
-                            objname=f"robot0:S_{finger}tip")
-    return spec
-
-
-def _replace_mesh_with_box(spec: mujoco.MjSpec, geom_name: str) -> None:
-    """Turn a mesh geom into the box of its compiled pose and bounding box (MuJoCo re-centres meshes at compile)."""
-    compiled = spec.compile()
-    gid = compiled.geom(geom_name).id
-    pos, quat, aabb = compiled.geom_pos[gid], compiled.geom_quat[gid], compiled.geom_aabb[gid]
-    center = np.zeros(3)
-    mujoco.mju_rotVecQuat(center, aabb[:3], quat)
-    geom = spec.geom(geom_name)
-    geom.type = mujoco.mjtGeom.mjGEOM_BOX
-    geom.meshname = ""
-    geom.size = aabb[3:]
-    geom.pos = pos + center
-    geom.quat = quat
-    geom.alt.type = mujoco.mjtOrientation.mjORIENTATION_QUAT
-
-
-# Most contacts one call of MuJoCo Warp's primitive colliders writes for a geom pair (collision_primitive_core.py);
-# any other pair (convex meshes through GJK/EPA) is bounded by MuJoCo's per-pair limit, mjMAXCONPAIR.
-_MAX_PAIR_CONTACTS = {
-    frozenset({mujoco.mjtGeom.mjGEOM_CAPSULE}): 2,
-    frozenset({mujoco.mjtGeom.mjGEOM_CAPSULE, mujoco.mjtGeom.mjGEOM_BOX}): 2,
-    frozenset({mujoco.mjtGeom.mjGEOM_BOX}): 8,
-}
-_EQUALITY_ROWS = {mujoco.mjtEq.mjEQ_CONNECT: 3, mujoco.mjtEq.mjEQ_WELD: 6, mujoco.mjtEq.mjEQ_JOINT: 1,
-                  mujoco.mjtEq.mjEQ_TENDON: 1}
-
-
-def shadow_hand_buffer_sizes(mj_model: mujoco.MjModel) -> BufferSizes:
-    """Worst-case contacts (`nconmax`) and constraint rows (`njmax`) of one world, so neither buffer can overflow.
-
-    Every geom pair that MuJoCo Warp keeps after its contype/conaffinity, weld and parent-child filtering (the
-    explicit `<pair>`s included) is counted in contact at once, with its collider's most contacts; a contact takes
-    2 (condim - 1) rows with the pyramidal cone (condim with the elliptic one, 1 for condim 1). One row is added per
-    limited joint and tendon, per dof and tendon with frictionloss, and per equality row. `nconmax` also bounds the
-    broadphase candidate list, which MuJoCo Warp keeps in the same pooled buffer. Primitive model: 100 contacts
-    (38 candidate pairs), 512 rows.
-    """
-    with wp.ScopedDevice("cpu"):
-        model = mjw.put_model(mj_model)
-    pairs = model.nxn_geom_pair_filtered.numpy()
-    pair_ids = model.nxn_pairid_filtered.numpy()[:, 0]
-    elliptic = mj_model.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC
-    contacts, contact_rows = 0, 0
-    for (geom1, geom2), pair_id in zip(pairs, pair_ids, strict=True):
-        types = frozenset({mujoco.mjtGeom(mj_model.geom_type[geom1]), mujoco.mjtGeom(mj_model.geom_type[geom2])})
-        most = _MAX_PAIR_CONTACTS.get(types, mujoco.mjMAXCONPAIR)
-        condim = int(mj_model.pair_dim[pair_id]) if pair_id >= 0 else int(
-            max(mj_model.geom_condim[geom1], mj_model.geom_condim[geom2]))
-        rows = 1 if condim == 1 else (condim if elliptic else 2 * (condim - 1))
-        contacts += most
-        contact_rows += most * rows
-    other_rows = int(mj_model.jnt_limited.sum() + mj_model.tendon_limited.sum()
-                     + (mj_model.dof_frictionloss > 0).sum() + (mj_model.tendon_frictionloss > 0).sum())
-    other_rows += sum(_EQUALITY_ROWS[mujoco.mjtEq(t)] for t in mj_model.eq_type)
-    return BufferSizes(nconmax=max(contacts, len(pairs)), njmax=contact_rows + other_rows)
 
 
 # -- reward ------------------------------------------------------------------------------------------------------

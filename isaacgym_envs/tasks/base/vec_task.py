@@ -249,8 +249,8 @@ class VecTask:
         With `sim.whole_step_graph` it first tries one graph for the whole step, telling Warp about torch's capture
         (`capture_begin(external=True)`, on the very Stream object the physics then launches on: Warp finds the
         capture of its conditional solver loops by that object) so MuJoCo Warp's temporaries become graph
-        allocations. It is opt-in: it captures and matches eager stepping on an H100 (benchmarks/check_step_graph.py),
-        its speed is not yet measured.
+        allocations. It is opt-in: it captures and matches eager stepping on an H100
+        (`python -m benchmarks steps variants=whole check_steps=30`); its speed is not measured yet.
         """
         import warp as wp
 
