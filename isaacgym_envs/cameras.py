@@ -18,7 +18,6 @@ CPU-only machines and CI use the same path as GPUs: there is no separate CPU ren
 
 from __future__ import annotations
 
-import gc
 from dataclasses import dataclass
 
 import gymnasium
@@ -28,7 +27,7 @@ import torch
 import warp as wp
 
 from isaacgym_envs.config import CameraConfig
-from isaacgym_envs.simulation import Simulation, mjw
+from isaacgym_envs.simulation import Simulation, capture_graph, mjw
 from isaacgym_envs.utils.errors import ConfigError
 
 CHANNELS = {"rgb": 3, "depth": 1, "segmentation": 1}
@@ -187,15 +186,7 @@ class CameraSensors:
                 return
             if self._graph is None:
                 self._launch()  # compiles the kernels (a capture records launches, it cannot load modules)
-                gc_was_enabled = gc.isenabled()
-                gc.disable()
-                try:
-                    with wp.ScopedCapture() as capture:
-                        self._launch()
-                finally:
-                    if gc_was_enabled:
-                        gc.enable()
-                self._graph = capture.graph
+                self._graph = capture_graph(self._launch)
             wp.capture_launch(self._graph)
 
     def update_stacks(self, reset_mask: torch.Tensor) -> None:

@@ -46,6 +46,20 @@ BUFFER_OVERFLOW_BITS = int(
 )
 
 
+def capture_graph(launch) -> wp.Graph:
+    """Record the Warp launches of `launch()` as a graph, with Python's gc off: a collection inside a capture can
+    free memory the graph still points at."""
+    gc_was_enabled = gc.isenabled()
+    gc.disable()
+    try:
+        with wp.ScopedCapture() as capture:
+            launch()
+    finally:
+        if gc_was_enabled:
+            gc.enable()
+    return capture.graph
+
+
 @dataclass(frozen=True)
 class BufferSizes:
     """Per-world contact (`nconmax`) and constraint-row (`njmax`) capacities."""
@@ -243,15 +257,7 @@ class Simulation:
         self.qpos.copy_(state[0])
         self.qvel.copy_(state[1])
         self.forward()
-        gc_was_enabled = gc.isenabled()
-        gc.disable()  # a collection inside a capture can free memory the graph still points at
-        try:
-            with wp.ScopedCapture() as capture:
-                self._substeps()
-        finally:
-            if gc_was_enabled:
-                gc.enable()
-        self._graph = capture.graph
+        self._graph = capture_graph(self._substeps)
 
     def forward(self) -> None:
         """Recompute derived quantities (kinematics, sensors) from qpos/qvel for every world."""
