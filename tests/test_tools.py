@@ -10,6 +10,7 @@ import os
 import struct
 import subprocess
 import sys
+import time
 
 import imageio
 import pytest
@@ -54,7 +55,18 @@ def wandb_records(run_file: str) -> list:
     return records
 
 
-def wandb_history(run_dir) -> list[dict]:
+def wandb_history(run_dir, rows_expected: int = 0, timeout_s: float = 20.0) -> list[dict]:
+    """The history rows of the run's offline `.wandb` file. wandb's service process may still be flushing the file
+    after `finish()` returns, so this re-reads it until `rows_expected` rows are there (or `timeout_s` passes)."""
+    deadline = time.monotonic() + timeout_s
+    while True:
+        rows = _wandb_history_once(run_dir)
+        if len(rows) >= rows_expected or time.monotonic() > deadline:
+            return rows
+        time.sleep(0.5)
+
+
+def _wandb_history_once(run_dir) -> list[dict]:
     runs = glob.glob(str(run_dir / "wandb" / "offline-run-*" / "run-*.wandb"))
     assert len(runs) == 1, runs
     rows = []
@@ -217,7 +229,7 @@ def test_wandb_without_api_key_goes_offline(tmp_path, monkeypatch, capsys):
     logger.finish()
     out = capsys.readouterr().out
     assert "no API key" in out and "wandb sync " in out
-    rows = wandb_history(tmp_path)
+    rows = wandb_history(tmp_path, rows_expected=2)
     assert [(row["_step"], row["a"]) for row in rows] == [(0, 1.0), (10, 2.0)]
     assert all("b/iter" not in row for row in rows)
 
@@ -287,4 +299,4 @@ def test_wandb_without_network_falls_back_to_offline(tmp_path, monkeypatch, caps
     logger.finish()
     out = capsys.readouterr().out
     assert "wandb could not start online" in out and "wandb sync " in out
-    assert [row["a"] for row in wandb_history(tmp_path)] == [1.0]
+    assert [row["a"] for row in wandb_history(tmp_path, rows_expected=1)] == [1.0]
