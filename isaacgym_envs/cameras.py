@@ -27,7 +27,7 @@ import torch
 import warp as wp
 
 from isaacgym_envs.config import CameraConfig
-from isaacgym_envs.simulation import Simulation, capture_graph, mjw
+from isaacgym_envs.simulation import GraphedLaunches, Simulation, mjw
 from isaacgym_envs.utils.errors import ConfigError
 
 CHANNELS = {"rgb": 3, "depth": 1, "segmentation": 1}
@@ -118,8 +118,7 @@ class CameraSensors:
         self.configs = {cam.name: cam for cam in cameras}
         self.ids = [camera_id(mj_model, cam.name, f"task.env.cameras[{i}].name", task_name)
                     for i, cam in enumerate(cameras)]
-        self.use_graph = use_graph
-        self._graph = None
+        self._render = GraphedLaunches(sim, self._launch, use_graph)
         self._needs_com = _needs_subtree_com(mj_model)
         n = sim.num_worlds
         with wp.ScopedDevice(sim.wp_device):
@@ -175,19 +174,7 @@ class CameraSensors:
 
     def render(self) -> None:
         """Render every camera of every world into `images` (no host sync)."""
-        sim = self.sim
-        with wp.ScopedDevice(sim.wp_device):
-            if sim._torch_capturing():  # recorded into torch's CUDA graph of the step
-                with sim._torch_stream():
-                    self._launch()
-                return
-            if not self.use_graph:
-                self._launch()
-                return
-            if self._graph is None:
-                self._launch()  # compiles the kernels (a capture records launches, it cannot load modules)
-                self._graph = capture_graph(self._launch)
-            wp.capture_launch(self._graph)
+        self._render()
 
     def update_stacks(self, reset_mask: torch.Tensor) -> None:
         """Push this step's images into the frame stacks; worlds in `reset_mask` (N,) restart theirs."""
@@ -213,7 +200,7 @@ class CameraSensors:
         return gymnasium.spaces.Box(0.0, high, shape, np.float32)
 
     def close(self) -> None:
-        self._graph = None
+        self._render.release()
         self._outputs = []
         self.images = {}
         self._stacks = {}

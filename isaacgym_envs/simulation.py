@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import gc
 import os
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import mujoco
@@ -46,18 +47,51 @@ BUFFER_OVERFLOW_BITS = int(
 )
 
 
-def capture_graph(launch) -> wp.Graph:
-    """Record the Warp launches of `launch()` as a graph, with Python's gc off: a collection inside a capture can
-    free memory the graph still points at."""
-    gc_was_enabled = gc.isenabled()
-    gc.disable()
-    try:
-        with wp.ScopedCapture() as capture:
-            launch()
-    finally:
-        if gc_was_enabled:
-            gc.enable()
-    return capture.graph
+class GraphedLaunches:
+    """`launch()` (Warp launches on `sim`'s device) run as one Warp graph where it can be.
+
+    Recorded into torch's CUDA graph when torch is capturing the step; eager when `use_graph` is off; otherwise
+    captured on first use and replayed. `warm_up()` runs once before the capture and must load every module the
+    launches use (a capture records launches, it cannot compile); it defaults to one eager `launch()`.
+    """
+
+    def __init__(self, sim: Simulation, launch: Callable[[], None], use_graph: bool,
+                 warm_up: Callable[[], None] | None = None) -> None:
+        self.sim = sim
+        self.launch = launch
+        self.use_graph = use_graph
+        self.warm_up = warm_up or launch
+        self.graph: wp.Graph | None = None
+
+    def __call__(self) -> None:
+        sim = self.sim
+        with wp.ScopedDevice(sim.wp_device):
+            if sim._torch_capturing():
+                with sim._torch_stream():
+                    self.launch()
+                return
+            if not self.use_graph:
+                self.launch()
+                return
+            if self.graph is None:
+                self.warm_up()
+                self.graph = self._capture()
+            wp.capture_launch(self.graph)
+
+    def _capture(self) -> wp.Graph:
+        """Python's gc stays off during the capture: a collection inside it can free memory the graph points at."""
+        gc_was_enabled = gc.isenabled()
+        gc.disable()
+        try:
+            with wp.ScopedCapture() as capture:
+                self.launch()
+        finally:
+            if gc_was_enabled:
+                gc.enable()
+        return capture.graph
+
+    def release(self) -> None:
+        self.graph = None
 
 
 @dataclass(frozen=True)
@@ -175,8 +209,7 @@ class Simulation:
         self.wp_device = wp.get_device(device)
         self.torch_device = torch.device(device)
         self.buffer_sizes = buffer_sizes or estimate_buffer_sizes(mj_model)
-        self._graph = None
-        self._use_graph = use_graph
+        self._substep_graph = GraphedLaunches(self, self._substeps, use_graph, warm_up=self._warm_up)
         # The Warp Stream registered with `wp.capture_begin(external=True)` while torch captures a whole step.
         self.capture_stream: wp.Stream | None = None
         with wp.ScopedDevice(self.wp_device):
@@ -230,17 +263,7 @@ class Simulation:
 
     def step(self) -> None:
         """Advance all worlds by `substeps` physics steps (one launch when graph-captured)."""
-        with wp.ScopedDevice(self.wp_device):
-            if self._torch_capturing():
-                with self._torch_stream():  # record the substeps into torch's whole-step graph
-                    self._substeps()
-                return
-            if not self._use_graph:
-                self._substeps()
-                return
-            if self._graph is None:
-                self._capture()
-            wp.capture_launch(self._graph)
+        self._substep_graph()
 
     def _torch_capturing(self) -> bool:
         return self.wp_device.is_cuda and torch.cuda.is_current_stream_capturing()
@@ -250,14 +273,13 @@ class Simulation:
         stream = self.capture_stream or wp.stream_from_torch(torch.cuda.current_stream(self.torch_device))
         return wp.ScopedStream(stream, sync_enter=False, sync_exit=False)
 
-    def _capture(self) -> None:
-        # Kernels must be compiled before capture: one eager pass loads every module the graph will use.
+    def _warm_up(self) -> None:
+        """One eager pass loads every module the substep graph uses; the state is put back as it was."""
         state = (self.qpos.clone(), self.qvel.clone())
         self._substeps()
         self.qpos.copy_(state[0])
         self.qvel.copy_(state[1])
         self.forward()
-        self._graph = capture_graph(self._substeps)
 
     def forward(self) -> None:
         """Recompute derived quantities (kinematics, sensors) from qpos/qvel for every world."""
@@ -288,7 +310,7 @@ class Simulation:
 
     def close(self) -> None:
         """Release the graph and device arrays now instead of at garbage collection."""
-        self._graph = None
+        self._substep_graph.release()
         for name in ("qpos", "qvel", "ctrl", "actuator_force", "sensordata", "xpos", "xquat", "xfrc_applied",
                      "overflow", "_reset_mask"):
             setattr(self, name, None)

@@ -124,7 +124,7 @@ def test_eager_and_captured_stepping_give_the_same_images(cam):
             task.reset()
             for _ in range(6):
                 task.step(actions)
-        assert cam.cameras._graph is not None and eager.cameras._graph is None
+        assert cam.cameras._render.graph is not None and eager.cameras._render.graph is None
         for modality in ("rgb", "depth", "segmentation"):
             assert torch.equal(cam.cameras.images["front"][modality], eager.cameras.images["front"][modality])
     finally:
