@@ -135,6 +135,7 @@ def run_library(config: ValidatedConfig, run_dir: str, resolved: dict | None = N
     from isaacgym_envs.api import build_task, resolve_devices
     from isaacgym_envs.launch import seed_everything, summarize_training
     from isaacgym_envs.rl.summary_plot import plot_summary
+    from isaacgym_envs.run_dirs import make_run_dir, write_text_atomic
 
     start = time.perf_counter()
     top = config.top
@@ -148,17 +149,15 @@ def run_library(config: ValidatedConfig, run_dir: str, resolved: dict | None = N
         raise ConfigError(f"checkpoint=auto is for rl_games runs; with {library} pass checkpoint=PATH")
     sim_device, rl_device = resolve_devices(top)
     seed_everything(top.seed, top.torch_deterministic)
-    os.makedirs(run_dir, exist_ok=True)
-    if resolved is not None:
-        OmegaConf.save(OmegaConf.create(resolved), os.path.join(run_dir, "config.yaml"))
+    make_run_dir(run_dir)
+    if resolved is not None and not top.test:  # as launch._run: playback leaves only what it produces
+        write_text_atomic(os.path.join(run_dir, "config.yaml"), OmegaConf.to_yaml(OmegaConf.create(resolved)))
     task = build_task(config, sim_device, rl_device, top.seed)
     try:
         runner_cfg = config.train["runner"]
         if top.test:
             result = module.play(task, runner_cfg, top.checkpoint, top.test_steps, run_dir=run_dir, device=rl_device)
-            print(f"playback: {result.episodes} episodes finished in {top.test_steps} steps x {task.num_envs} envs; "
-                  f"mean episode reward {result.mean_reward:.2f}, mean episode length {result.mean_length:.1f}"
-                  + "".join(f"; {k} {v:.3f}" for k, v in result.task_scalars.items()))
+            print(result.summary_line(top.test_steps, task.num_envs))
             return result
         history = module.train(task, runner_cfg, run_dir=run_dir, device=rl_device, seed=top.seed,
                                max_iterations=top.max_iterations, checkpoint=top.checkpoint or None)
