@@ -20,7 +20,6 @@ import torch
 from omegaconf import OmegaConf
 
 from isaacgym_envs.config import ValidatedConfig
-from isaacgym_envs.rl.playback import PlaybackResult
 from isaacgym_envs.tasks.base.vec_task import VecTask
 from isaacgym_envs.utils.errors import ConfigError
 
@@ -99,23 +98,6 @@ class EpisodeLog:
             with open(os.path.join(self.run_dir, "metrics.jsonl"), "a") as f:
                 f.write(json.dumps(row) + "\n")
         return row
-
-
-def play_policy(task: VecTask, act, steps: int) -> PlaybackResult:
-    """Run `act(obs_dict) -> actions` (a deterministic policy) for `steps` control steps in every env from a reset;
-    episode statistics as rl_games playback reports them."""
-    log = EpisodeLog(task, None)
-    obs = task.reset()
-    task.pop_log_scalars()  # start the task's measures at the first playback step
-    with torch.no_grad():
-        for _ in range(steps):
-            obs, rewards, dones, _ = task.step(act(obs))
-            log.step(rewards, dones)
-    scalars = {k: v for k, v in task.pop_log_scalars().items() if k.startswith(("tracking/", "successes/"))}
-    reward_sum, length_sum, count = log.sums.tolist()
-    if count == 0:
-        return PlaybackResult(0, float(log.returns.mean()), float(log.lengths.mean()), scalars)
-    return PlaybackResult(int(count), reward_sum / count, length_sum / count, scalars)
 
 
 def load_checkpoint_state(path: str) -> dict:

@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import torch
 from rl_games.torch_runner import Runner
 
 from isaacgym_envs.rl.rlgames import RlGamesVecEnv, set_rl_games_output
+from isaacgym_envs.tasks.base.vec_task import VecTask
 
 
 @dataclass
@@ -43,7 +45,14 @@ def play(runner: Runner, env: RlGamesVecEnv, checkpoint: str, steps: int, verbos
     player = runner.create_player()
     player.restore(checkpoint)
     player.has_batch_dimension = True
-    task = env.task
+    return play_policy(env.task, lambda obs: player.get_action(obs["obs"], is_deterministic=True), steps, env=env)
+
+
+def play_policy(task: VecTask, act: Callable[[dict], torch.Tensor], steps: int, env=None) -> PlaybackResult:
+    """Run `act(obs_dict) -> actions` (a deterministic policy) for `steps` control steps in every env from a reset,
+    stepping `env` (default: the task itself; rl_games' playback passes its vec env, which also feeds the video
+    recorder) and counting the episodes that finish, with the task's own measures over the playback."""
+    env = task if env is None else env
     returns = torch.zeros(task.num_envs, device=task.rl_device)
     lengths = torch.zeros(task.num_envs, device=task.rl_device)
     done_return_sum = torch.zeros((), device=task.rl_device)
@@ -53,8 +62,7 @@ def play(runner: Runner, env: RlGamesVecEnv, checkpoint: str, steps: int, verbos
     task.pop_log_scalars()  # start the task's measures at the first playback step
     with torch.no_grad():
         for _ in range(steps):
-            actions = player.get_action(obs["obs"], is_deterministic=True)
-            obs, rewards, dones, _ = env.step(actions)
+            obs, rewards, dones, _ = env.step(act(obs))
             returns += rewards
             lengths += 1
             done = dones.float()
