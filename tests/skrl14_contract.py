@@ -40,6 +40,7 @@ def main() -> None:
     assert env.observation_space.shape == (4,) and env.action_space.shape == (1,) and env.state_space is None
 
     obs, info = env.reset()
+    torch.manual_seed(0)  # the random actions below: the same rollout in every process
     assert obs.shape == (N, 4) and obs.dtype == torch.float32 and isinstance(info, dict)
     seen_timeout = seen_termination = False
     previous = obs
