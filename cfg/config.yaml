@@ -2,6 +2,7 @@
 defaults:
   - task: Cartpole
   - train: ${task}PPO
+  - pbt: no_pbt  # population-based training off; pbt=pbt_default turns it on (docs/pbt.md)
   - _self_
 
 experiment: ${task.name}      # run name: outputs go to runs/<experiment>_<date>_<time>/

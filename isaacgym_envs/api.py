@@ -94,7 +94,7 @@ def _unknown_key_error(key: str, overrides: list[str]) -> ConfigError:
         parent = OmegaConf.select(cfg, parent_path) if cfg is not None else None
         allowed = [str(k) for k in parent.keys()] if isinstance(parent, DictConfig) else []
         group = parent_path.split(".", 1)[0]
-        source = f"cfg/task/{task_name}.yaml" if group == "task" else f"cfg/train/{task_name}PPO.yaml"
+        source = {"task": f"cfg/task/{task_name}.yaml", "pbt": "cfg/pbt"}.get(group, f"cfg/train/{task_name}PPO.yaml")
     hint = difflib.get_close_matches(leaf, allowed, n=1)
     suggestion = f" Did you mean '{hint[0]}'?" if hint else ""
     where = f" Allowed here: {', '.join(sorted(allowed))}" if allowed else " (to add a key, use +KEY=VALUE)"

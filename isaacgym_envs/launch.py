@@ -152,7 +152,9 @@ def run(config: ValidatedConfig, run_dir: str, save_config: bool = False) -> Pla
     """
     observer_box: list[TaskObserver] = []
     try:
-        return _run(config, run_dir, save_config, observer_box)
+        if not config.pbt.enabled or config.top.test:
+            return _run(config, run_dir, save_config, observer_box)
+        return run_pbt_learner(config, run_dir, save_config, observer_box)
     except KeyboardInterrupt:
         print("\n" + aborted_line(observer_box[0] if observer_box else None), file=sys.stderr, flush=True)
         raise SystemExit(130) from None
@@ -160,6 +162,31 @@ def run(config: ValidatedConfig, run_dir: str, save_config: bool = False) -> Pla
         if is_storage_error(error) and error.filename:
             raise storage_error(str(error.filename), error) from None
         raise
+
+
+def run_pbt_learner(config: ValidatedConfig, run_dir: str, save_config: bool,
+                    observer_box: list[TaskObserver]) -> TrainResult:
+    """One learner of a population (`pbt=pbt_default`): train, and at each PBT restart (isaacgym_envs/pbt/learner.py)
+    build the task and the agent again from the chosen checkpoint, in this run dir, with the new hyperparameters."""
+    from isaacgym_envs.pbt.learner import Learner, PbtRestart
+
+    start = time.perf_counter()
+    learner = Learner(with_seed(config, pick_seed(config.top.seed)), run_dir)  # one seed for all its restarts
+    config = learner.start()
+    while True:
+        observer_box.clear()
+        try:
+            result = _run(config, run_dir, save_config, observer_box, learner)
+        except PbtRestart as restart:
+            print(f"pbt: learner {learner.idx} restarts from {restart.checkpoint}")
+            config = restart.config
+            continue
+        except Exception as error:
+            learner.failed(error)
+            raise
+        learner.finished(result)
+        wall = time.perf_counter() - start  # of all segments, restarts included
+        return replace(result, wall_time_s=wall, env_steps_per_s=observer_box[0].frames / wall)
 
 
 def aborted_line(observer: TaskObserver | None) -> str:
@@ -175,7 +202,7 @@ def aborted_line(observer: TaskObserver | None) -> str:
 
 
 def _run(config: ValidatedConfig, run_dir: str, save_config: bool,
-         observer_box: list[TaskObserver]) -> PlaybackResult | TrainResult:
+         observer_box: list[TaskObserver], learner=None) -> PlaybackResult | TrainResult:
     start = time.perf_counter()
     for note in config.top.notes():
         print(note)
@@ -214,6 +241,8 @@ def _run(config: ValidatedConfig, run_dir: str, save_config: bool,
     observer = TaskObserver(progress=not top.test, verbose=top.verbose, experiment=top.experiment,
                             cpu=sim_device == "cpu")
     observer_box.append(observer)
+    if learner is not None:  # PBT: its step at each epoch's end; the epochs' rows continue across its restarts
+        observer.pbt, observer.history = learner, learner.history
     try:
         wandb_run = start_wandb(top, run_dir, resolved)  # None unless wandb_activate (offline without a key)
         observer.wandb = wandb_run

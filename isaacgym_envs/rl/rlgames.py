@@ -64,11 +64,16 @@ class RlGamesVecEnv(vecenv.IVecEnv):
     def __init__(self, task: VecTask, on_step: Callable[[], None] | None = None) -> None:
         self.task = task
         self.on_step = on_step
+        self.true_objective: TrueObjective | None = None  # made at the first step whose extras have one
 
     def step(self, actions: torch.Tensor):
         result = self.task.step(actions)
         if self.on_step is not None:
             self.on_step()
+        if "true_objective" in result[3]:
+            if self.true_objective is None:
+                self.true_objective = TrueObjective(self.task.num_envs, result[2].device)
+            self.true_objective.update(result[3]["true_objective"], result[2])
         return result
 
     def reset(self):
@@ -83,6 +88,26 @@ class RlGamesVecEnv(vecenv.IVecEnv):
         if self.task.num_states > 0:
             info["state_space"] = self.task.state_space
         return info
+
+
+class TrueObjective:
+    """A task's `extras["true_objective"]` (N,) as IsaacGymEnvs' PBT reads it: each env's value at the end of its
+    latest episode; the objective is their mean once every env has finished an episode. Kept on the device (no
+    host sync per step); `mean` syncs once."""
+
+    def __init__(self, num_envs: int, device: torch.device) -> None:
+        self.last = torch.zeros(num_envs, device=device)
+        self.finished = torch.zeros(num_envs, dtype=torch.bool, device=device)
+
+    def update(self, values: torch.Tensor, dones: torch.Tensor) -> None:
+        done = dones.bool()
+        self.last.copy_(torch.where(done, values.to(self.last), self.last))
+        self.finished |= done
+
+    def mean(self) -> float | None:
+        """The mean over envs, or None while some env has not finished an episode."""
+        known, mean = torch.stack([self.finished.all().float(), self.last.mean()]).tolist()
+        return mean if known else None
 
 
 def register_task(task: VecTask, on_step: Callable[[], None] | None = None) -> None:
@@ -120,6 +145,7 @@ class TaskObserver(AlgoObserver):
         self.checkpoints: dict[str, str] = {}  # "best" / "last" / "interrupted" -> path of the latest such save
         self.latest_link: str | None = None
         self.frames = 0  # env steps so far (all envs), counting those of a resumed checkpoint
+        self.pbt = None  # a PBT learner (isaacgym_envs.pbt.learner.Learner): its step runs at each epoch's end
 
     def after_init(self, algo) -> None:
         self.algo = algo
@@ -156,6 +182,8 @@ class TaskObserver(AlgoObserver):
             scalars["episode/running_reward_mean"] = float(self.algo.current_rewards.mean())
             scalars["episode/running_length_mean"] = float(self.algo.current_lengths.float().mean())
         scalars.update(gpu_memory_scalars(task.device))
+        if self.pbt is not None:
+            scalars.update(self.pbt.epoch_scalars(self.algo))  # pbt/objective
         for key, value in scalars.items():
             self.algo.writer.add_scalar(key, value, frame)
         if self.progress is not None:
@@ -170,6 +198,8 @@ class TaskObserver(AlgoObserver):
             path = os.path.join(self.algo.nn_dir, f"{self.algo.config['name']}_interrupted_ep_{epoch_num}")
             self.algo.save(path)
             raise TrainingInterrupted(path + ".pth")
+        if self.pbt is not None:
+            self.pbt.after_epoch(self.algo)  # may raise PbtRestart: launch.py builds the next segment
 
     def close(self) -> None:
         """End of the run: stop the live progress bar (wandb is finished by its owner)."""

@@ -239,6 +239,10 @@ class ShadowHand(VecTask):
         self.goal_quat_w = torch.zeros(n, 4, device=dev)  # (N, 4) wxyz
         self.goal_quat_w[:, 0] = 1.0
         self.successes = torch.zeros(n, device=dev)  # (N,) goals reached this episode
+        # (N,) goals reached in each world's last finished episode: PBT's objective (docs/pbt.md), so that PBT may
+        # mutate the reward weights. Updated in place at each reset; rl_games' PBT reads it at the done worlds.
+        self.episode_successes = torch.zeros(n, device=dev)
+        self.extras["true_objective"] = self.episode_successes
         self.prev_targets = torch.zeros(n, NUM_ACTIONS, device=dev)  # (N, 20) rad
         self.consecutive_successes = torch.zeros((), device=dev)
         self._finished_episodes = torch.zeros((), device=dev)  # since construction, for printNumSuccesses
@@ -352,6 +356,7 @@ class ShadowHand(VecTask):
         targets = dof_pos[:, self.actuated_dof_ids].clamp(self.ctrl_lower, self.ctrl_upper)
         self.prev_targets.copy_(torch.where(mask, targets, self.prev_targets))
 
+        self.episode_successes.copy_(torch.where(env_mask, self.successes, self.episode_successes))
         self.successes.masked_fill_(env_mask, 0.0)
         self._resample_goals(env_mask)
 
