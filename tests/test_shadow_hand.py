@@ -226,6 +226,21 @@ def test_dropped_cube_resets_its_env_and_counts_its_successes(hand):
     assert hand.pop_log_scalars()["successes/consecutive_successes"] == pytest.approx(expected)
 
 
+def test_true_objective_is_the_successes_of_each_worlds_last_finished_episode(hand):
+    """extras["true_objective"] (PBT's objective, docs/pbt.md): at a done world, the goals its episode reached."""
+    hand.step(torch.zeros(NUM_ENVS, 20))
+    before = hand.extras["true_objective"].clone()
+    hand.successes.copy_(torch.tensor([2.0, 1.0, 4.0, 0.0]))
+    hand.object_pos_w[2, 2] -= 0.5  # env 2's episode ends (its cube falls) with 4 goals reached
+
+    _, _, dones, extras = hand.step(torch.zeros(NUM_ENVS, 20))
+
+    assert dones.tolist() == [False, False, True, False]
+    assert extras["true_objective"][2] == 4.0 and hand.successes[2] == 0.0
+    others = torch.tensor([True, True, False, True])
+    assert torch.equal(extras["true_objective"][others], before[others])  # running episodes: their last episode's
+
+
 def test_random_rollout_stays_within_the_contact_and_constraint_buffers(hand, capsys):
     nefc = wp.to_torch(hand.sim.data.nefc)
     nacon = wp.to_torch(hand.sim.data.nacon)
