@@ -175,8 +175,9 @@ def test_no_replacement_while_half_the_population_has_no_record():
     assert choose(7, objectives, 1.0, 1.0, pbt(), random.Random(0)).action == "keep"
     objectives[1] = 9.5  # 4 known: still not more than 4
     assert choose(7, objectives, 1.0, 1.0, pbt(), random.Random(0)).action == "keep"
-    objectives[2] = 9.4
-    assert choose(7, objectives, 1.0, 1.0, pbt(), random.Random(0)).action == "replace"
+    objectives[2] = 9.4  # 5 known, but a learner without a record ranks below all (IsaacGymEnvs: -1e9), so the
+    assert choose(7, objectives, 1.0, 1.0, pbt(), random.Random(0)).action == "keep"  # worst 1 is learner 3
+    assert choose(7, objectives, 1.0, 1.0, pbt(replace_fraction_worst=0.5), random.Random(0)).action == "replace"
 
 
 def test_dbg_mode_steps_a_single_learner():
