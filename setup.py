@@ -6,7 +6,8 @@ setup(
     name="isaacgym_envs",
     version="0.1.0",
     description="IsaacGymEnvs-style GPU-parallel robot learning on MuJoCo Warp with rl_games PPO",
-    packages=find_packages(include=["isaacgym_envs", "isaacgym_envs.*"]),
+    # hydra_plugins.*: the population launcher (docs/pbt.md); Hydra finds launchers only in that namespace package
+    packages=find_packages(include=["isaacgym_envs", "isaacgym_envs.*"]) + ["hydra_plugins.isaacgym_envs_launcher"],
     python_requires=">=3.10",
     install_requires=[
         "hydra-core>=1.3.2,<1.4",

@@ -29,7 +29,7 @@ from isaacgym_envs.rl.checkpoints import atomic_torch_save
 from isaacgym_envs.rl.rlgames import TrueObjective
 from isaacgym_envs.utils.errors import ConfigError
 
-from conftest import ROOT
+from conftest import ROOT, run_train
 
 # -- IsaacGymEnvs' definitions, verbatim (isaacgymenvs/pbt/mutation.py, Copyright (c) 2018-2023 NVIDIA Corporation,
 # BSD-3-Clause), the reference the port must match draw for draw.
@@ -224,6 +224,14 @@ def test_bad_pbt_values_are_one_line_errors(override, message):
 def test_an_unknown_mutation_function_is_a_one_line_error():
     with pytest.raises(ConfigError, match=r"'mutate_gama' is not a mutation function; allowed: mutate_float, "):
         merge_into_schema(PbtConfig, {"mutation": {"train.params.config.gamma": "mutate_gama"}}, "pbt", "cfg/pbt")
+
+
+def test_pbt_with_another_algorithm_is_a_one_line_error(tmp_path):
+    done = run_train("pbt=pbt_default", "train=CartpoleSAC", "num_envs=4", "max_iterations=1",
+                     f"hydra.run.dir={tmp_path / 'run'}", timeout=300)
+    assert done.returncode == 2, done.stderr
+    assert done.stderr.strip().splitlines()[-1] == ("error: pbt=pbt_default trains rl_games' PPO (train=<Task>PPO), "
+                                                    "not sac; or pass pbt=no_pbt")
 
 
 # -- the objective ----------------------------------------------------------------------------------------------

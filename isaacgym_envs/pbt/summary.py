@@ -64,11 +64,13 @@ class LearnerSummary:
         except (OSError, yaml.YAMLError):
             return None
         overrides = [o for o in overrides if not o.startswith("hydra.run.dir=")]
-        return shlex.join(["python", "train.py", *overrides, f"hydra.run.dir={self.run_dir}"])
+        return shlex.join(["python", "train.py", *overrides, f'hydra.run.dir="{self.run_dir}"'])  # "": = in names
 
 
 def objective_curve(run_dir: str) -> list[tuple[int, float]]:
-    curve = []
+    """(env steps, objective) per epoch. A row's `frame` counts the env steps before its epoch (rl_games' x axis);
+    the objective is the one at the epoch's end, so it is placed one epoch later, where the PBT events are."""
+    curve, frames = [], []
     try:
         with open(os.path.join(run_dir, "metrics.jsonl")) as f:
             for line in f:
@@ -76,11 +78,14 @@ def objective_curve(run_dir: str) -> list[tuple[int, float]]:
                     row = json.loads(line)
                 except ValueError:
                     continue
+                frames.append(int(row["frame"]))
                 if OBJECTIVE in row:
                     curve.append((int(row["frame"]), float(row[OBJECTIVE])))
     except OSError:
         pass
-    return curve
+    steps = sorted(b - a for a, b in zip(frames, frames[1:]) if b > a)
+    epoch = steps[len(steps) // 2] if steps else 0
+    return [(frame + epoch, value) for frame, value in curve]
 
 
 def read_population(workspace: str) -> list[LearnerSummary]:
@@ -188,10 +193,29 @@ def write_summary(workspace: str) -> tuple[str, list[LearnerSummary]]:
     return text, learners
 
 
+def find_workspace(path: str) -> str | None:
+    """`path` if it is a workspace; for a learner's run dir (or a sweep dir), the workspace its config.yaml names."""
+    if any(n.isdigit() for n in os.listdir(path)) and not os.path.exists(os.path.join(path, "config.yaml")):
+        return path
+    configs = [os.path.join(path, "config.yaml")] + sorted(
+        os.path.join(path, n, "config.yaml") for n in os.listdir(path) if os.path.isdir(os.path.join(path, n)))
+    for config in configs:
+        try:
+            with open(config) as f:
+                pbt = (yaml.safe_load(f) or {}).get("pbt") or {}
+        except (OSError, yaml.YAMLError):
+            continue
+        if pbt.get("enabled"):
+            return ws.workspace_dir(str(pbt["workspace"]), os.path.dirname(config))
+    return None
+
+
 if __name__ == "__main__":
-    if len(sys.argv) != 2 or not os.path.isdir(sys.argv[1]):
-        print("usage: python -m isaacgym_envs.pbt.summary WORKSPACE (a PBT workspace folder)", file=sys.stderr)
+    found = find_workspace(sys.argv[1]) if len(sys.argv) == 2 and os.path.isdir(sys.argv[1]) else None
+    if found is None:
+        print("usage: python -m isaacgym_envs.pbt.summary PATH: a PBT workspace, or a learner's run dir or a sweep "
+              "dir of a population (their config.yaml names the workspace)", file=sys.stderr)
         sys.exit(2)
-    summary, _ = write_summary(sys.argv[1])
+    summary, _ = write_summary(found)
     print(summary)
-    print(f"summary: {os.path.join(sys.argv[1], SUMMARY_MD)}, {os.path.join(sys.argv[1], PLOT)}")
+    print(f"summary: {os.path.join(found, SUMMARY_MD)}, {os.path.join(found, PLOT)}")
