@@ -200,6 +200,15 @@ def test_isaacgymenvs_pbt_command_line_composes():
     assert not compose([]).pbt.enabled  # no_pbt is the default
 
 
+def test_pbt_default_yaml_holds_isaacgymenvs_values_and_the_schema_defaults():
+    values = yaml.safe_load((ROOT / "cfg/pbt/pbt_default.yaml").read_text())
+    values.pop("defaults")
+    default = PbtConfig()
+    assert values.pop("enabled") is True and default.enabled is False  # no_pbt's value is the schema's
+    assert values == {key: getattr(default, key) for key in values}
+    assert values["interval_steps"] == 10_000_000 and values["replace_fraction_worst"] == 0.125  # IsaacGymEnvs'
+
+
 @pytest.mark.parametrize("task, mutations", [("Cartpole", "default_mutation"), ("Ant", "ant_mutation"),
                                              ("Humanoid", "humanoid_mutation"),
                                              ("ShadowHand", "shadow_hand_mutation")])
