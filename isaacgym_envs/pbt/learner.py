@@ -120,8 +120,9 @@ def with_params(config: ValidatedConfig, params: dict[str, Any], checkpoint: str
 
 
 def _plain(value: Any) -> Any:
-    """numpy / torch scalars as plain Python numbers (for YAML and JSON)."""
-    return value.item() if hasattr(value, "item") else value
+    """numpy / torch scalars as plain Python numbers (for YAML and JSON); NaN and inf as None (strict JSON)."""
+    value = value.item() if hasattr(value, "item") else value
+    return None if isinstance(value, float) and not math.isfinite(value) else value
 
 
 class Learner:
