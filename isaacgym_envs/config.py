@@ -556,6 +556,10 @@ def validate_config(cfg: DictConfig) -> ValidatedConfig:
     check_train_config(cfg.train, task_name)
     resolved = OmegaConf.to_container(cfg, resolve=True)
     train = OmegaConf.to_container(cfg.train, resolve=True)
+    library = train.get("library", "rl_games")
+    algo = (train.get("params") or {}).get("algo", {}).get("name") if library == "rl_games" else library
+    if pbt.enabled and algo != "a2c_continuous":
+        raise ConfigError(f"pbt=pbt_default trains rl_games' PPO (train=<Task>PPO), not {algo}; or pass pbt=no_pbt")
     if "params" in train:  # rl_games; the other libraries' configs hold their own `runner:` section
         map_seq_len(train["params"]["config"])
         map_seq_len(resolved["train"]["params"]["config"])

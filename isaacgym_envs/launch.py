@@ -170,10 +170,6 @@ def run_pbt_learner(config: ValidatedConfig, run_dir: str, save_config: bool,
     build the task and the agent again from the chosen checkpoint, in this run dir, with the new hyperparameters."""
     from isaacgym_envs.pbt.learner import Learner, PbtRestart
 
-    library, algo = config.train.get("library", "rl_games"), config.train.get("params", {}).get("algo", {})
-    if library != "rl_games" or algo.get("name") != "a2c_continuous":
-        raise ConfigError(f"pbt=pbt_default trains rl_games' PPO (train=<Task>PPO), not "
-                          f"{algo.get('name') if library == 'rl_games' else library}; or pass pbt=no_pbt")
     start = time.perf_counter()
     learner = Learner(with_seed(config, pick_seed(config.top.seed)), run_dir)  # one seed for all its restarts
     config = learner.start()

@@ -235,12 +235,15 @@ def test_an_unknown_mutation_function_is_a_one_line_error():
         merge_into_schema(PbtConfig, {"mutation": {"train.params.config.gamma": "mutate_gama"}}, "pbt", "cfg/pbt")
 
 
-def test_pbt_with_another_algorithm_is_a_one_line_error(tmp_path):
-    done = run_train("pbt=pbt_default", "train=CartpoleSAC", "num_envs=4", "max_iterations=1",
-                     f"hydra.run.dir={tmp_path / 'run'}", timeout=300)
+def test_pbt_with_another_algorithm_is_a_one_line_error_before_any_run_dir(tmp_path):
+    with pytest.raises(ConfigError, match=re.escape("pbt=pbt_default trains rl_games' PPO (train=<Task>PPO), not "
+                                                    "rsl_rl; or pass pbt=no_pbt")):
+        compose(["pbt=pbt_default", "train=CartpoleRslRl"])
+    done = run_train("pbt=pbt_default", "train=CartpoleSAC", f"hydra.run.dir={tmp_path / 'run'}", timeout=300)
     assert done.returncode == 2, done.stderr
     assert done.stderr.strip().splitlines()[-1] == ("error: pbt=pbt_default trains rl_games' PPO (train=<Task>PPO), "
                                                     "not sac; or pass pbt=no_pbt")
+    assert not (tmp_path / "run").exists()
 
 
 # -- the objective ----------------------------------------------------------------------------------------------
