@@ -317,6 +317,41 @@ def test_population_records_at_equal_or_less_experience(tmp_path):
     assert population[0]["iteration"] == 3 and population[1]["iteration"] == 1 and population[2] is None
 
 
+LAUNCHER_APP = """
+import os, signal, time
+import hydra
+from hydra.core.hydra_config import HydraConfig
+
+@hydra.main(version_base="1.3", config_path=None, config_name=None)
+def main(cfg):
+    out = HydraConfig.get().runtime.output_dir
+    if cfg.job == 1:
+        os.kill(os.getpid(), signal.SIGKILL)  # dies without a record, as an out-of-memory kill would
+    time.sleep(1.0)  # still running when job 1 dies
+    open(os.path.join(out, "done"), "w").write(str(os.getpid()))
+
+if __name__ == "__main__":
+    main()
+"""
+
+
+def test_population_launcher_runs_jobs_at_once_and_records_a_killed_one(tmp_path):
+    app = tmp_path / "app.py"
+    app.write_text(LAUNCHER_APP)
+    sweep = tmp_path / "sweep"
+    env = dict(os.environ, PYTHONPATH=f"{ROOT}{os.pathsep}{os.environ.get('PYTHONPATH', '')}")
+    done = subprocess.run([sys.executable, str(app), "-m", "+job=0,1,2", "hydra/launcher=population",
+                           f"hydra.sweep.dir={sweep}"], env=env, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert re.search(r"job 1 \(pid \d+\) killed by SIGKILL without a record of its own; the others go on",
+                     done.stdout), done.stdout
+    assert (sweep / "0" / "done").exists() and (sweep / "2" / "done").exists()  # the others ran to their end
+    record = json.loads((sweep / "1" / "job_result.json").read_text())
+    assert record["status"] == "failed" and record["error"] == "the job's process was killed by SIGKILL"
+    starts = [line for line in done.stdout.splitlines() if " started, pid " in line]
+    assert len(starts) == 3 and done.stdout.index("job 2 [") < done.stdout.index("job 0 ok")  # all at once
+
+
 # -- a population ---------------------------------------------------------------------------------------------------
 def test_cartpole_population_exchanges_weights_and_survives_a_killed_learner(tmp_path):
     """3 Cartpole learners at once (the population launcher); learner 2 is killed (SIGKILL) after its first PBT

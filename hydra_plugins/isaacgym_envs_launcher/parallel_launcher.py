@@ -173,6 +173,10 @@ class PopulationLauncher(Launcher):
             print(f"population launcher: job {job.idx} {job.status}"
                   + (f": {record.error}" if record.error else ""), flush=True)
             return False
+        if code == 0:  # a clean exit without a record: a task function that writes none (not train.py's)
+            job.status = "ok"
+            print(f"population launcher: job {job.idx} ok", flush=True)
+            return False
         job.status = "died"
         how = describe_exit(code)
         print(f"population launcher: job {job.idx} (pid {job.pid}) {how} without a record of its own; the others go "
@@ -180,7 +184,7 @@ class PopulationLauncher(Launcher):
         sweep_id = sweep._read_sweep_id(os.path.abspath(str(job.config.hydra.sweep.dir)))
         sweep.write_record(job.output_dir, sweep.JobRecord(
             job=job.idx, overrides=job.overrides, status="failed", error=f"the job's process was {how}" if code < 0
-            else f"the job's process ended with {how} and no record", run_dir=job.output_dir,
+            else f"the job's process ended with {how} and no record of its own", run_dir=job.output_dir,
             host=socket.gethostname(), pid=job.pid, sweep_id=sweep_id))
         _record_death(job, how)
         if job.attempts <= self.restarts:
