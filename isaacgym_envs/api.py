@@ -14,7 +14,9 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from isaacgym_envs import ige_compat
 from isaacgym_envs.config import TopLevelConfig, ValidatedConfig, pick_seed, validate_config
+from isaacgym_envs.config_files import chosen_files
 from isaacgym_envs.utils.errors import ConfigError
 
 if TYPE_CHECKING:
@@ -76,15 +78,15 @@ def _unknown_key_error(key: str, overrides: list[str]) -> ConfigError:
 
     parent_path, _, leaf = key.rpartition(".")
     try:
-        cfg = compose_config([o for o in overrides if o.split("=", 1)[0] != key])
+        cfg, files = _compose_with_files([o for o in overrides if o.split("=", 1)[0] != key])
     except ConfigError:
-        cfg = None
+        cfg, files = None, {}
     task_name = str(cfg.task.name) if cfg is not None else "?"
     if not parent_path:  # the same line as the schema's for `+key=value`
         allowed, source = [f.name for f in fields(TopLevelConfig)], "command line or cfg/config.yaml"
     elif parent_path in ("train.params", "train.params.config"):  # as check_train_config words it
         keys = RL_GAMES_PARAMS_KEYS if parent_path == "train.params" else RL_GAMES_CONFIG_KEYS
-        source = f"cfg/train/{task_name}PPO.yaml"
+        source = files.get("train", f"cfg/train/{task_name}PPO.yaml")
         if leaf in keys:
             return ConfigError(f"'{key}' is not in {source}: to add this rl_games key, use +{key}=VALUE")
         hint = difflib.get_close_matches(leaf, keys, n=1)
@@ -94,7 +96,8 @@ def _unknown_key_error(key: str, overrides: list[str]) -> ConfigError:
         parent = OmegaConf.select(cfg, parent_path) if cfg is not None else None
         allowed = [str(k) for k in parent.keys()] if isinstance(parent, DictConfig) else []
         group = parent_path.split(".", 1)[0]
-        source = f"cfg/task/{task_name}.yaml" if group == "task" else f"cfg/train/{task_name}PPO.yaml"
+        guess = f"cfg/task/{task_name}.yaml" if group == "task" else f"cfg/train/{task_name}PPO.yaml"
+        source = files.get(group, guess)
     hint = difflib.get_close_matches(leaf, allowed, n=1)
     suggestion = f" Did you mean '{hint[0]}'?" if hint else ""
     where = f" Allowed here: {', '.join(sorted(allowed))}" if allowed else " (to add a key, use +KEY=VALUE)"
@@ -108,19 +111,29 @@ def compose(overrides: Sequence[str] = (), config_dirs: Sequence[str | Path] = (
     >>> config.task.env.numEnvs
     64
     """
-    return validate_config(compose_config(overrides, config_dirs))
+    return compose_with_run_dir(overrides, config_dirs)[0]
+
+
+def _compose_with_files(overrides: Sequence[str] = (), config_dirs: Sequence[str | Path] = (),
+                        hydra_out: dict | None = None) -> tuple[DictConfig, dict[str, str]]:
+    """`compose_config` without its `hydra` node, and the file each group came from (for error messages)."""
+    from omegaconf import open_dict
+
+    cfg = compose_config(overrides, config_dirs, return_hydra_config=True)
+    files = chosen_files(cfg.hydra)
+    if hydra_out is not None:
+        hydra_out["run_dir"] = str(cfg.hydra.run.dir)
+    with open_dict(cfg):
+        del cfg["hydra"]
+    return cfg, files
 
 
 def compose_with_run_dir(overrides: Sequence[str] = (),
                          config_dirs: Sequence[str | Path] = ()) -> tuple[ValidatedConfig, str]:
     """`compose`, and the run dir that Hydra would give this command line (`hydra.run.dir`, its time taken now)."""
-    from omegaconf import open_dict
-
-    cfg = compose_config(overrides, config_dirs, return_hydra_config=True)
-    run_dir = str(cfg.hydra.run.dir)
-    with open_dict(cfg):
-        del cfg["hydra"]
-    return validate_config(cfg), run_dir
+    hydra: dict = {}
+    cfg, files = _compose_with_files(overrides, config_dirs, hydra)
+    return validate_config(cfg, files), hydra["run_dir"]
 
 
 def resolve_device(requested: str, what: str) -> str:
@@ -150,27 +163,64 @@ def build_task(config: ValidatedConfig, sim_device: str, rl_device: str, seed: i
 
 
 def make(
+    seed: int = 42,
     task: str = "Ant",
     num_envs: int | None = None,
     sim_device: str = "auto",
     rl_device: str = "auto",
-    seed: int = 42,
-    headless: bool = True,
+    graphics_device_id: int = -1,
+    headless: bool = False,
+    multi_gpu: bool = False,
+    virtual_screen_capture: bool = False,
+    force_render: bool = True,
+    cfg: DictConfig | ValidatedConfig | None = None,
+    *,
     overrides: Sequence[str] = (),
     config_dirs: Sequence[str | Path] = (),
 ) -> VecTask:
-    """A ready task (IsaacGymEnvs' `isaacgymenvs.make`): `cfg/task/<task>.yaml` with `overrides`, validated, built.
+    """A ready task: `cfg/task/<task>.yaml` with `overrides`, validated, built. IsaacGymEnvs' `isaacgymenvs.make`
+    signature (same positional order, keywords and defaults), so its calls run unchanged.
 
-    num_envs: None keeps the YAML's `numEnvs`. seed: -1 picks one (printed). headless is recorded only: the viewer
-    belongs to train.py. Returns the VecTask: `reset()` -> obs dict, `step(actions)` -> (obs dict, rewards, dones,
-    extras), torch tensors on `rl_device`. Call `close()` when done to free the simulation.
+    num_envs: None keeps the YAML's `numEnvs`. seed: -1 picks one (printed). cfg: a composed config (a DictConfig
+    with task and train, from `compose_config`, or `compose`'s ValidatedConfig) used instead of composing `task`;
+    num_envs, if given, still sets its numEnvs. headless is recorded only (the viewer belongs to train.py);
+    graphics_device_id, multi_gpu, virtual_screen_capture and force_render are noted and ignored when given another
+    value than their default (ige_compat.MAKE_IGNORED). Returns the VecTask: `reset()` -> obs dict, `step(actions)`
+    -> (obs dict, rewards, dones, extras), torch tensors on `rl_device`. Call `close()` when done.
     """
-    args = [f"task={task}", f"sim_device={sim_device}", f"rl_device={rl_device}", f"seed={seed}",
-            f"headless={headless}"]
+    from omegaconf import DictConfig
+
+    args = [f"sim_device={sim_device}", f"rl_device={rl_device}", f"seed={seed}", f"headless={headless}"]
     if num_envs is not None:
         args.append(f"num_envs={num_envs}")
-    config = compose([*args, *overrides], config_dirs)
-    for note in config.top.notes():
+    if cfg is None:
+        config = compose([f"task={task}", *args, *overrides], config_dirs)
+    else:
+        if isinstance(cfg, DictConfig):
+            cfg = validate_config(cfg)
+        if not isinstance(cfg, ValidatedConfig):
+            raise ConfigError(f"make(cfg=...) takes a composed config (a DictConfig or compose()'s result), not "
+                              f"{type(cfg).__name__}")
+        config = cfg
+        config = _with_make_arguments(config, seed, num_envs, sim_device, rl_device)
+    notes = ige_compat.make_notes(graphics_device_id=graphics_device_id, multi_gpu=multi_gpu,
+                                  virtual_screen_capture=virtual_screen_capture, force_render=force_render)
+    for note in [*config.top.notes(), *config.notes, *notes]:
         print(note)
     sim, rl = resolve_devices(config.top)
     return build_task(config, sim, rl, pick_seed(config.top.seed))
+
+
+def _with_make_arguments(config: ValidatedConfig, seed: int, num_envs: int | None, sim_device: str,
+                         rl_device: str) -> ValidatedConfig:
+    """A given config with make()'s own seed, devices and (if given) num_envs, checked as the schema checks them."""
+    from dataclasses import replace
+
+    top = TopLevelConfig(**{**{f: getattr(config.top, f) for f in config.top.__dataclass_fields__},
+                            "seed": seed, "sim_device": sim_device, "rl_device": rl_device})
+    task = config.task
+    if num_envs is not None:
+        if num_envs <= 0:
+            raise ConfigError(f"num_envs={num_envs} is not allowed: it must be > 0")
+        task = replace(task, env=replace(task.env, numEnvs=num_envs))
+    return replace(config, top=top, task=task)

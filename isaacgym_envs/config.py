@@ -15,8 +15,9 @@ from dataclasses import dataclass, field, fields, is_dataclass
 from typing import Any, Dict, List, Optional
 
 from omegaconf import DictConfig, OmegaConf
-from omegaconf.errors import ConfigKeyError, ValidationError
+from omegaconf.errors import ConfigKeyError, OmegaConfBaseException, ValidationError
 
+from isaacgym_envs import ige_compat  # registers IsaacGymEnvs' resolvers (eq, contains, if, resolve_default)
 from isaacgym_envs.utils.errors import ConfigError
 
 
@@ -436,11 +437,12 @@ def merge_into_schema(schema: type, values: DictConfig | dict, prefix: str, sour
         raise _schema_error(error, prefix, source) from None
 
 
-def check_train_config(train: DictConfig, task_name: str) -> None:
+def check_train_config(train: DictConfig, task_name: str, source: str | None = None) -> None:
     """Reject misspelled keys in `train.params` and `train.params.config` (rl_games ignores unknown ones).
 
     `train.library: rsl_rl | skrl` configs are checked by `isaacgym_envs.rl.libraries` against that library;
-    `train.params.algo.name: sac` ones against rl_games' SAC keys.
+    `train.params.algo.name: sac` ones against rl_games' SAC keys. `source`: the file `train=` chose (default: the
+    task's shipped one).
     """
     if train.get("library", "rl_games") != "rl_games":
         from isaacgym_envs.rl.libraries import check_library_config
@@ -449,7 +451,7 @@ def check_train_config(train: DictConfig, task_name: str) -> None:
         return
     params = train.get("params")
     sac = params is not None and (params.get("algo") or {}).get("name") == "sac"
-    source = f"cfg/train/{task_name}{'SAC' if sac else 'PPO'}.yaml"
+    source = source or f"cfg/train/{task_name}{'SAC' if sac else 'PPO'}.yaml"
     if params is None or params.get("config") is None:
         raise ConfigError(f"The train config ({source}) needs a 'params.config' section")
     if sac:
@@ -457,7 +459,7 @@ def check_train_config(train: DictConfig, task_name: str) -> None:
 
         check_sac_config(OmegaConf.to_container(params.config, resolve=True), source)
     for keys, allowed, prefix in (
-        (params.keys(), RL_GAMES_PARAMS_KEYS, "train.params"),
+        (params.keys(), RL_GAMES_PARAMS_KEYS | ige_compat.TRAIN_PARAMS_KEYS, "train.params"),
         (() if sac else params.config.keys(), RL_GAMES_CONFIG_KEYS, "train.params.config"),
     ):
         for key in keys:
@@ -484,36 +486,64 @@ class ValidatedConfig:
     train: dict
     task_class: type
     resolved: dict
+    files: Dict[str, str] = field(default_factory=dict)  # config group -> the file it came from (config_files.py)
+    notes: List[str] = field(default_factory=list)  # IsaacGymEnvs keys that do nothing here, printed at start-up
 
 
-def validate_config(cfg: DictConfig) -> ValidatedConfig:
+def _resolved(node: DictConfig, group: str, source: str) -> Any:
+    """`node` resolved to plain values; a failing interpolation (an unknown resolver, a missing key) is one line
+    naming the key and the file it is in."""
+    try:
+        return OmegaConf.to_container(node, resolve=True)
+    except OmegaConfBaseException as error:
+        key = getattr(error, "full_key", None) or group
+        key = key if not group or key.startswith(group) else f"{group}.{key}"
+        message = str(error).strip().splitlines()[0]
+        raise ConfigError(f"Bad value for '{key}' ({source}): {message}") from None
+
+
+def validate_config(cfg: DictConfig, files: Dict[str, str] | None = None) -> ValidatedConfig:
     """Validate the composed config; raises ConfigError with a one-line message on the first problem.
 
     The top level and the train keys are checked first: they need no task module, so their mistakes are reported
-    before the task's (and with it torch's and the simulator's) import.
+    before the task's (and with it torch's and the simulator's) import. `files` maps each config group to the file
+    Hydra took it from (`config_files.chosen_files`), so messages name that file; without it, the shipped names.
     """
     from isaacgym_envs.tasks import TASKS, task_class  # local: resolving the class imports the task module
 
     if cfg.get("task") is None or cfg.task.get("name") is None:
         raise ConfigError("No task selected: pass task=<name>")
+    files = dict(files or {})
     task_name = str(cfg.task.name)
+    task_source = files.get("task", f"cfg/task/{task_name}.yaml")
+    train_source = files.get("train")
     top_values = {k: v for k, v in cfg.items() if k not in ("task", "train")}
-    top = merge_into_schema(TopLevelConfig, top_values, "", "command line or cfg/config.yaml")
-    check_train_config(cfg.train, task_name)
+    top_source = "command line or " + files.get("", "cfg/config.yaml")
+    top = merge_into_schema(TopLevelConfig, top_values, "", top_source)
+    check_train_config(cfg.train, task_name, train_source)
+    train_source = train_source or f"cfg/train/{task_name}PPO.yaml"
+    for group in cfg:
+        if group not in ("task", "train") and isinstance(cfg[group], DictConfig):  # pbt, ...: a group's own file
+            _resolved(cfg[group], str(group), files.get(str(group), top_source))
+    train = _resolved(cfg.train, "train", train_source)
+    task_values = _resolved(cfg.task, "task", task_source)
     resolved = OmegaConf.to_container(cfg, resolve=True)
-    train = OmegaConf.to_container(cfg.train, resolve=True)
+    notes = ige_compat.train_notes(train, top.checkpoint, train_source)
     if "params" in train:  # rl_games; the other libraries' configs hold their own `runner:` section
         map_seq_len(train["params"]["config"])
         map_seq_len(resolved["train"]["params"]["config"])
-    task_values = OmegaConf.to_container(cfg.task, resolve=True)
     class_path = task_values.pop("class", None)
     if class_path is None and task_name not in TASKS:
-        raise ConfigError(f"cfg/task/{task_name}.yaml names no task class: add class: 'pkg.module:Class' (the "
+        raise ConfigError(f"{task_source} names no task class: add class: 'pkg.module:Class' (the "
                           f"shipped tasks are {', '.join(sorted(TASKS))})")
     cls = task_class(task_name, class_path)
+    env_keys = set(OmegaConf.structured(cls.config_class).env.keys())
+    task_values, task_notes = ige_compat.translate_task(task_values, task_name, task_source, env_keys,
+                                                        set(_default_physics()))
     if top.num_envs is not None:
         task_values.setdefault("env", {})["numEnvs"] = top.num_envs
     if top.randomize is not None:
         task_values["randomize"] = top.randomize
-    task = merge_into_schema(cls.config_class, task_values, "task", f"cfg/task/{task_name}.yaml")
-    return ValidatedConfig(top=top, task=task, train=train, task_class=cls, resolved=resolved)
+    task = merge_into_schema(cls.config_class, task_values, "task", task_source)
+    return ValidatedConfig(top=top, task=task, train=train, task_class=cls, resolved=resolved, files=files,
+                           notes=[*task_notes, *notes])

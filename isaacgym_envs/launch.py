@@ -23,6 +23,7 @@ from rl_games.common import env_configurations, vecenv
 
 from isaacgym_envs.api import build_task, resolve_devices
 from isaacgym_envs.config import ValidatedConfig, pick_seed, validate_config
+from isaacgym_envs.config_files import job_files
 from isaacgym_envs.distributed import assign_rank
 from isaacgym_envs.render import RunDisplays
 from isaacgym_envs.rl.checkpoints import check_checkpoint_matches, read_checkpoint_info
@@ -129,7 +130,7 @@ def stop_on_first_interrupt(observer: TaskObserver):
 
 
 def run_from_config(cfg: DictConfig) -> PlaybackResult | TrainResult:
-    return run(validate_config(cfg), run_dir_of_job(), save_config=True)
+    return run(validate_config(cfg, job_files()), run_dir_of_job(), save_config=True)
 
 
 def with_seed(config: ValidatedConfig, seed: int) -> ValidatedConfig:
@@ -177,7 +178,7 @@ def aborted_line(observer: TaskObserver | None) -> str:
 def _run(config: ValidatedConfig, run_dir: str, save_config: bool,
          observer_box: list[TaskObserver]) -> PlaybackResult | TrainResult:
     start = time.perf_counter()
-    for note in config.top.notes():
+    for note in [*config.top.notes(), *config.notes]:
         print(note)
     config = with_seed(config, pick_seed(config.top.seed))  # seed=-1: picked once per job, recorded
     if config.train.get("library", "rl_games") != "rl_games":  # train=<Task>RslRl / <Task>Skrl
@@ -221,10 +222,10 @@ def _run(config: ValidatedConfig, run_dir: str, save_config: bool,
         if checkpoint:
             check_checkpoint_matches(checkpoint, checkpoint_info, task.cfg.name, task.num_obs, task.num_actions)
         register_task(task, displays.on_step)
-        check_observation_network(task, config.train)
+        check_observation_network(task, config.train, config.files.get("train"))
         build_params = build_sac_params if algo == "sac" else build_rlgames_params
-        params = build_params(
-            config.train, task_name=config.task.name, num_envs=task.num_envs, rl_device=rl_device, seed=top.seed,
+        params = build_params(  # checkpoints are named after the experiment: runs/<experiment>/nn/<experiment>.pth
+            config.train, task_name=top.experiment or config.task.name, num_envs=task.num_envs, rl_device=rl_device, seed=top.seed,
             run_dir=run_dir, max_epochs=top.max_iterations, multi_gpu=top.multi_gpu,
         )
         runner = make_runner(params, observer, verbose=top.verbose)
@@ -255,13 +256,14 @@ def _run(config: ValidatedConfig, run_dir: str, save_config: bool,
         task.close()
 
 
-def check_observation_network(task, train: dict) -> None:
-    """One-line errors for a train config that cannot take the task's observations (dict or image)."""
+def check_observation_network(task, train: dict, source: str | None = None) -> None:
+    """One-line errors for a train config (from `source`) that cannot take the task's observations (dict or
+    image)."""
     import gymnasium
 
     params = train["params"]
     network, config = params.get("network", {}), params["config"]
-    source = f"cfg/train/{task.cfg.name}PPO.yaml"
+    source = source or f"cfg/train/{task.cfg.name}PPO.yaml"
     if isinstance(task.observation_space, gymnasium.spaces.Dict):
         keys = ", ".join(task.observation_space.spaces)
         if network.get("name") != "actor_critic_dict":
