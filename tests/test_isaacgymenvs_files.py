@@ -22,12 +22,10 @@ IGE_TASKS = ["Ant", "Humanoid", "ShadowHand"]
 
 
 def ige_config_dir(tmp_path: Path) -> Path:
-    """A user's config folder: IsaacGymEnvs' files under new names (cfg/train/IgeAntPPO.yaml, cfg/task/IgeAnt.yaml)."""
+    """A user's config folder outside the package: IsaacGymEnvs' files under new names (train/IgeAntPPO.yaml,
+    task/IgeAnt.yaml), a copy that a test may edit."""
     cfg = tmp_path / "my_cfg"
-    for group, names in (("train", IGE_TRAIN), ("task", IGE_TASKS)):
-        (cfg / group).mkdir(parents=True)
-        for name in names:
-            shutil.copy(IGE / group / f"{name}.yaml", cfg / group / f"Ige{name}.yaml")
+    shutil.copytree(IGE / "cfg", cfg)
     return cfg
 
 
@@ -36,10 +34,10 @@ def test_the_copies_are_isaacgymenvs_1_5_1_files():
     assert "aeed298638a1f7b5421b38f5f3cc2d1079b6d9c3" in readme and "BSD 3-Clause" in readme
     assert (IGE / "LICENSE.txt").read_text().startswith("BSD 3-Clause License")
     for name in IGE_TRAIN:  # IsaacGymEnvs' own checkpoint plumbing and names, as shipped there
-        text = (IGE / "train" / f"{name}.yaml").read_text()
+        text = (IGE / "cfg" / "train" / f"Ige{name}.yaml").read_text()
         assert "load_checkpoint: ${if:${...checkpoint},True,False}" in text and "${resolve_default:" in text, name
     for name in IGE_TASKS:
-        text = (IGE / "task" / f"{name}.yaml").read_text()
+        text = (IGE / "cfg" / "task" / f"Ige{name}.yaml").read_text()
         assert "numEnvs: ${resolve_default:" in text and "physx:" in text and "randomization_params:" in text, name
 
 
@@ -49,7 +47,7 @@ def test_ant_files_train_and_play_back_from_runs_experiment_nn_experiment_pth(tm
     under new names; `experiment=my_ant` gives runs/my_ant/nn/my_ant.pth, which its playback line plays."""
     cd = ("-cd", str(ige_config_dir(tmp_path)))
     dropped = ROOT / "cfg" / "train" / "IgeTestAntPPO.yaml"
-    shutil.copy(IGE / "train" / "AntPPO.yaml", dropped)
+    shutil.copy(IGE / "cfg" / "train" / "IgeAntPPO.yaml", dropped)
     runs = tmp_path / "runs"
     tiny = ["num_envs=8", "task.env.episodeLength=8", "train.params.config.minibatch_size=64"]
     try:
