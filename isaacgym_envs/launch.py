@@ -225,8 +225,8 @@ def _run(config: ValidatedConfig, run_dir: str, save_config: bool,
         check_observation_network(task, config.train, config.files.get("train"))
         build_params = build_sac_params if algo == "sac" else build_rlgames_params
         params = build_params(  # checkpoints are named after the experiment: runs/<experiment>/nn/<experiment>.pth
-            config.train, task_name=top.experiment or config.task.name, num_envs=task.num_envs, rl_device=rl_device, seed=top.seed,
-            run_dir=run_dir, max_epochs=top.max_iterations, multi_gpu=top.multi_gpu,
+            config.train, task_name=top.experiment or config.task.name, num_envs=task.num_envs, rl_device=rl_device,
+            seed=top.seed, run_dir=run_dir, max_epochs=top.max_iterations, multi_gpu=top.multi_gpu,
         )
         runner = make_runner(params, observer, verbose=top.verbose)
         if top.test:

@@ -117,7 +117,8 @@ def test_task_yaml_keys_map_onto_the_schema(tmp_path):
     text = (cfg / "task" / "IgeAnt.yaml").read_text()
     for old, new in (("headingWeight: 0.5", "headingWeight: 0.7"), ("episodeLength: 1000", "episodeLength: 321"),
                      ("clipActions: 1.0", "clipActions: 0.9"), ("controlFrequencyInv: 1", "controlFrequencyInv: 2"),
-                     ("dt: 0.0166", "dt: 0.01"), ("substeps: 2", "substeps: 3"), ("deathCost: -2.0", "deathCost: -3.0")):
+                     ("dt: 0.0166", "dt: 0.01"), ("substeps: 2", "substeps: 3"),
+                     ("deathCost: -2.0", "deathCost: -3.0")):
         assert old in text
         text = text.replace(old, new)
     (cfg / "task" / "IgeAnt.yaml").write_text(text)
@@ -180,7 +181,7 @@ def test_randomized_isaacgymenvs_ant_varies_mass_per_world(tmp_path):
         env.close()
 
 
-# -- errors name the file -----------------------------------------------------------------------------------------------
+# -- errors name the file ---------------------------------------------------------------------------------------------
 def test_errors_name_the_chosen_file_in_and_outside_the_package(tmp_path):
     from isaacgym_envs.api import compose
     from isaacgym_envs.utils.errors import ConfigError
@@ -253,7 +254,7 @@ def test_make_positional_call_cfg_and_ignored_arguments(capsys):
 def test_isaacgymenvs_readme_example_runs_with_only_the_import_changed():
     """Its README's block with `import isaacgym` / `import isaacgymenvs` replaced by `import isaacgym_envs as
     isaacgymenvs`. Without CUDA here, its "cuda:0" devices become "cpu" (on a GPU machine it runs as it is)."""
-    code = (IGE / "readme_example.py").read_text()
+    code = (IGE / "readme_example.txt").read_text()
     assert code.startswith("import isaacgym\nimport isaacgymenvs\n")
     code = code.replace("import isaacgym\nimport isaacgymenvs\n", "import isaacgym_envs as isaacgymenvs\n")
     if not torch.cuda.is_available():
