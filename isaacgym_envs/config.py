@@ -447,7 +447,7 @@ def check_train_config(train: DictConfig, task_name: str, source: str | None = N
     if train.get("library", "rl_games") != "rl_games":
         from isaacgym_envs.rl.libraries import check_library_config
 
-        check_library_config(OmegaConf.to_container(train, resolve=True), task_name)
+        check_library_config(OmegaConf.to_container(train, resolve=True), task_name, source)
         return
     params = train.get("params")
     sac = params is not None and (params.get("algo") or {}).get("name") == "sac"

@@ -44,10 +44,11 @@ def adapter_module(library: str):
     return importlib.import_module(LIBRARIES[library][0])
 
 
-def check_library_config(train: dict, task_name: str) -> None:
-    """One-line errors for the train config of another library (its keys checked against the library's API)."""
+def check_library_config(train: dict, task_name: str, source: str | None = None) -> None:
+    """One-line errors for the train config (from `source`, default the task's shipped one) of another library (its
+    keys checked against the library's API)."""
     library = train.get("library")
-    source = f"cfg/train/{task_name}{'RslRl' if library == 'rsl_rl' else 'Skrl'}.yaml"
+    source = source or f"cfg/train/{task_name}{'RslRl' if library == 'rsl_rl' else 'Skrl'}.yaml"
     module = adapter_module(library)
     for key in train:
         if key not in TRAIN_KEYS:
