@@ -85,13 +85,42 @@ def test_ant_files_train_and_play_back_from_runs_experiment_nn_experiment_pth(tm
 ])
 def test_humanoid_and_shadow_hand_files_train(tmp_path, task, train, extra):
     """IsaacGymEnvs' Humanoid and ShadowHand train YAMLs (PPO, LSTM, asymmetric, asymmetric LSTM) train a few epochs,
-    with its task YAMLs or ours."""
-    run_dir = tmp_path / "run"
+    with its task YAMLs or ours; the recurrent policies play back (their LSTM state kept per world)."""
+    run_dir, cd = tmp_path / "run", ("-cd", str(ige_config_dir(tmp_path)))
     proc = run_train(f"task={task}", f"train={train}", "num_envs=4", "max_iterations=2", *extra,
-                     f"hydra.run.dir={run_dir}", flags=("-cd", str(ige_config_dir(tmp_path))))
+                     f"hydra.run.dir={run_dir}", flags=cd)
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-3000:]
     assert "training finished: 2 epochs" in proc.stdout
-    assert any(run_dir.glob("nn/last_*_ep_2*.pth"))
+    checkpoint = next(run_dir.glob("nn/last_*_ep_2*.pth"))
+    if "LSTM" in train:
+        play = run_train(f"task={task}", f"train={train}", "num_envs=4", *extra, "test=True", "test_steps=12",
+                         f"checkpoint={checkpoint}", "task.env.episodeLength=5", flags=cd)
+        assert play.returncode == 0, play.stderr[-3000:]
+        assert re.search(r"^playback: \d+ episodes finished in 12 steps x 4 envs; mean episode reward", play.stdout,
+                         re.M), play.stdout[-2000:]
+
+
+def test_recurrent_playback_zeroes_the_state_of_finished_worlds():
+    from types import SimpleNamespace
+
+    from isaacgym_envs.rl.playback import RnnStateReset
+
+    class Env:
+        task = SimpleNamespace(num_envs=3)
+
+        def reset(self):
+            return {"obs": torch.zeros(3, 1)}
+
+        def step(self, actions):
+            return {"obs": torch.zeros(3, 1)}, torch.zeros(3), torch.tensor([True, False, True]), {}
+
+    player = SimpleNamespace(init_rnn=lambda: setattr(player, "states", [torch.ones(1, 3, 2), torch.ones(1, 3, 2)]))
+    env = RnnStateReset(Env(), player)
+    env.reset()
+    assert player.batch_size == 3 and player.states[0].shape == (1, 3, 2)
+    env.step(torch.zeros(3, 1))
+    for state in player.states:
+        assert state[0, :, 0].tolist() == [0.0, 1.0, 0.0]
 
 
 def test_cartpole_file_trains_and_resumes_through_checkpoint(tmp_path):

@@ -45,7 +45,29 @@ def play(runner: Runner, env: RlGamesVecEnv, checkpoint: str, steps: int, verbos
     player = runner.create_player()
     player.restore(checkpoint)
     player.has_batch_dimension = True
+    if player.is_rnn:  # an LSTM/GRU policy (IsaacGymEnvs' ShadowHandPPOLSTM): its state per world, zeroed per episode
+        env = RnnStateReset(env, player)
     return play_policy(env.task, lambda obs: player.get_action(obs["obs"], is_deterministic=True), steps, env=env)
+
+
+class RnnStateReset:
+    """Steps `env` for a recurrent rl_games player: zero states for every world at the reset, and after each step
+    zero those of the worlds whose episode ended, as rl_games' own player loop does."""
+
+    def __init__(self, env: RlGamesVecEnv, player) -> None:
+        self.env, self.task, self.player = env, env.task, player
+
+    def reset(self):
+        self.player.batch_size = self.task.num_envs
+        self.player.init_rnn()  # (layers, num_envs, units) zeros
+        return self.env.reset()
+
+    def step(self, actions: torch.Tensor):
+        obs, rewards, dones, extras = self.env.step(actions)
+        keep = (1.0 - dones.float()).view(1, -1, 1)
+        for state in self.player.states:
+            state.mul_(keep)
+        return obs, rewards, dones, extras
 
 
 def play_policy(task: VecTask, act: Callable[[dict], torch.Tensor], steps: int, env=None) -> PlaybackResult:
