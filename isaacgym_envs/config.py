@@ -528,7 +528,7 @@ def validate_config(cfg: DictConfig, files: Dict[str, str] | None = None) -> Val
     train = _resolved(cfg.train, "train", train_source)
     task_values = _resolved(cfg.task, "task", task_source)
     resolved = OmegaConf.to_container(cfg, resolve=True)
-    notes = ige_compat.train_notes(train, top.checkpoint, train_source)
+    notes = ige_compat.train_notes(train, top.checkpoint, train_source, top.test)
     if "params" in train:  # rl_games; the other libraries' configs hold their own `runner:` section
         map_seq_len(train["params"]["config"])
         map_seq_len(resolved["train"]["params"]["config"])

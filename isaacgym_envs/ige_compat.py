@@ -54,14 +54,30 @@ register_resolvers()
 TRAIN_PARAMS_KEYS = frozenset({"load_checkpoint", "load_path"})  # IsaacGymEnvs' `${if:${...checkpoint},True,False}`
 
 
-def train_notes(train: dict, checkpoint: str, source: str) -> list[str]:
+PLAYER_KEYS = {  # rl_games' `config.player` keys -> what test=True does instead (playback.py)
+    "games_num": "playback runs test_steps control steps in every env",
+    "render": "headless=False opens the viewer, capture_video=True records",
+    "print_stats": "playback prints one summary line",
+}
+
+
+def train_notes(train: dict, checkpoint: str, source: str, test: bool = False) -> list[str]:
     """Pop IsaacGymEnvs' `params.load_checkpoint` / `params.load_path` from `train` (a plain dict about to go to
     rl_games). As there, they only mirror `checkpoint=` (rl_games 1.6's Runner reads neither): a value that names
-    another file is noted as ignored, so a user who set one by hand learns to pass `checkpoint=` instead."""
+    another file is noted as ignored, so a user who set one by hand learns to pass `checkpoint=` instead. With
+    `test`, also a note for each `config.player` key that our bounded playback does not read."""
     params = train.get("params") or {}
+    player = (params.get("config") or {}).get("player") or {}
+    notes = []
+    if test:
+        for key, why in PLAYER_KEYS.items():
+            if key in player:
+                notes.append(f"note: train.params.config.player.{key}={player[key]} ({source}) is ignored here: {why}")
+        if player.get("deterministic", True) is False:
+            notes.append(f"note: train.params.config.player.deterministic=False ({source}) is ignored here: playback "
+                         f"uses the policy's mean action")
     load = params.pop("load_checkpoint", None)
     path = params.pop("load_path", None)
-    notes = []
     if path not in (None, "") and str(path) != checkpoint:
         notes.append(f"note: train.params.load_path={path} ({source}) is ignored, as in IsaacGymEnvs (rl_games 1.6 "
                      f"never reads it): the checkpoint loaded is checkpoint={checkpoint!r}; pass checkpoint=PATH")

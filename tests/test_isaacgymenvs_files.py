@@ -68,6 +68,7 @@ def test_ant_files_train_and_play_back_from_runs_experiment_nn_experiment_pth(tm
                          *tiny, f"hydra.run.dir={tmp_path / 'play'}", flags=cd)
         assert play.returncode == 0, play.stderr[-3000:]
         assert re.search(r"^playback: \d+ episodes finished in 16 steps x 8 envs", play.stdout, re.M), play.stdout
+        assert "load_checkpoint" not in play.stdout and "load_path" not in play.stdout  # both = checkpoint
     finally:
         dropped.unlink()
 
@@ -98,6 +99,8 @@ def test_humanoid_and_shadow_hand_files_train(tmp_path, task, train, extra):
         assert play.returncode == 0, play.stderr[-3000:]
         assert re.search(r"^playback: \d+ episodes finished in 12 steps x 4 envs; mean episode reward", play.stdout,
                          re.M), play.stdout[-2000:]
+        assert re.search(r"^note: train.params.config.player.games_num=\d+ \(.*IgeShadowHandPPO\w*LSTM.yaml\) is "
+                         r"ignored here: playback runs test_steps control steps", play.stdout, re.M), play.stdout
 
 
 def test_recurrent_playback_zeroes_the_state_of_finished_worlds():
