@@ -158,7 +158,8 @@ def test_task_class_errors_are_one_line(tmp_path):
     (tmp_path / "task").mkdir()
     for name, header in (("NoClass", ""), ("BadClass", "class: no_such_module:Task\n")):
         (tmp_path / "task" / f"{name}.yaml").write_text(f"{header}name: {name}\n")
-    with pytest.raises(ConfigError, match=r"^cfg/task/NoClass.yaml names no task class: add class: 'pkg.module:"):
+    with pytest.raises(ConfigError, match=rf"^{re.escape(str(tmp_path))}/task/NoClass.yaml names no task class: add "
+                                          r"class: 'pkg.module:"):  # the file itself, outside the package
         compose(["task=NoClass", "train=CartpolePPO"], [tmp_path])
     with pytest.raises(ConfigError, match=r"^task.class='no_such_module:Task' .*: cannot import no_such_module"):
         compose(["task=BadClass", "train=CartpolePPO"], [tmp_path])
