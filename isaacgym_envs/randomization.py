@@ -250,6 +250,10 @@ def _check_named(name: str, param: RandomParamConfig, mj_model: mujoco.MjModel) 
     if nominal.size == 0:
         return
     if param.operation == "scaling":  # the smallest value the range can produce over the model's elements
+        if name in _POSITIVE:  # a massless body (ShadowHand's static floor0) stays 0 whatever the factor: harmless
+            nominal = nominal[nominal > 0]
+            if nominal.size == 0:
+                return
         worst = low * (nominal.min() if low >= 0 else nominal.max())
     else:
         worst = nominal.min() + low

@@ -213,6 +213,21 @@ def test_randomized_isaacgymenvs_ant_varies_mass_per_world(tmp_path):
         env.close()
 
 
+def test_randomized_isaacgymenvs_shadow_hand_scales_servo_gains_per_world():
+    """Its dof stiffness range becomes the position servos' gain; its mass range passes the model check although
+    the hand model has a massless static body (floor0), which scaling leaves at 0."""
+    from isaacgym_envs.api import make
+
+    env = make(0, "IgeShadowHand", 2, "cpu", "cpu", overrides=["randomize=True"], config_dirs=[IGE / "cfg"])
+    try:
+        env.reset()
+        gain = env.sim.model_field("actuator_gainprm")[..., 0]  # (worlds, actuators)
+        assert gain.shape[0] == 2 and not torch.allclose(gain[0], gain[1])
+        assert env.mj_model.body_mass[1:].min() == 0.0
+    finally:
+        env.close()
+
+
 # -- errors name the file ---------------------------------------------------------------------------------------------
 def test_errors_name_the_chosen_file_in_and_outside_the_package(tmp_path):
     from isaacgym_envs.api import compose
