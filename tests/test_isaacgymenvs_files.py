@@ -30,6 +30,12 @@ def ige_config_dir(tmp_path: Path) -> Path:
 
 
 def test_the_copies_are_isaacgymenvs_1_5_1_files():
+    import hashlib
+
+    sums = dict(reversed(line.split()) for line in (IGE / "SHA256SUMS").read_text().splitlines())
+    assert len(sums) == len(IGE_TRAIN) + len(IGE_TASKS) + 1
+    for path, digest in sums.items():  # unchanged since they were compared with IsaacGymEnvs' own
+        assert hashlib.sha256((IGE / path).read_bytes()).hexdigest() == digest, path
     readme = (IGE / "README.md").read_text()
     assert "aeed298638a1f7b5421b38f5f3cc2d1079b6d9c3" in readme and "BSD 3-Clause" in readme
     assert (IGE / "LICENSE.txt").read_text().startswith("BSD 3-Clause License")
