@@ -197,7 +197,14 @@ def make(
         config = compose([f"task={task}", *args, *overrides], config_dirs)
     else:
         if isinstance(cfg, DictConfig):
-            cfg = validate_config(cfg)
+            files = {}
+            if "hydra" in cfg:  # composed with its hydra node (return_hydra_config=True, or a Hydra job's cfg)
+                from omegaconf import open_dict
+
+                files, cfg = chosen_files(cfg.hydra), cfg.copy()
+                with open_dict(cfg):
+                    del cfg["hydra"]
+            cfg = validate_config(cfg, files)
         if not isinstance(cfg, ValidatedConfig):
             raise ConfigError(f"make(cfg=...) takes a composed config (a DictConfig or compose()'s result), not "
                               f"{type(cfg).__name__}")

@@ -296,12 +296,13 @@ def test_make_positional_call_cfg_and_ignored_arguments(capsys):
     for key in ("graphics_device_id=0", "virtual_screen_capture=True", "force_render=False"):
         assert f"note: make({key}) is ignored here: " in out, out
     assert "make(multi_gpu" not in out  # given its default: nothing to say
-    composed = compose_config(["task=Cartpole", "task.env.episodeLength=50"])
-    env = isaacgym_envs.make(seed=0, task="Cartpole", num_envs=2, sim_device="cpu", rl_device="cpu", cfg=composed)
-    try:
-        assert env.num_envs == 2 and env.max_episode_length == 50
-    finally:
-        env.close()
+    for hydra_node in (False, True):
+        composed = compose_config(["task=Cartpole", "task.env.episodeLength=50"], return_hydra_config=hydra_node)
+        env = isaacgym_envs.make(seed=0, task="Cartpole", num_envs=2, sim_device="cpu", rl_device="cpu", cfg=composed)
+        try:
+            assert env.num_envs == 2 and env.max_episode_length == 50
+        finally:
+            env.close()
 
 
 def test_isaacgymenvs_readme_example_runs_with_only_the_import_changed():
