@@ -139,7 +139,7 @@ def check_cameras(cameras: List[CameraConfig], observations: List[str]) -> None:
 
 # -- domain randomization (isaacgym_envs/randomization.py applies it; README "Domain randomization" documents it)
 DISTRIBUTIONS = ("uniform", "loguniform", "gaussian")
-OPERATIONS = ("scaling", "additive")
+OPERATIONS = ("scaling", "additive", "absolute")
 
 
 @dataclass
@@ -151,7 +151,7 @@ class RandomParamConfig:
     # uniform: U(low, high); loguniform: exp U(log low, log high) (low > 0); gaussian: mean (low + high) / 2,
     # std (high - low) / 4, clipped to [low, high]
     distribution: str = "uniform"
-    operation: str = "scaling"  # scaling: nominal x sample; additive: nominal + sample
+    operation: str = "scaling"  # scaling: nominal x sample; additive: nominal + sample; absolute: the sample
     resample_interval: int = 0  # 0: draw on that world's reset; N > 0: redraw every world every N control steps
     schedule_steps: int = 0  # > 0: widen linearly from the nominal value (zero width) to `range` over N steps
 
@@ -186,6 +186,8 @@ def _default_physics() -> dict[str, RandomParamConfig]:
         "armature": RandomParamConfig(range=[0.8, 1.2]),
         "actuator_gain": RandomParamConfig(range=[0.9, 1.1], distribution="gaussian"),
         "gravity": RandomParamConfig(range=[-0.3, 0.3], operation="additive", resample_interval=500),
+        # off unless enabled: the coefficient of restitution of every contact (its range is the coefficient itself)
+        "restitution": RandomParamConfig(enabled=False, range=[0.0, 0.0], operation="absolute"),
     }
 
 
@@ -206,12 +208,22 @@ class CameraRandomizationConfig:
 
 
 @dataclass
+class TerrainRandomizationConfig:
+    """Ground slopes, one per world, drawn on each world's reset. The slope is a tilt of that world's gravity by the
+    slope angle toward a random downhill direction: the exact physics of an infinite inclined plane. The ground stays
+    the plane z = 0, so heights are measured along the slope's normal, and "up" terms use -gravity."""
+
+    slope_deg: List[float] = field(default_factory=lambda: [0.0, 0.0])  # [low, high] degrees, U(low, high); 0: flat
+
+
+@dataclass
 class RandomizationConfig:
     """Active only when the task's `randomize` is true. Only the physics fields named here are batched per world."""
 
     # Name -> parameter. Named parameters: friction (geom sliding friction), mass (body mass, inertia scaled with
     # it), com (body centre-of-mass offset, m), damping / armature (hinge and slide dofs), actuator_gain (gain and
-    # the matching position-servo bias), gravity (m/s^2, per axis, per world). Any other batchable MuJoCo Warp
+    # the matching position-servo bias), gravity (m/s^2, per axis, per world), restitution (the coefficient of
+    # restitution of contacts, through geom_solref's damping ratio; off by default). Any other batchable MuJoCo Warp
     # Model field (spec starting with '*') may be named directly, randomized element-wise. YAML entries merge into
     # these defaults: switch one off with `task.randomization.physics.<name>.enabled=false`.
     physics: Dict[str, RandomParamConfig] = field(default_factory=_default_physics)
@@ -220,9 +232,14 @@ class RandomizationConfig:
     action_noise_std: float = 0.01  # additive gaussian on the applied actions (after latency), then re-clipped
     action_latency: int = 1  # control steps between the policy's action and its application (0: none)
     camera: CameraRandomizationConfig = field(default_factory=CameraRandomizationConfig)
+    terrain: TerrainRandomizationConfig = field(default_factory=TerrainRandomizationConfig)
 
     def __post_init__(self) -> None:
         key = "task.randomization"
+        slope = self.terrain.slope_deg
+        if len(slope) != 2 or not 0.0 <= slope[0] <= slope[1] < 90.0:
+            raise ConfigError(f"{key}.terrain.slope_deg={slope} is not allowed: it must be [low, high] degrees with "
+                              f"0 <= low <= high < 90")
         for name in ("position", "rotation", "fovy"):
             param = getattr(self.camera, name)
             where = f"{key}.camera.{name}"
@@ -249,6 +266,10 @@ class RandomizationConfig:
             if param.operation not in OPERATIONS:
                 raise ConfigError(f"{where}.operation={param.operation!r} is not allowed; allowed: "
                                   f"{', '.join(OPERATIONS)}")
+            if name == "restitution" and param.enabled and (param.operation != "absolute"
+                                                            or not 0.0 <= low <= high < 1.0):
+                raise ConfigError(f"{where}: range={param.range}, operation={param.operation!r} is not allowed: "
+                                  f"restitution is the coefficient itself, operation: absolute, 0 <= low <= high < 1")
             if name in ("friction", "mass") and param.operation == "scaling" and low <= 0:
                 raise ConfigError(f"{where}.range={param.range} is not allowed: a scaling range for {name} must "
                                   f"have low > 0 ({name} must stay positive)")

@@ -46,10 +46,76 @@ NAMED_PARAMS: dict[str, tuple[str, ...]] = {
     "armature": ("dof_armature",),
     "actuator_gain": ("actuator_gainprm", "actuator_biasprm"),
     "gravity": ("gravity",),
+    "restitution": ("geom_solref",),
 }
 _ADDITIVE_ONLY = ("com", "gravity")  # an offset in metres or m/s^2; scaling a zero nominal would do nothing
 _POSITIVE = ("friction", "mass")  # must stay > 0 everywhere
 _NON_NEGATIVE = ("damping", "armature")  # must stay >= 0 everywhere
+
+
+_BOUNCE_XML = """<mujoco><option timestep="{timestep}"/><worldbody>
+<geom type="plane" size="1 1 0.1" solref="{timeconst} {ratio}" solimp="{solimp}"/>
+<body pos="0 0 {start}"><freejoint/><geom type="sphere" size="0.05" mass="1" solref="{timeconst} {ratio}"
+ solimp="{solimp}"/></body></worldbody></mujoco>"""
+
+
+def _bounce(timestep: float, timeconst: float, solimp: str, ratio: float, drop: float = 0.3) -> float:
+    """sqrt(apex after the first bounce / drop height) of a sphere dropped on a plane: the restitution MuJoCo gives."""
+    model = mujoco.MjModel.from_xml_string(_BOUNCE_XML.format(timestep=timestep, timeconst=timeconst, ratio=ratio,
+                                                              solimp=solimp, start=drop + 0.05))
+    data = mujoco.MjData(model)
+    touched, apex = False, 0.0
+    for _ in range(int(4.0 / timestep)):
+        mujoco.mj_step(model, data)
+        touched |= data.ncon > 0
+        if touched and data.ncon == 0:
+            apex = max(apex, float(data.qpos[2]) - 0.05)
+            if data.qvel[2] < 0:
+                break
+    return math.sqrt(max(apex, 0.0) / drop)
+
+
+def restitution_table(timestep: float, timeconst: float, solimp: tuple[float, ...]) -> tuple[list[float],
+                                                                                                list[float]]:
+    """(restitutions ascending, damping ratios) that MuJoCo's contact gives at this timestep and solref time
+    constant, measured by dropping a sphere (MuJoCo C, ~0.1 s once per task).
+
+    A contact is a damped spring in the constraint's reference acceleration (solref = (timeconst, dampratio)); it
+    leaves the surface once its force would pull, so the bounce is not the textbook exp(-zeta pi / sqrt(1 - zeta^2))
+    and is measured instead. Damping ratios go down from 1 (critical: no bounce) only while the bounce rises and
+    stays below 1: lower ratios make the contact too stiff for the timestep and it gains energy.
+    """
+    solimp_text = " ".join(f"{v:g}" for v in solimp)
+    restitutions, ratios = [0.0], [1.0]
+    for ratio in [1.0 - 0.025 * k for k in range(1, 40)]:
+        e = _bounce(timestep, timeconst, solimp_text, ratio)
+        if e == 0.0:  # still no bounce near critical damping
+            continue
+        if e <= restitutions[-1] or e >= 0.98:
+            break
+        restitutions.append(e)
+        ratios.append(ratio)
+    return restitutions, ratios
+
+
+def interpolate(x: torch.Tensor, xs: torch.Tensor, ys: torch.Tensor) -> torch.Tensor:
+    """Piecewise-linear y(x) through the points (xs ascending, ys), clamped at the ends."""
+    i = torch.searchsorted(xs, x.contiguous()).clamp(1, xs.numel() - 1)
+    x0, x1, y0, y1 = xs[i - 1], xs[i], ys[i - 1], ys[i]
+    t = ((x - x0) / (x1 - x0)).clamp(0.0, 1.0)
+    return y0 + t * (y1 - y0)
+
+
+def slope_gravity(gravity: torch.Tensor, slope: torch.Tensor, azimuth: torch.Tensor) -> torch.Tensor:
+    """(N, 3) gravity of worlds on a slope of `slope` (N,) rad falling toward `azimuth` (N,) rad in the ground plane:
+    the nominal `gravity` (3,) magnitude, tilted from -z by the slope angle toward the downhill direction."""
+    magnitude = torch.linalg.vector_norm(gravity)
+    sin = torch.sin(slope) * magnitude
+    return torch.stack([sin * torch.cos(azimuth), sin * torch.sin(azimuth), -torch.cos(slope) * magnitude], -1)
+
+
+def has_slopes(cfg: RandomizationConfig) -> bool:
+    return cfg.terrain.slope_deg[1] > 0.0
 
 
 def _model_specs() -> dict[str, tuple]:
@@ -68,6 +134,8 @@ def batch_sizes(cfg: TaskConfig, mj_model: mujoco.MjModel, num_worlds: int) -> d
         return {}
     specs = _model_specs()
     sizes: dict[str, int] = {field: num_worlds for field in camera_fields(cfg, mj_model)}
+    if has_slopes(cfg.randomization):
+        sizes["gravity"] = num_worlds
     for name, param in active_physics(cfg.randomization).items():
         if name in NAMED_PARAMS:
             fields = NAMED_PARAMS[name]
@@ -240,6 +308,8 @@ def active_physics(cfg: RandomizationConfig) -> dict[str, RandomParamConfig]:
 
 def _check_named(name: str, param: RandomParamConfig, mj_model: mujoco.MjModel) -> None:
     low = param.range[0]
+    if name == "restitution":
+        return  # its range was checked with the config (a coefficient in [0, 1))
     if name in _ADDITIVE_ONLY and param.operation != "additive":
         raise ConfigError(f"{_key(name)}.operation={param.operation!r} is not allowed: {name} is an offset, "
                           f"use additive")
@@ -251,6 +321,8 @@ def _check_named(name: str, param: RandomParamConfig, mj_model: mujoco.MjModel) 
         return
     if param.operation == "scaling":  # the smallest value the range can produce over the model's elements
         worst = low * (nominal.min() if low >= 0 else nominal.max())
+    elif param.operation == "absolute":
+        worst = low
     else:
         worst = nominal.min() + low
     strict = name in _POSITIVE
@@ -272,8 +344,15 @@ class _Physics:
     drawn: torch.Tensor  # (N, *shape) the last drawn factor (scaling) or offset (additive), for logging
     every_element: bool  # elements is all True: no per-element masking needed
 
+    table: tuple[torch.Tensor, torch.Tensor] | None = None  # restitution: (restitutions, damping ratios)
+
     def value(self, sample: torch.Tensor) -> torch.Tensor:
-        new = self.nominal * sample if self.cfg.operation == "scaling" else self.nominal + sample
+        if self.table is not None:
+            return interpolate(sample, *self.table)
+        if self.cfg.operation == "absolute":
+            new = sample
+        else:
+            new = self.nominal * sample if self.cfg.operation == "scaling" else self.nominal + sample
         return new if self.every_element else torch.where(self.elements, new, self.nominal)
 
     def ratio_to_nominal(self, sample: torch.Tensor, value: torch.Tensor) -> torch.Tensor:
@@ -309,6 +388,17 @@ class Randomizer:
         self.push_since = torch.zeros(n, dtype=torch.long, device=dev)
         self.push_count = torch.zeros((), dtype=torch.long, device=dev)  # pushes started since the last log
 
+        self.slope: torch.Tensor | None = None  # (N,) rad, each world's ground slope (None: flat ground)
+        if has_slopes(self.cfg):
+            self._gravity = sim.model_field("gravity")  # (N, 3) view, batched by `batch_sizes`
+            self._gravity_nominal = self._gravity[0].clone()
+            self.slope = torch.zeros(n, device=dev)
+            self.slope_azimuth = torch.zeros(n, device=dev)  # rad, the downhill direction in the ground plane
+            self._gravity_param = next((p for p in self.physics if p.name == "gravity"), None)
+            if self._gravity_param is not None:  # its offsets add to each world's tilted gravity
+                self._gravity_param.nominal = self._gravity_nominal.expand(n, 3).clone()
+                self._gravity_param.every_element = True
+
         k = self.cfg.action_latency
         self.action_history = torch.zeros(k + 1, n, task.num_actions, device=dev)
         self.obs_std = self._observation_std(task)  # (num_obs,) or None when there is no noise
@@ -318,6 +408,7 @@ class Randomizer:
     # -- construction ------------------------------------------------------------------------------------------------
     def _physics_param(self, name: str, param: RandomParamConfig, sim, m: mujoco.MjModel, n: int,
                        dev: torch.device) -> _Physics:
+        table = None
         if name == "friction":
             target = sim.model_field("geom_friction")[..., 0]
         elif name == "actuator_gain":
@@ -325,6 +416,18 @@ class Randomizer:
             if m.actuator_biasprm[:, 1].any():  # position servos: bias -kp x length scales with the gain kp
                 bias = sim.model_field("actuator_biasprm")[..., 1]
                 self._servo_bias = (bias, bias[0].clone())
+        elif name == "restitution":
+            target = sim.model_field("geom_solref")[..., 1]  # damping ratio (positive: time constant, ratio)
+            if (m.geom_solref <= 0).any():
+                raise ConfigError(f"{_key(name)}: the model sets a direct (negative) geom solref; restitution needs "
+                                  f"solref = (timeconst, dampratio) > 0 on every geom")
+            restitutions, ratios = restitution_table(float(m.opt.timestep), float(m.geom_solref[:, 0].max()),
+                                                     tuple(m.geom_solimp[0]))
+            if param.range[1] > restitutions[-1]:
+                raise ConfigError(f"{_key(name)}.range={param.range} is not allowed: at this timestep "
+                                  f"({m.opt.timestep:.4g} s) MuJoCo's contacts bounce with restitution up to "
+                                  f"{restitutions[-1]:.2f}; more needs a smaller task.sim.dt or more substeps")
+            table = (torch.tensor(restitutions, device=dev), torch.tensor(ratios, device=dev))
         elif name in NAMED_PARAMS:
             target = sim.model_field(NAMED_PARAMS[name][0])
         else:
@@ -342,9 +445,9 @@ class Randomizer:
         if name == "mass":
             inertia = sim.model_field("body_inertia")
             self._mass_inertia = (inertia, inertia[0].clone())
-        identity = 1.0 if param.operation == "scaling" else 0.0
+        identity = {"scaling": 1.0, "additive": 0.0}.get(param.operation, param.range[0])
         drawn = torch.full((n, *nominal.shape), identity, device=dev)
-        return _Physics(name, param, target, nominal, elements, drawn, bool(elements.all()))
+        return _Physics(name, param, target, nominal, elements, drawn, bool(elements.all()), table)
 
     @staticmethod
     def _observation_std(task: VecTask) -> torch.Tensor | None:
@@ -371,7 +474,7 @@ class Randomizer:
         low, high = param.range
         if param.schedule_steps <= 0:
             return low, high
-        identity = 1.0 if param.operation == "scaling" else 0.0
+        identity = {"scaling": 1.0, "additive": 0.0}.get(param.operation, low)
         progress = (self.step_count.float() / param.schedule_steps).clamp(max=1.0)
         return identity + progress * (low - identity), identity + progress * (high - identity)
 
@@ -412,6 +515,8 @@ class Randomizer:
     def reset(self, mask: torch.Tensor) -> None:
         """New episodes in the worlds where `mask` (N,) is True: redraw on-reset parameters, clear pushes and the
         action history (the first `action_latency` applied actions of an episode are zero)."""
+        if self.slope is not None:
+            self._draw_slopes(mask)
         for p in self.physics:
             if p.cfg.resample_interval == 0:
                 self._resample(p, mask)
@@ -420,6 +525,24 @@ class Randomizer:
         self.push_left.masked_fill_(mask, 0)
         self.push_since.masked_fill_(mask, 0)
         self.action_history.masked_fill_(mask.view(1, -1, 1), 0.0)
+
+    def _draw_slopes(self, mask: torch.Tensor) -> None:
+        """New slopes for the worlds where `mask` (N,) is True: gravity tilted by U(slope_deg) toward U(0, 2 pi)."""
+        low, high = (math.radians(v) for v in self.cfg.terrain.slope_deg)
+        n = self.num_envs
+        slope = torch.empty(n, device=self.device).uniform_(low, high, generator=self.generator)
+        azimuth = torch.empty(n, device=self.device).uniform_(0.0, 2 * math.pi, generator=self.generator)
+        torch.where(mask, slope, self.slope, out=self.slope)
+        torch.where(mask, azimuth, self.slope_azimuth, out=self.slope_azimuth)
+        tilted = slope_gravity(self._gravity_nominal, self.slope, self.slope_azimuth)
+        world = mask.unsqueeze(-1)
+        p = self._gravity_param
+        if p is None:
+            torch.where(world, tilted, self._gravity, out=self._gravity)
+            return
+        p.nominal.copy_(torch.where(world, tilted, p.nominal))
+        # Interval-drawn offsets keep theirs; on-reset ones are redrawn next by `reset`.
+        torch.where(world, p.nominal + p.drawn, self._gravity, out=self._gravity)
 
     def pre_step(self, actions: torch.Tensor) -> torch.Tensor:
         """Before the physics: interval resampling and pushes; returns the actions to apply (N, num_actions):
@@ -480,6 +603,9 @@ class Randomizer:
             named.append((p.name, torch.stack([values.mean(), values.min(), values.max()])))
         if self.camera is not None:
             named += self.camera.log_stats()
+        if self.slope is not None:
+            slope_deg = torch.rad2deg(self.slope)
+            named.append(("slope_deg", torch.stack([slope_deg.mean(), slope_deg.min(), slope_deg.max()])))
         scalars: dict[str, float] = {}
         if named:
             table = torch.stack([stat for _, stat in named]).tolist()

@@ -22,7 +22,7 @@ import torch
 from isaacgym_envs import ASSETS_DIR
 from isaacgym_envs.config import EnvConfig, SimConfig, TaskConfig
 from isaacgym_envs.tasks.base.vec_task import VecTask
-from isaacgym_envs.utils.rotations import quat_rotate_inverse
+from isaacgym_envs.utils.rotations import quat_rotate, quat_rotate_inverse
 
 
 def _torso_axes_matrix() -> tuple[torch.Tensor, torch.Tensor]:
@@ -133,7 +133,7 @@ class Ant(VecTask):
         ("yaw", 1),  # rad in [0, 2 pi) (IsaacGym's get_euler_xyz)
         ("roll", 1),  # rad in [0, 2 pi)
         ("angle_to_target", 1),  # rad in (-pi, pi], from the torso's x axis to the target, ground plane
-        ("up_proj", 1),  # world z of the torso's z axis
+        ("up_proj", 1),  # world z of the torso's z axis (on a slope: its component along -gravity)
         ("heading_proj", 1),  # cosine between the torso's x axis and the target direction, ground plane
         ("dof_pos_scaled", 8),  # joint positions mapped from their limits to [-1, 1], `joint_names` order
         ("dof_vel_scaled", 8),  # rad/s x dofVelocityScale
@@ -154,6 +154,9 @@ class Ant(VecTask):
         self._dof_scale = 2.0 / (self.dof_upper - self.dof_lower)
         self._dof_scale_offset = -1.0 - self.dof_lower * self._dof_scale
         self._axes_bias, self._axes_weights = (t.to(dev) for t in _torso_axes_matrix())
+        # Gravity differs per world (slopes, gravity randomization): uprightness is measured against -gravity.
+        self._per_world_gravity = self.sim.model_field("gravity").reshape(-1, 3).shape[0] > 1
+        self._z_axis = torch.tensor([0.0, 0.0, 1.0], device=dev).expand(self.num_envs, 3)
 
     def create_model(self) -> mujoco.MjModel:
         return mujoco.MjModel.from_xml_path(str(ASSETS_DIR / "ant.xml"))
@@ -182,14 +185,19 @@ class Ant(VecTask):
 
     def _heading_and_up(self, axes: torch.Tensor, to_target: torch.Tensor,
                         distance: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
-        """Cosine between the torso's x axis and the target direction in the ground plane (heading_proj), the world
-        z component of the torso's z axis (up_proj), and the signed angle from the torso's x axis to the target in
-        the ground plane, in (-pi, pi] (Isaac Lab's angle_to_target; IsaacGymEnvs' differs: see the module docstring).
+        """Cosine between the torso's x axis and the target direction in the ground plane (heading_proj), the up
+        component of the torso's z axis (up_proj: world z, or -gravity where gravity differs per world, as on a
+        slope), and the signed angle from the torso's x axis to the target in the ground plane, in (-pi, pi] (Isaac
+        Lab's angle_to_target; IsaacGymEnvs' differs: see the module docstring).
         """
         dot_cross = (axes[:, 4:].unflatten(1, (2, 2)) * to_target.unsqueeze(1)).sum(-1)  # (N, 2): h . t, h x t
         heading_proj = dot_cross[:, 0] / distance.clamp(min=1e-6)
         angle_to_target = torch.atan2(dot_cross[:, 1], dot_cross[:, 0])
-        return heading_proj, axes[:, 2], angle_to_target
+        if self._per_world_gravity:
+            up_proj = -(quat_rotate(self.root_quat_w, self._z_axis) * self.gravity_dir_w()).sum(-1)
+        else:
+            up_proj = axes[:, 2]
+        return heading_proj, up_proj, angle_to_target
 
     def observation_terms(self) -> dict[str, torch.Tensor]:
         """The observation's named parts, each (N, size) as in `obs_layout`."""

@@ -143,7 +143,7 @@ class Humanoid(VecTask):
         ("root_quat_w", 4),  # torso orientation, wxyz, body -> world
         ("root_ang_vel_b", 3),  # rad/s, torso frame
         ("root_lin_vel_b", 3),  # m/s, torso frame
-        ("gravity_b", 3),  # unit gravity direction in the torso frame ((0, 0, -1) when upright)
+        ("gravity_b", 3),  # unit gravity direction in the torso frame ((0, 0, -1) when upright, on a slope too)
         ("prev_actions", 21),  # the clipped actions of the last step (0 after a reset)
     )
 
@@ -157,7 +157,6 @@ class Humanoid(VecTask):
         # (21,) N m per unit of actuator force. MuJoCo's `actuator_force` is in actuator space (= ctrl for these
         # unit-gain motors); a hinge transmission applies gear * actuator_force to its joint.
         self.actuator_gear = torch.tensor(self.mj_model.actuator_gear[:, 0], dtype=torch.float32, device=dev)
-        self._gravity_dir_w = torch.tensor([0.0, 0.0, -1.0], device=dev).expand(self.num_envs, 3)
         self._reward_kwargs = dataclasses.asdict(cfg.env.reward)
         # Sum over steps of the mean |vx - target| of standing worlds, and the step count: `tracking/vx_abs_error`.
         self._vx_error_sum = torch.zeros((), device=dev)
@@ -178,7 +177,7 @@ class Humanoid(VecTask):
             "root_quat_w": self.root_quat_w,
             "root_ang_vel_b": self.root_ang_vel_b,
             "root_lin_vel_b": quat_rotate_inverse(self.root_quat_w, self.root_lin_vel_w),
-            "gravity_b": quat_rotate_inverse(self.root_quat_w, self._gravity_dir_w),
+            "gravity_b": quat_rotate_inverse(self.root_quat_w, self.gravity_dir_w()),
             "prev_actions": self.actions,
         }
 

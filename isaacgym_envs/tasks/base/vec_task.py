@@ -478,6 +478,13 @@ class VecTask:
         torch.cat([terms[name] for name, _ in self.obs_layout], dim=-1, out=self.obs_buf)
 
     # -- named views of the state, resolved once by name ------------------------------------------------------------
+    def gravity_dir_w(self) -> torch.Tensor:
+        """(N, 3) unit direction of each world's gravity, world frame: (0, 0, -1) on flat ground, tilted on slopes
+        (`task.randomization.terrain`) and by gravity randomization. "Up" terms (uprightness, projected gravity) use
+        it, so they mean the same on a slope; heights stay along the ground's normal (world z)."""
+        gravity = self.sim.model_field("gravity").reshape(-1, 3)
+        return torch.nn.functional.normalize(gravity, dim=-1).expand(self.num_envs, 3)
+
     def joint_qpos_slice(self, joint_names: list[str]) -> slice:
         """The contiguous qpos columns of 1-DoF joints `joint_names`, in that order."""
         adr = [self.mj_model.jnt_qposadr[self._joint_id(name)] for name in joint_names]
