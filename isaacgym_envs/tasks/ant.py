@@ -155,7 +155,7 @@ class Ant(VecTask):
         self._dof_scale_offset = -1.0 - self.dof_lower * self._dof_scale
         self._axes_bias, self._axes_weights = (t.to(dev) for t in _torso_axes_matrix())
         # Gravity differs per world (slopes, gravity randomization): uprightness is measured against -gravity.
-        self._per_world_gravity = self.sim.model_field("gravity").reshape(-1, 3).shape[0] > 1
+        self._per_world_gravity = self._gravity_w.shape[0] > 1
         self._z_axis = torch.tensor([0.0, 0.0, 1.0], device=dev).expand(self.num_envs, 3)
 
     def create_model(self) -> mujoco.MjModel:

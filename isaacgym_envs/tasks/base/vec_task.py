@@ -164,6 +164,7 @@ class VecTask:
                 self.cameras.render = torch.compiler.disable(self.cameras.render)
         # Domain randomization (`task.randomize`): None when off, so the plain step does no extra work.
         self.randomizer = randomization.Randomizer(self) if cfg.randomize else None
+        self._gravity_w = self.sim.model_field("gravity").reshape(-1, 3)  # (1 or N, 3) m/s^2 view, see gravity_dir_w
 
         self.state_observation_space = gymnasium.spaces.Box(-np.inf, np.inf, (self.num_obs,), np.float32)
         self.observation_space = self._observation_space()
@@ -482,8 +483,7 @@ class VecTask:
         """(N, 3) unit direction of each world's gravity, world frame: (0, 0, -1) on flat ground, tilted on slopes
         (`task.randomization.terrain`) and by gravity randomization. "Up" terms (uprightness, projected gravity) use
         it, so they mean the same on a slope; heights stay along the ground's normal (world z)."""
-        gravity = self.sim.model_field("gravity").reshape(-1, 3)
-        return torch.nn.functional.normalize(gravity, dim=-1).expand(self.num_envs, 3)
+        return torch.nn.functional.normalize(self._gravity_w, dim=-1).expand(self.num_envs, 3)
 
     def joint_qpos_slice(self, joint_names: list[str]) -> slice:
         """The contiguous qpos columns of 1-DoF joints `joint_names`, in that order."""
