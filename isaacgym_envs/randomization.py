@@ -82,8 +82,8 @@ def restitution_table(timestep: float, timeconst: float, solimp: tuple[float, ..
 
     A contact is a damped spring in the constraint's reference acceleration (solref = (timeconst, dampratio)); it
     leaves the surface once its force would pull, so the bounce is not the textbook exp(-zeta pi / sqrt(1 - zeta^2))
-    and is measured instead. Damping ratios go down from 1 (critical: no bounce) only while the bounce rises and
-    stays below 1: lower ratios make the contact too stiff for the timestep and it gains energy.
+    and is measured instead. Damping ratios go down from 1 (critical: no bounce) only while the bounce rises
+    smoothly and stays below 1: lower ratios make the contact too stiff for the timestep and it gains energy.
     """
     solimp_text = " ".join(f"{v:g}" for v in solimp)
     restitutions, ratios = [0.0], [1.0]
@@ -91,8 +91,9 @@ def restitution_table(timestep: float, timeconst: float, solimp: tuple[float, ..
         e = _bounce(timestep, timeconst, solimp_text, ratio)
         if e == 0.0:  # still no bounce near critical damping
             continue
-        if e <= restitutions[-1] or e >= 0.98:
-            break
+        rise = e - restitutions[-1]
+        if rise <= 0.0 or e >= 0.98 or (len(restitutions) > 3 and rise > 3.0 * (restitutions[-1] - restitutions[-2])):
+            break  # no longer smooth: the contact starts to gain energy
         restitutions.append(e)
         ratios.append(ratio)
     return restitutions, ratios
