@@ -44,6 +44,7 @@ randomization:                  # schema: isaacgym_envs/config.py RandomizationC
     armature: {enabled: true, range: [0.8, 1.2], distribution: uniform, operation: scaling}
     actuator_gain: {enabled: true, range: [0.9, 1.1], distribution: gaussian, operation: scaling}
     gravity: {enabled: true, range: [-0.3, 0.3], distribution: uniform, operation: additive, resample_interval: 500}  # m/s^2
+    restitution: {enabled: false, range: [0.0, 0.0], distribution: uniform, operation: absolute}  # the coefficient itself
   push:                         # a horizontal force on `body` every `interval` control steps for `duration` steps
     enabled: true
     body: torso                 # override
@@ -56,3 +57,5 @@ randomization:                  # schema: isaacgym_envs/config.py RandomizationC
     ranges: []                  # [[start, stop, std], ...] column ranges
   action_noise_std: 0.01
   action_latency: 1             # control steps
+  terrain:                      # ground slopes: gravity tilted per world, drawn on reset (docs/randomization.md)
+    slope_deg: [0.0, 0.0]       # [low, high] degrees; [0, 0]: flat
