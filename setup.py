@@ -30,8 +30,9 @@ setup(
     ],
     extras_require={
         "test": ["pytest>=8", "pytest-timeout", "ruff"],
-        # Other RL libraries (docs/rl-libraries.md): `train=<Task>RslRl`, `train=<Task>Skrl`
-        "rsl_rl": ["rsl-rl-lib>=6.1,<7"],  # its VecEnv with TensorDict observations and MLPModel (6.x API)
+        # Other RL libraries (docs/rl-libraries.md; extra names without `_` or `-`: pip < 23.3 does not normalise
+        # `.[rsl_rl]` to the metadata's `rsl-rl`): `train=<Task>RslRl`, `train=<Task>Skrl`
+        "rslrl": ["rsl-rl-lib>=6.1,<7"],  # its VecEnv with TensorDict observations and MLPModel (6.x API)
         "skrl": ["skrl>=2.1,<3"],  # skrl 2's Isaac Lab wrapper and Runner
         "sweep": [  # README "Sweeps": scale-out and search for `train.py -m`
             "hydra-ray-launcher>=1.2.2",  # hydra/launcher=ray_per_gpu (brings ray[default]<3)

@@ -1,14 +1,16 @@
 """RL libraries side by side on one task: mean episode reward after a fixed training wall time, and env steps/s.
 
     python -m benchmarks libraries task=Ant num_envs=4096 budget_s=120 [libraries=rl_games_ppo,rl_games_sac,rsl_rl]
-        [sac_num_envs=...] [device=auto] [out=benchmarks/results]
+        [sac_num_envs=...] [device=auto] [runs_dir=runs] [out=benchmarks/results]
 
 Each library is one `train.py` run (a fresh process) with `train=<Task><suffix>` (LIBRARIES). The run's
 metrics.jsonl (one row per epoch / iteration, appended as it trains, with the training time since the first step)
 is read as it grows, and the process is stopped once a row passes `budget_s`. Reported per library: the mean episode
 reward of the first row at or past the budget, frames / time of that row (env steps/s, learning included), the
 start-up time (process start to first row: imports, model build, kernel compilation) and the whole curve. Writes
-<out>/<task>_<card>_rl_libraries.json.
+<out>/<task>_<card>_rl_libraries.json. The runs and their logs go to `runs_dir` (bench_libraries_<task>_<library>).
+A library that is not installed stops the benchmark before any run, with train.py's one line; a run that ends
+without a metrics row is reported with the last line of its log, and the benchmark exits 1.
 """
 
 from __future__ import annotations
@@ -80,7 +82,9 @@ def run_library(library: str, task: str, num_envs: int, budget_s: float, device:
     result = {"library": library, "train": f"{task}{LIBRARIES[library]}", "num_envs": num_envs,
               "command": " ".join(command[1:]), "log": str(run_dir.with_suffix(".log"))}
     if not rows:
-        return {**result, "error": f"no metrics row (exit code {proc.returncode}); see the log"}
+        lines = run_dir.with_suffix(".log").read_text(errors="replace").strip().splitlines()
+        why = f": {lines[-1]}" if lines else ""
+        return {**result, "error": f"no metrics row (exit code {proc.returncode}){why}"}
     at_budget = next((row for row in rows if row["time"] >= budget_s), rows[-1])
     return {
         **result,
@@ -99,18 +103,33 @@ def run_library(library: str, task: str, num_envs: int, budget_s: float, device:
 
 DEFAULTS = {"task": "Ant", "num_envs": "4096", "sac_num_envs": "", "budget_s": "120",
             "libraries": "rl_games_ppo,rl_games_sac,rsl_rl", "device": "auto", "startup_limit_s": "600",
-            "out": str(RESULTS)}
+            "runs_dir": str(ROOT / "runs"), "out": str(RESULTS)}
+NEEDS = {"rsl_rl": "rsl_rl", "skrl": "skrl"}  # benchmark name -> train.library that must be installed
+
+
+def require_libraries(libraries: list[str]) -> None:
+    """Stop with train.py's own one line (naming the pip command) if a library to run is not installed."""
+    from isaacgym_envs.rl.libraries import require
+    from isaacgym_envs.utils.errors import ConfigError
+
+    for library in libraries:
+        if library in NEEDS:
+            try:
+                require(NEEDS[library])
+            except ConfigError as error:
+                sys.exit(f"error: {error}")
 
 
 def main(argv: list[str]) -> None:
     args = parse_args(argv, DEFAULTS)
     libraries = args["libraries"].split(",")
     check_choices("libraries", libraries, LIBRARIES)
+    require_libraries(libraries)
     task, device, budget_s = args["task"], args["device"], float(args["budget_s"])
     rows = []
     for library in libraries:
         num_envs = int(args["sac_num_envs"] or args["num_envs"]) if library == "rl_games_sac" else int(args["num_envs"])
-        run_dir = ROOT / "runs" / f"bench_libraries_{task}_{library}"
+        run_dir = Path(args["runs_dir"]).resolve() / f"bench_libraries_{task}_{library}"
         run_dir.parent.mkdir(parents=True, exist_ok=True)
         row = run_library(library, task, num_envs, budget_s, device, run_dir, float(args["startup_limit_s"]))
         rows.append(row)
@@ -127,4 +146,6 @@ def main(argv: list[str]) -> None:
         print(f"{r['library']:<14} {r['num_envs']:>6} {reward:>9} {r['env_steps_per_s']:>12.0f} {r['epochs']:>7} "
               f"{r['startup_s'] or float('nan'):>10.1f}")
     write_result({"task": task, **meta, "budget_s": budget_s, "rows": rows}, args["out"], "_rl_libraries")
+    if any("error" in r for r in rows):
+        sys.exit(1)
 

@@ -465,6 +465,8 @@ def check_train_config(train: DictConfig, task_name: str) -> None:
                 hint = difflib.get_close_matches(str(key), allowed, n=1)
                 suggestion = f" Did you mean '{hint[0]}'?" if hint else ""
                 raise ConfigError(f"Unknown config key '{prefix}.{key}' ({source}).{suggestion}")
+    if not sac:
+        check_rl_games_values(OmegaConf.to_container(params.config, resolve=True), source)
 
 
 def map_seq_len(config: dict) -> None:
@@ -517,3 +519,96 @@ def validate_config(cfg: DictConfig) -> ValidatedConfig:
         task_values["randomize"] = top.randomize
     task = merge_into_schema(cls.config_class, task_values, "task", f"cfg/task/{task_name}.yaml")
     return ValidatedConfig(top=top, task=task, train=train, task_class=cls, resolved=resolved)
+
+
+# -- value types of the train config: rl_games (and SAC, rsl_rl, skrl) read these values without checking them, so a
+# `learning_rate=fast` would fail as a traceback after the simulator loaded. Checked with the keys, before any work.
+NUMBER = float  # an int or a float (never a bool)
+RL_GAMES_CONFIG_TYPES: dict[str, Any] = {
+    **dict.fromkeys("""adv_rms_momentum bounds_loss_coef critic_coef e_clip entropy_coef gamma grad_norm kl_threshold
+        learning_rate score_to_win tau weight_decay""".split(), NUMBER),
+    **dict.fromkeys("""bptt_length epochs_between_resets games_to_track horizon_length max_epochs max_frames mini_epochs
+        minibatch_size_per_env num_actors num_minibatches save_best_after save_frequency seq_length seq_len""".split(),
+                    int),
+    **dict.fromkeys("""clip_actions clip_value freeze_critic mixed_precision multi_gpu normalize_advantage
+        normalize_input normalize_rms_advantage normalize_value ppo print_stats schedule_entropy sync_free_rollout
+        fused_adam torch_compile truncate_grads use_diagnostics use_smooth_clamp value_bootstrap
+        zero_rnn_on_done""".split(), bool),
+    **dict.fromkeys("name env_name device device_name train_dir full_experiment_name".split(), str),
+    **dict.fromkeys("reward_shaper env_config player central_value_config".split(), dict),
+    "minibatch_size": (int, "auto"),  # ours: auto = num_envs * horizon_length / num_minibatches
+    "lr_schedule": (None, "adaptive", "linear", "constant"),  # rl_games: anything else is a constant rate
+    "schedule_type": ("legacy", "standard"),
+    "bound_loss_type": ("bound", "regularisation"),
+}
+# Keys whose value must be > 0 (rl_games divides by them, or a zero never trains); and ranges.
+RL_GAMES_POSITIVE_KEYS = ("learning_rate", "horizon_length", "mini_epochs", "num_minibatches", "minibatch_size",
+                          "e_clip", "max_epochs", "games_to_track")
+RL_GAMES_UNIT_INTERVAL_KEYS = ("gamma", "tau")  # in [0, 1]
+
+_TYPE_WORDS = {NUMBER: "a number", int: "an integer", bool: "true or false", str: "a string",
+               dict: "a mapping (key: value)", list: "a list"}
+
+
+def type_problem(value: Any, expected: Any) -> str | None:
+    """What `value` should be instead ('a number', 'an integer', ...), or None if it is a value of type `expected`.
+
+    `expected`: NUMBER (int or float), int, bool, str, dict, list, or a tuple of allowed types and literal values
+    (None among them allows null). bool is never a number, and a number is never a bool.
+    """
+    choices = expected if isinstance(expected, tuple) else (expected,)
+    for choice in choices:
+        if isinstance(choice, type):
+            if choice is bool and isinstance(value, bool):
+                return None
+            if choice in (NUMBER, int) and isinstance(value, bool):
+                continue
+            if isinstance(value, (int, float) if choice is NUMBER else choice):
+                return None
+            if choice in (dict, list) and value is None:  # an empty YAML section
+                return None
+        elif value == choice and type(value) is type(choice):
+            return None
+    words = [_TYPE_WORDS.get(c, getattr(c, "__name__", str(c))) if isinstance(c, type) else
+             ("null" if c is None else repr(c)) for c in choices]
+    return " or ".join(words)
+
+
+def check_value_types(values: dict, types: dict[str, Any], prefix: str, source: str) -> None:
+    """One line for the first value of `values` whose type is not its entry in `types` (keys not in it: unchecked)."""
+    for key, value in values.items():
+        if key in types:
+            wanted = type_problem(value, types[key])
+            if wanted is not None:
+                raise ConfigError(f"{prefix}.{key}={value!r} is not allowed: it must be {wanted} ({source})")
+
+
+def check_rl_games_values(config: dict, source: str) -> None:
+    """Types and ranges of the `train.params.config` values rl_games' PPO reads (its a2c_common.py, 1.6.5)."""
+    prefix = "train.params.config"
+    check_value_types(config, RL_GAMES_CONFIG_TYPES, prefix, source)
+    for key in RL_GAMES_POSITIVE_KEYS:
+        value = config.get(key)
+        if isinstance(value, (int, float)) and value <= 0 and not (key == "max_epochs" and value == -1):
+            raise ConfigError(f"{prefix}.{key}={value} is not allowed: it must be > 0 ({source})")
+    for key in RL_GAMES_UNIT_INTERVAL_KEYS:
+        value = config.get(key)
+        if isinstance(value, (int, float)) and not 0 <= value <= 1:
+            raise ConfigError(f"{prefix}.{key}={value} is not allowed: it must be in [0, 1] ({source})")
+
+
+_ANNOTATION_TYPES = {"float": NUMBER, "int": int, "bool": bool, "str": str, "dict": dict, "list": list, "tuple": list,
+                     "None": None}
+
+
+def annotation_type(annotation: Any) -> Any:
+    """The `type_problem` spec of a simple annotation ('float', 'dict | None', int, ...), for libraries whose
+    signatures or config dataclasses carry the types (rsl_rl, skrl); None for anything else (left unchecked)."""
+    text = annotation if isinstance(annotation, str) else getattr(annotation, "__name__", str(annotation))
+    parts = []
+    for part in text.replace("Optional[", "None | ").replace("]", "").split("|"):
+        name = part.strip().split("[", 1)[0]
+        if name not in _ANNOTATION_TYPES:
+            return None
+        parts.append(_ANNOTATION_TYPES[name])
+    return tuple(parts) if len(parts) > 1 else parts[0]

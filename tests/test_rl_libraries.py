@@ -124,16 +124,28 @@ def test_missing_library_names_the_pip_command(monkeypatch):
     monkeypatch.setitem(sys.modules, "rsl_rl", None)  # import rsl_rl now raises ImportError
     with pytest.raises(ConfigError) as info:
         libraries.require("rsl_rl")
-    assert str(info.value) == "train.library=rsl_rl needs the rsl_rl package: pip install -e '.[rsl_rl]'"
+    assert str(info.value) == "train.library=rsl_rl needs the rsl_rl package: pip install -e '.[rslrl]'"
+
+
+def test_library_benchmark_without_the_library_stops_before_any_run(monkeypatch, tmp_path):
+    from benchmarks import libraries as bench
+
+    monkeypatch.setitem(sys.modules, "rsl_rl", None)
+    with pytest.raises(SystemExit) as info:
+        bench.main(["task=Cartpole", "libraries=rsl_rl", f"runs_dir={tmp_path / 'runs'}", f"out={tmp_path}"])
+    assert info.value.code == "error: train.library=rsl_rl needs the rsl_rl package: pip install -e '.[rslrl]'"
+    assert list(tmp_path.iterdir()) == []  # no runs/ dir, no log, no JSON
 
 
 def test_library_benchmark_stops_at_the_budget_and_writes_json(tmp_path):
     env = dict(os.environ, OMP_NUM_THREADS="1")
     proc = subprocess.run([sys.executable, "-m", "benchmarks", "libraries", "task=Cartpole", "num_envs=16",
-                           "budget_s=1", "libraries=rsl_rl", "device=cpu", f"out={tmp_path}"], cwd=ROOT, env=env,
+                           "budget_s=1", "libraries=rsl_rl", "device=cpu", f"runs_dir={tmp_path / 'runs'}",
+                           f"out={tmp_path}"], cwd=ROOT, env=env,
                           capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-3000:]
     (path,) = tmp_path.glob("Cartpole_*_rl_libraries.json")
     (row,) = json.loads(path.read_text())["rows"]
     assert row["library"] == "rsl_rl" and row["reached_budget"] and row["train_time_s"] >= 1
     assert row["env_steps_per_s"] > 0 and row["frames"] == row["epochs"] * 16 * 16 and row["curve"]
+    assert (tmp_path / "runs" / "bench_libraries_Cartpole_rsl_rl.log").is_file()  # in runs_dir, not the checkout's

@@ -23,8 +23,8 @@ from isaacgym_envs.config import ValidatedConfig
 from isaacgym_envs.tasks.base.vec_task import VecTask
 from isaacgym_envs.utils.errors import ConfigError
 
-# train.library -> (our module, the optional extra that installs the library)
-LIBRARIES = {"rsl_rl": ("isaacgym_envs.rl.rslrl", "rsl_rl"), "skrl": ("isaacgym_envs.rl.skrl_runner", "skrl")}
+# train.library -> (our module, the optional extra that installs the library: setup.py names it without `_`)
+LIBRARIES = {"rsl_rl": ("isaacgym_envs.rl.rslrl", "rslrl"), "skrl": ("isaacgym_envs.rl.skrl_runner", "skrl")}
 TRAIN_KEYS = ("library", "runner")
 
 

@@ -1,4 +1,4 @@
-"""rsl_rl (`pip install -e '.[rsl_rl]'`, rsl-rl-lib 5-6): its `VecEnv` over a VecTask, and its own `OnPolicyRunner`.
+"""rsl_rl (`pip install -e '.[rslrl]'`, rsl-rl-lib 5-6): its `VecEnv` over a VecTask, and its own `OnPolicyRunner`.
 
 `python train.py task=Cartpole train=CartpoleRslRl` trains with rsl_rl's PPO; `test=True checkpoint=<run>/model_N.pt`
 plays the deterministic policy back. Checkpoints are rsl_rl's own format (`model_<iteration>.pt`: actor/critic/optimizer
@@ -19,6 +19,7 @@ from rsl_rl.runners import OnPolicyRunner
 from rsl_rl.utils import resolve_callable
 from tensordict import TensorDict
 
+from isaacgym_envs.config import annotation_type, check_value_types
 from isaacgym_envs.rl.checkpoints import check_checkpoint_matches
 from isaacgym_envs.rl.libraries import EpisodeLog, load_checkpoint_state
 from isaacgym_envs.rl.playback import PlaybackResult, play_policy
@@ -115,6 +116,11 @@ def _check_kwargs(section: dict, where: str, source: str, skip: int) -> None:
                               f"{', '.join(n for n in names if n not in ('device', 'multi_gpu_cfg'))}")
         if key == "distribution_cfg" and value is not None:
             _check_kwargs(value, f"{where}.{key}", source, skip=1)
+    annotations = {name: annotation_type(p.annotation) for name, p in inspect.signature(cls.__init__).parameters.items()
+                   if p.annotation is not inspect.Parameter.empty}
+    check_value_types({k: v for k, v in section.items() if k != "class_name"},
+                      {name: spec for name, spec in annotations.items() if spec is not None}, f"train.runner.{where}",
+                      source)
 
 
 def check_runner_config(runner: dict, source: str) -> None:

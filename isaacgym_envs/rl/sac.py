@@ -26,6 +26,7 @@ import numpy as np
 from rl_games.algos_torch import sac_agent, torch_ext
 from rl_games.common.a2c_common import print_statistics
 
+from isaacgym_envs.config import NUMBER, check_value_types
 from isaacgym_envs.rl.checkpoints import atomic_torch_save
 from isaacgym_envs.utils.errors import ConfigError
 
@@ -42,6 +43,18 @@ SAC_CONFIG_KEYS = frozenset(
 )
 SAC_REQUIRED_KEYS = ("actor_lr", "critic_lr", "alpha_lr", "batch_size", "init_alpha", "learnable_temperature",
                      "replay_buffer_size", "reward_shaper")
+SAC_CONFIG_TYPES = {  # what rl_games' SAC agent does with each value (its sac_agent.py)
+    **dict.fromkeys("""actor_lr alpha_lr critic_grad_clip critic_lr critic_tau gamma init_alpha score_to_win
+        target_entropy_coef""".split(), NUMBER),
+    **dict.fromkeys("""batch_size games_to_track max_epochs max_frames num_actors num_steps_per_episode
+        num_updates_per_step num_warmup_frames num_warmup_steps policy_frequency replay_buffer_size save_best_after
+        save_frequency""".split(), int),
+    **dict.fromkeys("""learnable_temperature mixed_precision multi_gpu normalize_input print_stats torch_compile
+        value_bootstrap""".split(), bool),
+    **dict.fromkeys("actor_betas alphas_betas critic_betas".split(), list),
+    **dict.fromkeys("reward_shaper env_config player".split(), dict),
+    **dict.fromkeys("name env_name device device_name train_dir full_experiment_name".split(), str),
+}
 SAC_POSITIVE_KEYS = ("actor_lr", "critic_lr", "alpha_lr", "batch_size", "init_alpha", "replay_buffer_size",
                      "num_steps_per_episode", "num_updates_per_step", "policy_frequency")
 
@@ -56,6 +69,7 @@ def check_sac_config(config: dict, source: str) -> None:
     for key in SAC_REQUIRED_KEYS:
         if key not in config:
             raise ConfigError(f"train.params.config.{key} is missing ({source}); rl_games' SAC needs it")
+    check_value_types(config, SAC_CONFIG_TYPES, "train.params.config", source)
     for key in SAC_POSITIVE_KEYS:
         value = config.get(key)
         if value is not None and (isinstance(value, bool) or not isinstance(value, (int, float)) or value <= 0):

@@ -20,6 +20,7 @@ import torch
 from skrl.envs.wrappers.torch import wrap_env
 from skrl.utils.runner.torch import Runner
 
+from isaacgym_envs.config import annotation_type, check_value_types
 from isaacgym_envs.rl.checkpoints import check_checkpoint_matches
 from isaacgym_envs.rl.libraries import EpisodeLog, load_checkpoint_state
 from isaacgym_envs.rl.playback import PlaybackResult, play_policy
@@ -122,6 +123,9 @@ def check_runner_config(runner: dict, source: str) -> None:
             if name not in allowed:
                 raise ConfigError(f"Unknown config key 'train.runner.{key}.{name}' ({source}); allowed: "
                                   f"{', '.join(sorted(allowed))}")
+        types = {f.name: annotation_type(f.type) for f in dataclasses.fields(schema)}
+        check_value_types(section, {name: spec for name, spec in types.items() if spec is not None},
+                          f"train.runner.{key}", source)
 
 
 def _runner(task: VecTask, runner_cfg: dict, *, run_dir: str, seed: int, timesteps: int,
