@@ -37,7 +37,19 @@ def preflight(argv: list[str]) -> tuple[ValidatedConfig, str] | None:
             return None
         else:
             overrides.append(arg)
-    return compose_with_run_dir(overrides, config_dirs)
+    config, run_dir = compose_with_run_dir(overrides, config_dirs)
+    check_checkpoint_fits(config)
+    return config, run_dir
+
+
+def check_checkpoint_fits(config: ValidatedConfig) -> None:
+    """A checkpoint made for another task or observation/action size: one line before the simulator loads."""
+    if config.top.checkpoint in ("", "auto"):
+        return
+    from isaacgym_envs.rl.checkpoints import expected_num_obs, preflight_checkpoint  # torch: loaded by now
+
+    preflight_checkpoint(config.top.checkpoint, config.task.name, expected_num_obs(config.task_class, config.task),
+                         config.task.env.numActions)
 
 
 def play_back(config: ValidatedConfig, run_dir: str) -> int:

@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from isaacgym_envs.config import TopLevelConfig, ValidatedConfig, pick_seed, validate_config
-from isaacgym_envs.utils.errors import ConfigError
+from isaacgym_envs.utils.errors import ConfigError, did_you_mean
 
 if TYPE_CHECKING:
     from omegaconf import DictConfig
@@ -42,10 +42,11 @@ def compose_config(overrides: Sequence[str] = (), config_dirs: Sequence[str | Pa
     from hydra import initialize_config_dir
     from hydra.errors import HydraException, MissingConfigException
 
+    given = list(overrides)
     overrides = [*overrides, *search_path_override(config_dirs)]
     try:
         with initialize_config_dir(config_dir=str(CONFIG_DIR), version_base="1.3"):
-            return hydra_compose(config_name="config", overrides=overrides, return_hydra_config=return_hydra_config)
+            cfg = hydra_compose(config_name="config", overrides=overrides, return_hydra_config=return_hydra_config)
     except MissingConfigException as error:
         raise _missing_config_error(error) from None
     except HydraException as error:
@@ -53,15 +54,42 @@ def compose_config(overrides: Sequence[str] = (), config_dirs: Sequence[str | Pa
         if missing:
             raise _unknown_key_error(missing.group(1), overrides) from None
         raise ConfigError(str(error).strip().splitlines()[0]) from None
+    check_task_override_types(cfg, given, config_dirs)
+    return cfg
+
+
+def check_task_override_types(cfg: DictConfig, overrides: Sequence[str], config_dirs: Sequence[str | Path]) -> None:
+    """A `task.KEY=VALUE` override whose value is not of the kind the task's YAML gives there (a number, true/false,
+    a list, a mapping) fails here with one line, before the task module (torch, the simulator) is imported; the
+    task's schema checks the exact type and range afterwards."""
+    from omegaconf import DictConfig, ListConfig, OmegaConf
+
+    from isaacgym_envs.config import task_value_problem
+
+    keys = [o.split("=", 1)[0].lstrip("+") for o in overrides
+            if "=" in o and o.startswith(("task.", "++task.")) and not o.startswith("~")]
+    if not keys:
+        return
+    defaults = compose_config([o for o in overrides if o.split("=", 1)[0].lstrip("+") not in keys], config_dirs)
+    for key in keys:
+        yaml_value = OmegaConf.select(defaults, key, default=None, throw_on_resolution_failure=False)
+        value = OmegaConf.select(cfg, key, default=None, throw_on_resolution_failure=False)
+        if isinstance(value, DictConfig | ListConfig):
+            value = OmegaConf.to_container(value)
+        if isinstance(yaml_value, DictConfig | ListConfig):
+            yaml_value = OmegaConf.to_container(yaml_value)
+        task_value_problem(key, value, yaml_value, f"cfg/task/{cfg.task.name}.yaml")
 
 
 def _missing_config_error(error: Exception) -> ConfigError:
     found = re.search(r"Could not find '([^'/]+)/([^']+)'", str(error))
     options = sorted(getattr(error, "options", None) or [])
     if found and found.group(1) == "task":
-        return ConfigError(f"Unknown task '{found.group(2)}'. Available: {', '.join(options)}")
+        hint = did_you_mean(found.group(2), options)
+        return ConfigError(f"Unknown task '{found.group(2)}'.{hint} Available: {', '.join(options)}")
     if found:
-        return ConfigError(f"Unknown {found.group(1)} config '{found.group(2)}'. Available: {', '.join(options)}")
+        hint = did_you_mean(found.group(2), options)
+        return ConfigError(f"Unknown {found.group(1)} config '{found.group(2)}'.{hint} Available: {', '.join(options)}")
     return ConfigError(str(error).strip().splitlines()[0])
 
 
@@ -114,12 +142,18 @@ def compose(overrides: Sequence[str] = (), config_dirs: Sequence[str | Path] = (
 def compose_with_run_dir(overrides: Sequence[str] = (),
                          config_dirs: Sequence[str | Path] = ()) -> tuple[ValidatedConfig, str]:
     """`compose`, and the run dir that Hydra would give this command line (`hydra.run.dir`, its time taken now)."""
-    from omegaconf import open_dict
+    from omegaconf import OmegaConf, open_dict
+
+    from isaacgym_envs.run_dirs import check_checkpoint_path, check_checkpoint_task
 
     cfg = compose_config(overrides, config_dirs, return_hydra_config=True)
     run_dir = str(cfg.hydra.run.dir)
     with open_dict(cfg):
         del cfg["hydra"]
+    checkpoint = cfg.get("checkpoint")
+    if isinstance(checkpoint, str) and checkpoint not in ("", "auto"):
+        check_checkpoint_path(checkpoint)  # a missing file: one line before the task module (torch) loads
+        check_checkpoint_task(checkpoint, str(cfg.task.name), OmegaConf.select(cfg, "task.env.numActions"))
     return validate_config(cfg), run_dir
 
 

@@ -612,3 +612,20 @@ def annotation_type(annotation: Any) -> Any:
             return None
         parts.append(_ANNOTATION_TYPES[name])
     return tuple(parts) if len(parts) > 1 else parts[0]
+
+
+def task_value_problem(key: str, value: Any, yaml_value: Any, source: str) -> None:
+    """One line if a command-line `task.KEY=value` is not of the kind of the task YAML's value there (a number stays
+    a number, true/false stays a bool, a list a list, a mapping a mapping); strings and nulls in the YAML are left to
+    the task's schema, which checks every value again once the task module is imported."""
+    if isinstance(yaml_value, bool):
+        spec: Any = bool
+    elif isinstance(yaml_value, (int, float)):
+        spec = NUMBER
+    elif isinstance(yaml_value, (list, dict)):
+        spec = type(yaml_value)
+    else:
+        return
+    wanted = type_problem(value, spec)
+    if wanted is not None and not (spec in (list, dict) and value is None):
+        raise ConfigError(f"{key}={value!r} is not allowed: it must be {wanted}, as in {source} ({yaml_value!r})")

@@ -79,3 +79,38 @@ def install_cpu_loading() -> None:
     from rl_games.algos_torch import torch_ext
 
     torch_ext.safe_load = load_to_cpu
+
+
+def expected_num_obs(task_class: type, task_cfg: Any) -> int | None:
+    """The observation size a task of `task_class` with config `task_cfg` will have, from the class alone (no
+    simulator): its `obs_layout` sizes, or ShadowHand's `observationType`; None where only the built task knows
+    (image observations, a task that sets its layout at run time)."""
+    env = getattr(task_cfg, "env", None)
+    if list(getattr(env, "observations", ["state"])) != ["state"]:
+        return None
+    observation_type = getattr(env, "observationType", None)
+    if observation_type is not None:
+        import importlib
+
+        size = getattr(importlib.import_module(task_class.__module__), "observation_size", None)
+        return size(observation_type) if callable(size) else None
+    return getattr(task_class, "num_obs", None) if "obs_layout" in vars(task_class) else None
+
+
+def preflight_checkpoint(path: str, task_name: str, num_obs: int | None, num_actions: int | None) -> None:
+    """Before the simulator loads: one line if `checkpoint=path` is missing, unreadable, or was made for another task
+    or another observation/action size (the task identity every library's checkpoint here records: rl_games'
+    and SAC's `task_info`, skrl's `task_info` module, rsl_rl's `infos`). `num_obs` None: not checked here (the
+    built task checks it again)."""
+    check_checkpoint_path(path)
+    try:
+        state = torch.load(path, map_location="cpu", weights_only=False)
+    except Exception as error:  # truncated or foreign file: torch raises many kinds
+        raise ConfigError(f"checkpoint={path!r} is not a readable checkpoint ({type(error).__name__})") from None
+    if not isinstance(state, dict):
+        raise ConfigError(f"checkpoint={path!r} is not a checkpoint of this project (no task identity)")
+    info = state.get("task_info") or state.get("infos")
+    if not isinstance(info, dict) or "name" not in info:
+        return  # a checkpoint made elsewhere: the library's own load reports what does not fit
+    check_checkpoint_matches(path, info, task_name, info.get("num_obs") if num_obs is None else num_obs,
+                             info.get("num_actions") if num_actions is None else num_actions)

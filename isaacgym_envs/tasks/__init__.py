@@ -10,7 +10,7 @@ import importlib
 import os
 import sys
 
-from isaacgym_envs.utils.errors import ConfigError
+from isaacgym_envs.utils.errors import ConfigError, did_you_mean
 
 TASKS: dict[str, str] = {
     "Ant": "isaacgym_envs.tasks.ant:Ant",
@@ -28,7 +28,8 @@ def task_class(name: str, class_path: str | None = None) -> type:
     """
     if class_path is None:
         if name not in TASKS:
-            raise ConfigError(f"Unknown task '{name}'. Available: {', '.join(sorted(TASKS))}")
+            hint = did_you_mean(name, TASKS)
+            raise ConfigError(f"Unknown task '{name}'.{hint} Available: {', '.join(sorted(TASKS))}")
         class_path = TASKS[name]
     return load_class(class_path, f"task.class={class_path!r} (cfg/task/{name}.yaml)")
 
