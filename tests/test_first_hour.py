@@ -1,0 +1,227 @@
+"""A newcomer's first hour, round 2 (issue #29): the README's install works with an old pip and CI runs the README's
+own commands; bad train/task values, bad checkpoints and miscased names are one line (exit 2, no run dir) before
+the simulator loads; a run with no best checkpoint yet says so."""
+
+from __future__ import annotations
+
+import ast
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import torch
+
+from conftest import ROOT
+
+sys.path.insert(0, str(ROOT / ".ci"))
+from readme_commands import fresh_machine_commands  # noqa: E402
+
+from isaacgym_envs.api import compose  # noqa: E402
+from isaacgym_envs.utils.errors import ConfigError  # noqa: E402
+
+TRAIN = str(ROOT / "train.py")
+HUMANOID_POLICY = ROOT / "assets" / "policies" / "Humanoid.pth"
+
+
+def train_error(cwd: Path, *args: str) -> str:
+    """Run train.py from `cwd`; assert exit 2, one line on stderr, no traceback and nothing left in `cwd`."""
+    before = sorted(os.listdir(cwd))
+    proc = subprocess.run([sys.executable, TRAIN, *args], cwd=cwd, capture_output=True, text=True, timeout=300)
+    lines = proc.stderr.strip().splitlines()
+    assert proc.returncode == 2, proc.stdout[-2000:] + proc.stderr[-2000:]
+    assert len(lines) == 1 and "Traceback" not in proc.stdout + proc.stderr, proc.stderr
+    assert sorted(os.listdir(cwd)) == before  # no runs/ dir, no outputs/
+    assert lines[0].startswith("error: ")
+    return lines[0][len("error: "):]
+
+
+def compose_error(*overrides: str) -> str:
+    with pytest.raises(ConfigError) as info:
+        compose(overrides)
+    assert "\n" not in str(info.value)
+    return str(info.value)
+
+
+# Item 1: the install line works with the pip a fresh venv has, and CI runs the README's commands.
+
+def declared_extras() -> set[str]:
+    tree = ast.parse((ROOT / "setup.py").read_text())
+    call = next(n for n in ast.walk(tree) if isinstance(n, ast.Call) and getattr(n.func, "id", "") == "setup")
+    extras = next(k.value for k in call.keywords if k.arg == "extras_require")
+    return {ast.literal_eval(key) for key in extras.keys}
+
+
+def suggested_extras() -> list[tuple[str, str]]:
+    """(file, extra) for every `.[a,b]` install the README, the docs and the package's messages suggest."""
+    found = []
+    files = [ROOT / "README.md", *(ROOT / "docs").glob("*.md"), *(ROOT / "isaacgym_envs").rglob("*.py"),
+             ROOT / "benchmarks" / "libraries.py"]
+    for path in files:
+        for group in re.findall(r"\.\[([\w,\-.]+)\]", path.read_text()):
+            found += [(path.name, extra) for extra in group.split(",")]
+    return found
+
+
+def test_extras_have_no_name_for_an_old_pip_to_normalise():
+    extras = declared_extras()
+    assert {"rslrl", "skrl", "test", "sweep"} <= extras
+    for name in extras:  # pip < 23.3 compares `.[rsl_rl]` with the metadata's normalised `rsl-rl` and misses it
+        assert re.fullmatch(r"[a-z0-9]+", name), name
+
+
+def test_every_suggested_install_names_a_declared_extra():
+    extras = declared_extras()
+    suggested = suggested_extras()
+    assert ("README.md", "rslrl") in suggested and ("rslrl.py", "rslrl") in suggested
+    for where, extra in suggested:
+        assert extra in extras, f"{where} suggests .[{extra}]; setup.py declares {sorted(extras)}"
+
+
+def test_ci_runs_exactly_the_readme_fresh_machine_commands():
+    main, tests = fresh_machine_commands((ROOT / "README.md").read_text())
+    assert main.endswith("python train.py task=Cartpole headless=True") and "pip install -e ." in main
+    assert "python -m pytest -q tests" in tests and "--target build/skrl14" in tests and "rslrl" in tests
+    proc = subprocess.run(["bash", str(ROOT / ".ci" / "run"), "--print"], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.splitlines() == [f"+ {main}", f"+ {tests}"]
+    code = [line for line in (ROOT / ".ci" / "run").read_text().splitlines() if not line.lstrip().startswith("#")]
+    assert not any("pip " in line for line in code)  # no install of its own beside the README's (no pip upgrade)
+
+
+def test_readme_commands_reader_finds_its_section():
+    text = "# x\n\n## Fresh machine: two commands\n\n```bash\na \\\n  b\n```\n\ntext\n\n```bash\nc\n```\n## Next\n"
+    assert fresh_machine_commands(text) == ["a b", "c"]
+    with pytest.raises(SystemExit, match="has 1 bash blocks, not 2"):
+        fresh_machine_commands("## Fresh machine\n```bash\na\n```\n## Next\n```bash\nb\n```\n")
+
+
+# Item 2: every value the RL library reads is type-checked with the rest.
+
+@pytest.mark.parametrize("overrides, message", [
+    (["task=Ant", "train.params.config.learning_rate=fast"],
+     "train.params.config.learning_rate='fast' is not allowed: it must be a number (cfg/train/AntPPO.yaml)"),
+    (["train.params.config.horizon_length=1.5"],
+     "train.params.config.horizon_length=1.5 is not allowed: it must be an integer (cfg/train/CartpolePPO.yaml)"),
+    (["train.params.config.normalize_input=3"],
+     "train.params.config.normalize_input=3 is not allowed: it must be true or false"),
+    (["train.params.config.lr_schedule=cosine"],
+     "train.params.config.lr_schedule='cosine' is not allowed: it must be null or 'adaptive' or 'linear' or"),
+    (["train.params.config.minibatch_size=most"],
+     "train.params.config.minibatch_size='most' is not allowed: it must be an integer or 'auto'"),
+    (["train.params.config.gamma=1.5"], "train.params.config.gamma=1.5 is not allowed: it must be in [0, 1]"),
+    (["train.params.config.learning_rate=0"], "train.params.config.learning_rate=0 is not allowed: it must be > 0"),
+    (["train=CartpoleSAC", "train.params.config.batch_size=big"],
+     "train.params.config.batch_size='big' is not allowed: it must be an integer (cfg/train/CartpoleSAC.yaml)"),
+    (["train=CartpoleRslRl", "train.runner.algorithm.learning_rate=fast"],
+     "train.runner.algorithm.learning_rate='fast' is not allowed: it must be a number"),
+    (["train=CartpoleRslRl", "train.runner.actor.obs_normalization=maybe"],
+     "train.runner.actor.obs_normalization='maybe' is not allowed: it must be true or false"),
+    (["train=CartpoleSkrl", "train.runner.agent.rollouts=many"],
+     "train.runner.agent.rollouts='many' is not allowed: it must be an integer"),
+    (["task=Ant", "task.env.headingWeight=fast"],
+     "task.env.headingWeight='fast' is not allowed: it must be a number, as in cfg/task/Ant.yaml (0.5)"),
+    (["task=Humanoid", "task.env.episodeLength=abc"],  # a key Humanoid's YAML inherits through its defaults
+     "task.env.episodeLength='abc' is not allowed: it must be a number, as in cfg/task/Humanoid.yaml"),
+    (["task=Ant", "task.randomize=maybe"], "task.randomize='maybe' is not allowed: it must be true or false"),
+])
+def test_bad_values_are_one_line(overrides, message):
+    assert compose_error(*overrides).startswith(message)
+
+
+def test_every_shipped_train_config_passes_the_value_checks():
+    for path in sorted((ROOT / "cfg" / "train").glob("*.yaml")):
+        task = next(t for t in ("CartpoleCamera", "Cartpole", "Ant", "Humanoid", "ShadowHand")
+                    if path.stem.startswith(t))
+        assert compose([f"task={task}", f"train={path.stem}"]).task.name == task
+
+
+def test_bad_train_value_from_train_py_exits_2_with_no_run_dir(tmp_path):
+    assert train_error(tmp_path, "task=Ant", "train.params.config.learning_rate=fast").startswith(
+        "train.params.config.learning_rate='fast' is not allowed")
+
+
+# Item 3: checkpoints that cannot be played are found before the simulator loads.
+
+def test_missing_checkpoint_is_found_before_the_task_loads(tmp_path):
+    assert train_error(tmp_path, "checkpoint=nonexistent.pth", "test=True") == "checkpoint='nonexistent.pth' not found"
+
+
+def test_checkpoint_of_another_task_is_found_before_the_task_loads(tmp_path):
+    message = train_error(tmp_path, "task=Ant", "test=True", f"checkpoint={HUMANOID_POLICY}")
+    assert message == f"checkpoint='{HUMANOID_POLICY}' was made for task Humanoid, not Ant"
+
+
+def test_task_identity_is_read_without_torch():
+    from isaacgym_envs.run_dirs import read_task_identity
+
+    assert read_task_identity(str(HUMANOID_POLICY)) == {"name": "Humanoid", "num_obs": 76, "num_actions": 21}
+    code = (f"import sys; from isaacgym_envs.run_dirs import read_task_identity; "
+            f"print(read_task_identity({str(HUMANOID_POLICY)!r})['name'], 'torch' in sys.modules)")
+    proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=60)
+    assert proc.stdout.split() == ["Humanoid", "False"], proc.stderr
+
+
+def fake_checkpoint(path: Path, **info) -> Path:
+    torch.save({"model": {"w": torch.zeros(2, 2)}, "epoch": 3, "task_info": info}, path)
+    return path
+
+
+def test_checkpoint_with_another_observation_or_action_size(tmp_path):
+    other_obs = fake_checkpoint(tmp_path / "obs5.pth", name="Cartpole", num_obs=5, num_actions=1)
+    other_act = fake_checkpoint(tmp_path / "act2.pth", name="Cartpole", num_obs=4, num_actions=2)
+    assert train_error(tmp_path, "task=Cartpole", "test=True", f"checkpoint={other_act}") == (
+        f"checkpoint='{other_act}' expects 2 actions; task Cartpole has 1 (task.env.numActions)")
+    assert train_error(tmp_path, "task=Cartpole", "test=True", f"checkpoint={other_obs}") == (
+        f"checkpoint='{other_obs}' expects 5 observations and 1 actions; task Cartpole has 4 and 1")
+
+
+def test_expected_observation_size_follows_the_config():
+    from isaacgym_envs.rl.checkpoints import expected_num_obs
+
+    for overrides, size in ((["task=Ant"], 60), (["task=ShadowHand", "task.env.observationType=openai"], 42),
+                            (["task=CartpoleCamera"], None)):
+        config = compose(overrides)
+        assert expected_num_obs(config.task_class, config.task) == size, overrides
+
+
+# Item 4: names that differ only in case, or by a typo.
+
+@pytest.mark.parametrize("override, hint", [("task=humanoid", "Did you mean 'Humanoid'?"),
+                                            ("task=shadowhand", "Did you mean 'ShadowHand'?"),
+                                            ("train=antppo", "Did you mean 'AntPPO'?"),
+                                            ("train=CartpoleRslrl", "Did you mean 'CartpoleRslRl'?")])
+def test_task_and_train_names_get_a_hint(override, hint):
+    message = compose_error(override)
+    assert f"'. {hint} Available: " in message, message
+
+
+def test_unrelated_name_gets_no_hint():
+    assert "Did you mean" not in compose_error("task=Zebra_Crossing_99")
+
+
+# Item 5: the README's playback line after a run too short for a best checkpoint.
+
+def short_run(runs: Path, name: str, checkpoints: list[str], save_best_after: int = 10) -> Path:
+    run = runs / name
+    (run / "nn").mkdir(parents=True)
+    for checkpoint in checkpoints:
+        (run / "nn" / checkpoint).write_bytes(b"")
+    (run / "config.yaml").write_text(f"train:\n  params:\n    config:\n      save_best_after: {save_best_after}\n")
+    return run
+
+
+def test_newest_run_without_a_best_checkpoint_says_why_and_lists_what_it_has(tmp_path):
+    runs = tmp_path / "runs"
+    short_run(runs, "Cartpole_2026-01-01_10-00-00", ["Cartpole.pth", "last_Cartpole_ep_100_rew_490.pth"])
+    short_run(runs, "Cartpole_2026-01-02_10-00-00", ["last_Cartpole_ep_5_rew_2.3.pth"])
+    (runs / "Cartpole").symlink_to("Cartpole_2026-01-02_10-00-00")
+    message = train_error(tmp_path, "task=Cartpole", "test=True", "checkpoint=runs/Cartpole/nn/Cartpole.pth")
+    assert message == (
+        "checkpoint='runs/Cartpole/nn/Cartpole.pth' not found: run Cartpole_2026-01-02_10-00-00 (the newest of "
+        "experiment 'Cartpole', runs/Cartpole links to it) has no best checkpoint yet: rl_games writes Cartpole.pth "
+        "when the mean episode reward improves, from epoch save_best_after=10 on "
+        "(train.params.config.save_best_after); its checkpoints: runs/Cartpole/nn/last_Cartpole_ep_5_rew_2.3.pth")
+    assert "2026-01-01" not in message  # never the older run's file
