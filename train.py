@@ -38,18 +38,23 @@ def preflight(argv: list[str]) -> tuple[ValidatedConfig, str] | None:
         else:
             overrides.append(arg)
     config, run_dir = compose_with_run_dir(overrides, config_dirs)
-    check_checkpoint_fits(config)
+    check_before_build(config)
     return config, run_dir
 
 
-def check_checkpoint_fits(config: ValidatedConfig) -> None:
-    """A checkpoint made for another task or observation/action size: one line before the simulator loads."""
-    if config.top.checkpoint in ("", "auto"):
-        return
-    from isaacgym_envs.rl.checkpoints import expected_num_obs, preflight_checkpoint  # torch: loaded by now
+def check_before_build(config: ValidatedConfig) -> None:
+    """Before the simulator loads: a checkpoint made for another observation/action size, and more worlds than the
+    GPU's free memory holds (the CPU's RAM was checked before the task module loaded), one line each."""
+    from isaacgym_envs.memory import check_gpu_worlds_fit  # torch: loaded by now, with the task module
+    from isaacgym_envs.rl.checkpoints import expected_num_obs, preflight_checkpoint
 
-    preflight_checkpoint(config.top.checkpoint, config.task.name, expected_num_obs(config.task_class, config.task),
-                         config.task.env.numActions)
+    top = config.top
+    if not top.multi_gpu:
+        device = top.sim_device if top.sim_device != "auto" else "cuda:0"
+        check_gpu_worlds_fit(config.task.name, config.task.env.numEnvs, device)
+    if top.checkpoint not in ("", "auto"):
+        preflight_checkpoint(top.checkpoint, config.task.name, expected_num_obs(config.task_class, config.task),
+                             config.task.env.numActions)
 
 
 def play_back(config: ValidatedConfig, run_dir: str) -> int:

@@ -144,6 +144,7 @@ def compose_with_run_dir(overrides: Sequence[str] = (),
     """`compose`, and the run dir that Hydra would give this command line (`hydra.run.dir`, its time taken now)."""
     from omegaconf import OmegaConf, open_dict
 
+    from isaacgym_envs.memory import check_cpu_worlds_fit
     from isaacgym_envs.run_dirs import check_checkpoint_path, check_checkpoint_task
 
     cfg = compose_config(overrides, config_dirs, return_hydra_config=True)
@@ -154,6 +155,9 @@ def compose_with_run_dir(overrides: Sequence[str] = (),
     if isinstance(checkpoint, str) and checkpoint not in ("", "auto"):
         check_checkpoint_path(checkpoint)  # a missing file: one line before the task module (torch) loads
         check_checkpoint_task(checkpoint, str(cfg.task.name), OmegaConf.select(cfg, "task.env.numActions"))
+    num_envs = cfg.get("num_envs") or OmegaConf.select(cfg, "task.env.numEnvs")
+    if isinstance(num_envs, int) and isinstance(cfg.get("sim_device"), str):
+        check_cpu_worlds_fit(str(cfg.task.name), num_envs, cfg.sim_device)  # too many worlds for the RAM
     return validate_config(cfg), run_dir
 
 

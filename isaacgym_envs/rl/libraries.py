@@ -11,9 +11,13 @@ tensorboard files. docs/rl-libraries.md documents the adapters.
 
 from __future__ import annotations
 
+import contextlib
 import importlib
 import json
+import logging
+import math
 import os
+import sys
 import time
 
 import torch
@@ -64,9 +68,18 @@ class EpisodeLog:
     training iteration: the task's reward terms and health counts plus the means of the episodes finished in that
     iteration. Rows are appended to <run_dir>/metrics.jsonl as they come, as rl_games runs do."""
 
-    def __init__(self, task: VecTask, run_dir: str | None) -> None:
+    console = None  # the console while `library_output` sends the library's own prints nowhere (our lines go here)
+
+    def __init__(self, task: VecTask, run_dir: str | None, max_epochs: int | None = None, horizon: int = 1) -> None:
         self.task = task
         self.run_dir = run_dir
+        # With `max_epochs` (training), the per-epoch line of rl_games PPO runs (`progress.TrainingProgress`).
+        self.progress = None
+        if max_epochs is not None:
+            from isaacgym_envs.rl.progress import CpuRun, TrainingProgress
+
+            cpu = CpuRun(task.num_envs, horizon) if task.device.type == "cpu" else None
+            self.progress = TrainingProgress(max_epochs, cpu=cpu, stream=self.console or sys.stdout)
         dev = task.rl_device
         self.returns = torch.zeros(task.num_envs, device=dev)
         self.lengths = torch.zeros(task.num_envs, device=dev)
@@ -90,10 +103,20 @@ class EpisodeLog:
         self.sums.zero_()
         if count > 0:
             self.last_reward, self.last_length = reward_sum / count, length_sum / count
-        scalars["episode/reward_mean"] = self.last_reward
-        scalars["episode/length_mean"] = self.last_length
+        running = not math.isfinite(self.last_reward)  # no episode has finished yet: label the running returns
+        if not running:
+            scalars["episode/reward_mean"] = self.last_reward
+            scalars["episode/length_mean"] = self.last_length
+        else:
+            scalars["episode/running_reward_mean"] = float(self.returns.mean())
+            scalars["episode/running_length_mean"] = float(self.lengths.mean())
         row = {"epoch": epoch, "frame": frame, "time": elapsed, **scalars}
+        previous = self.history[-1]["frame"] if self.history else 0
         self.history.append(row)
+        if self.progress is not None:
+            prefix = "episode/running_" if running else "episode/"
+            self.progress.update(epoch, frame, frame - previous, elapsed, scalars[prefix + "reward_mean"],
+                                 scalars[prefix + "length_mean"], running=running)
         if self.run_dir is not None:
             with open(os.path.join(self.run_dir, "metrics.jsonl"), "a") as f:
                 f.write(json.dumps(row) + "\n")
@@ -110,6 +133,56 @@ def load_checkpoint_state(path: str) -> dict:
     if not isinstance(state, dict):
         raise ConfigError(f"checkpoint={path!r} is not a checkpoint of this library")
     return state
+
+
+@contextlib.contextmanager
+def library_output(verbose: bool):
+    """The library's own console output (rsl_rl's model printout and iteration tables, skrl's seed line on stderr
+    and again through Hydra's log) only with verbose=True, as rl_games' own output is; our per-epoch line and the
+    end-of-run summary are printed either way (TrainingProgress holds the real stdout)."""
+    if verbose:
+        yield
+        return
+    EpisodeLog.console = sys.stdout
+    loggers = [logging.getLogger(name) for name in ("skrl", "rsl_rl")]
+    levels = [logger.level for logger in loggers]
+    for logger in loggers:
+        logger.setLevel(logging.WARNING)
+    try:
+        with open(os.devnull, "w") as sink, contextlib.redirect_stdout(sink):
+            yield
+    finally:
+        for logger, level in zip(loggers, levels):
+            logger.setLevel(level)
+        EpisodeLog.console = None
+
+
+def numbered_files(pattern: str) -> list[str]:
+    """Files matching `pattern` (a glob with one `*`), ordered by the number the `*` stands for."""
+    import glob
+    import re
+
+    head, _, tail = os.path.basename(pattern).partition("*")
+    found = []
+    for path in glob.glob(pattern):
+        number = re.fullmatch(re.escape(head) + r"(\d+)" + re.escape(tail), os.path.basename(path))
+        if number:
+            found.append((int(number.group(1)), path))
+    return [path for _, path in sorted(found)]
+
+
+def print_library_summary(result, run_dir: str, experiment: str, checkpoints: dict[str, str]) -> None:
+    """The end-of-run lines of rl_games runs (`launch.print_training_summary`) for another library's run: epochs,
+    env steps, rewards, the checkpoints it wrote, and runs/<experiment> pointed at this run."""
+    from types import SimpleNamespace
+
+    from isaacgym_envs.launch import print_training_summary
+    from isaacgym_envs.run_dirs import update_latest_link
+
+    link = update_latest_link(run_dir, experiment) if checkpoints and experiment else None
+    frames = result.history[-1]["frame"] if result.history else 0
+    print_training_summary(result, SimpleNamespace(frames=frames, checkpoints=checkpoints, latest_link=link,
+                                                   experiment=experiment))
 
 
 def run_library(config: ValidatedConfig, run_dir: str, resolved: dict | None = None):
@@ -138,12 +211,16 @@ def run_library(config: ValidatedConfig, run_dir: str, resolved: dict | None = N
     try:
         runner_cfg = config.train["runner"]
         if top.test:
-            result = module.play(task, runner_cfg, top.checkpoint, top.test_steps, run_dir=run_dir, device=rl_device)
+            with library_output(top.verbose):
+                result = module.play(task, runner_cfg, top.checkpoint, top.test_steps, run_dir=run_dir,
+                                     device=rl_device)
             print(result.summary_line(top.test_steps, task.num_envs))
             return result
-        history = module.train(task, runner_cfg, run_dir=run_dir, device=rl_device, seed=top.seed,
-                               max_iterations=top.max_iterations, checkpoint=top.checkpoint or None)
+        with library_output(top.verbose):
+            history = module.train(task, runner_cfg, run_dir=run_dir, device=rl_device, seed=top.seed,
+                                   max_iterations=top.max_iterations, checkpoint=top.checkpoint or None)
         result = summarize_training(run_dir, history, time.perf_counter() - start)
+        print_library_summary(result, run_dir, top.experiment, module.checkpoints(run_dir))
         plot_summary(result.history, os.path.join(run_dir, "summary.png"), title=os.path.basename(run_dir))
         print(f"run dir: {run_dir}")
         return result

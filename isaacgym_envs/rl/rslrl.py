@@ -10,6 +10,7 @@ from __future__ import annotations
 import copy
 import inspect
 import os
+import sys
 import tempfile
 import time
 
@@ -21,7 +22,7 @@ from tensordict import TensorDict
 
 from isaacgym_envs.config import annotation_type, check_value_types
 from isaacgym_envs.rl.checkpoints import check_checkpoint_matches
-from isaacgym_envs.rl.libraries import EpisodeLog, load_checkpoint_state
+from isaacgym_envs.rl.libraries import EpisodeLog, load_checkpoint_state, numbered_files
 from isaacgym_envs.rl.playback import PlaybackResult, play_policy
 from isaacgym_envs.tasks.base.vec_task import VecTask
 from isaacgym_envs.utils.errors import ConfigError
@@ -159,13 +160,14 @@ def train(task: VecTask, runner_cfg: dict, *, run_dir: str, device: str, seed: i
     """Train with rsl_rl's OnPolicyRunner for `max_iterations` iterations in all (a resumed run continues its count)."""
     if checkpoint:
         _check_checkpoint(checkpoint, task)
-    log = EpisodeLog(task, run_dir)
+    total = max_iterations or runner_cfg["max_iterations"]
+    log = EpisodeLog(task, run_dir, max_epochs=total, horizon=runner_cfg["num_steps_per_env"])
     runner = _runner(task, runner_cfg, log, run_dir, device)
     if checkpoint:
         runner.load(checkpoint, map_location=device)
-        print(f"resuming from {checkpoint} (iteration {runner.current_learning_iteration})")
+        print(f"resuming from {checkpoint} (iteration {runner.current_learning_iteration})",
+              file=EpisodeLog.console or sys.stdout)
     done = 0 if runner.current_learning_iteration is None else runner.current_learning_iteration + 1
-    total = max_iterations or runner_cfg["max_iterations"]
     steps = runner_cfg["num_steps_per_env"] * task.num_envs
     start = time.perf_counter()
 
@@ -181,6 +183,12 @@ def train(task: VecTask, runner_cfg: dict, *, run_dir: str, device: str, seed: i
     if total > done:
         runner.learn(num_learning_iterations=total - done)
     return log.history
+
+
+def checkpoints(run_dir: str) -> dict[str, str]:
+    """The checkpoints a run wrote, for the end-of-run `checkpoints:` line: the latest `model_<iteration>.pt`."""
+    saved = numbered_files(os.path.join(run_dir, "model_*.pt"))
+    return {"last": saved[-1]} if saved else {}
 
 
 def play(task: VecTask, runner_cfg: dict, checkpoint: str, steps: int, *, run_dir: str, device: str) -> PlaybackResult:

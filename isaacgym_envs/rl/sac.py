@@ -118,6 +118,14 @@ class SACAgent(sac_agent.SACAgent):
         state["task_info"] = {"name": task.cfg.name, "num_obs": task.num_obs, "num_actions": task.num_actions,
                               "algo": ALGO_NAME}
         atomic_torch_save(state, fn + ".pth")
+        notify = getattr(self.algo_observer, "checkpoint_saved", None)  # the end-of-run `checkpoints:` line, as PPO's
+        if notify is not None:
+            notify(fn + ".pth")
+
+    def _say(self, text: str) -> None:
+        """rl_games' own progress messages, shown with verbose=True only (as rl_games PPO's are)."""
+        if getattr(self.algo_observer, "verbose", True):
+            print(text)
 
     def restore(self, fn: str, set_epoch: bool = True) -> None:
         super().restore(fn, set_epoch=set_epoch)
@@ -171,18 +179,18 @@ class SACAgent(sac_agent.SACAgent):
                 if self.save_freq > 0 and self.epoch_num % self.save_freq == 0:
                     self._checkpoint("last_", mean_reward)
                 if mean_reward > self.last_mean_rewards and self.epoch_num >= self.save_best_after:
-                    print(f"saving next best rewards: {mean_reward}")
+                    self._say(f"saving next best rewards: {mean_reward}")
                     self.last_mean_rewards = mean_reward
                     self.save(os.path.join(self.nn_dir, self.config["name"]))
                     if self.last_mean_rewards > self.config.get("score_to_win", math.inf):
-                        print("Maximum reward achieved. Network won!")
+                        self._say("Maximum reward achieved. Network won!")
                         self._checkpoint("", mean_reward)
                         should_exit = True
             if self.max_epochs != -1 and self.epoch_num >= self.max_epochs:
-                print("MAX EPOCHS NUM!")
+                self._say("MAX EPOCHS NUM!")
                 should_exit = True
             if self.max_frames != -1 and self.frame >= self.max_frames:
-                print("MAX FRAMES NUM!")
+                self._say("MAX FRAMES NUM!")
                 should_exit = True
             if should_exit:
                 self._checkpoint("last_", mean_reward)

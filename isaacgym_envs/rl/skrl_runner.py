@@ -22,7 +22,7 @@ from skrl.utils.runner.torch import Runner
 
 from isaacgym_envs.config import annotation_type, check_value_types
 from isaacgym_envs.rl.checkpoints import check_checkpoint_matches
-from isaacgym_envs.rl.libraries import EpisodeLog, load_checkpoint_state
+from isaacgym_envs.rl.libraries import EpisodeLog, load_checkpoint_state, numbered_files
 from isaacgym_envs.rl.playback import PlaybackResult, play_policy
 from isaacgym_envs.tasks.base.vec_task import VecTask
 from isaacgym_envs.utils.errors import ConfigError
@@ -159,13 +159,20 @@ def train(task: VecTask, runner_cfg: dict, *, run_dir: str, device: str, seed: i
     its timestep count)."""
     rollouts = runner_cfg["agent"].get("rollouts", 16)
     iterations = max_iterations or runner_cfg["trainer"].get("timesteps", 1600) // rollouts
-    log = EpisodeLog(task, run_dir)
+    log = EpisodeLog(task, run_dir, max_epochs=iterations, horizon=rollouts)
     runner, env = _runner(task, runner_cfg, run_dir=run_dir, seed=seed, timesteps=iterations * rollouts, log=log)
     if checkpoint:
         _load(runner, checkpoint, task)
     env.start = time.perf_counter()
     runner.run("train")
     return log.history
+
+
+def checkpoints(run_dir: str) -> dict[str, str]:
+    """The checkpoints a run wrote, for the end-of-run `checkpoints:` line: skrl's best and latest agent."""
+    saved = numbered_files(os.path.join(run_dir, "checkpoints", "agent_*.pt"))
+    best = os.path.join(run_dir, "checkpoints", "best_agent.pt")
+    return {**({"best": best} if os.path.isfile(best) else {}), **({"last": saved[-1]} if saved else {})}
 
 
 def play(task: VecTask, runner_cfg: dict, checkpoint: str, steps: int, *, run_dir: str, device: str) -> PlaybackResult:

@@ -1,0 +1,88 @@
+"""Will `num_envs` worlds fit? An estimate before anything is allocated, so that too many worlds is one line
+(with the estimate and the largest `num_envs` that fits) instead of the kernel's OOM killer or a CUDA error.
+
+Memory per world: the device bytes per world that `python -m benchmarks throughput` measured and recorded in
+benchmarks/results/<Task>_<card>.json (`gpu_bytes_per_world`: the simulation, its graphs and the task's buffers),
+plus a margin for the policy's rollout buffers and the allocator. Warp's CPU device allocates the same arrays in RAM.
+Available: MemAvailable of /proc/meminfo on the CPU, the device's free memory on a GPU. A task with no recorded
+figure is not checked. Only the standard library here: it runs in train.py's pre-flight, before torch loads.
+"""
+
+from __future__ import annotations
+
+import functools
+import glob
+import json
+import os
+from pathlib import Path
+
+from isaacgym_envs.utils.errors import ConfigError
+
+RESULTS = Path(__file__).resolve().parent.parent / "benchmarks" / "results"
+MARGIN = 1.25  # x the recorded bytes per world: PPO's rollout buffers and allocator slack on top of the simulation
+
+
+@functools.cache
+def recorded_bytes_per_world() -> dict[str, float]:
+    """Task name -> the largest `gpu_bytes_per_world` recorded for it under benchmarks/results (any card)."""
+    found: dict[str, float] = {}
+    for path in glob.glob(str(RESULTS / "*.json")):
+        try:
+            data = json.loads(Path(path).read_text())
+        except (OSError, ValueError):
+            continue
+        task = data.get("task") if isinstance(data, dict) else None
+        rows = data.get("rows", []) if isinstance(data, dict) else []
+        for row in rows if isinstance(rows, list) else []:
+            value = row.get("gpu_bytes_per_world") if isinstance(row, dict) else None
+            if isinstance(task, str) and isinstance(value, (int, float)) and value > 0:
+                found[task] = max(found.get(task, 0.0), float(value))
+    return found
+
+
+def available_ram_bytes() -> int | None:
+    """MemAvailable from /proc/meminfo (Linux), else None (not checked)."""
+    try:
+        with open("/proc/meminfo") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        return None
+    return None
+
+
+def _gib(n: float) -> str:
+    return f"{n / 2**30:.1f} GiB"
+
+
+def check_worlds_fit(task_name: str, num_envs: int, available: int | None, where: str) -> None:
+    """One line if `num_envs` worlds of `task_name` need more than `available` bytes (`where`: 'of RAM', ...)."""
+    per_world = recorded_bytes_per_world().get(task_name)
+    if per_world is None or available is None or num_envs <= 0:
+        return
+    per_world *= MARGIN
+    need = num_envs * per_world
+    if need <= available:
+        return
+    fits = int(available // per_world)
+    raise ConfigError(
+        f"num_envs={num_envs} will not fit: {task_name} needs about {per_world / 1024:.0f} KiB per world "
+        f"({_gib(need)} in all; benchmarks/results' measured size + {MARGIN - 1:.0%} for the policy's buffers), "
+        f"and {_gib(available)} {where} is available; the largest num_envs that fits is about {fits}")
+
+
+def check_cpu_worlds_fit(task_name: str, num_envs: int, sim_device: str) -> None:
+    """Before torch loads: the CPU case (sim_device=cpu, or auto on a machine without an NVIDIA device)."""
+    if sim_device == "cpu" or (sim_device == "auto" and not os.path.exists("/dev/nvidia0")):
+        check_worlds_fit(task_name, num_envs, available_ram_bytes(), "of RAM")
+
+
+def check_gpu_worlds_fit(task_name: str, num_envs: int, sim_device: str) -> None:
+    """Once torch is loaded: the GPU case, against the device's free memory now."""
+    import torch
+
+    if not sim_device.startswith("cuda") or not torch.cuda.is_available():
+        return
+    free, _ = torch.cuda.mem_get_info(torch.device(sim_device))
+    check_worlds_fit(task_name, num_envs, free, f"free on {sim_device}")
