@@ -92,6 +92,7 @@ if __name__ == "__main__":
         sys.exit(2)
     if checked is not None and checked[0].top.test:
         sys.exit(play_back(*checked))
+    sys.argv[1:] = sweep.name_jobs_by_what_varies(sys.argv[1:])  # a sweep's job dirs: named by what varies
     try:
         main()
     finally:

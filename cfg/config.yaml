@@ -2,6 +2,7 @@
 defaults:
   - task: Cartpole
   - train: ${task}PPO
+  - override hydra/job_logging: console  # no empty <run dir>/train.log (cfg/hydra/job_logging/console.yaml)
   - _self_
 
 experiment: ${task.name}      # run name: outputs go to runs/<experiment>_<date>_<time>/

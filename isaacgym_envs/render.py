@@ -362,18 +362,21 @@ class VideoRecorder:
         self._writer = imageio.get_writer(self._partial, fps=self.fps, codec="libx264", quality=7,
                                           macro_block_size=16, ffmpeg_log_level="error")
 
-    def _finish(self) -> None:
+    def _finish(self, cut_short: str = "") -> None:
         writer, self._writer = self._writer, None
         writer.close()
         os.replace(self._partial, self._path)  # a reader never sees a half-written MP4
         self.paths.append(self._path)
-        print(f"video: {self._path} ({self._frames} frames)")
+        short = (f" of capture_video_len={self.length}: cut short, {cut_short}"
+                 if cut_short and self._frames < self.length else "")
+        print(f"video: {self._path} ({self._frames} frames{short})")
         if self.on_video is not None:
             self.on_video(self._path, self._clip_start)
 
-    def close(self) -> None:
+    def close(self, why: str = "the run ended before the clip was complete") -> None:
+        """Save a clip still recording, saying that it is shorter than `length` and `why`."""
         if self._writer is not None and self._frames > 0:
-            self._finish()
+            self._finish(cut_short=why)
         if self._renderer is not None:
             self._renderer.close()
             self._renderer = None

@@ -99,6 +99,29 @@ class SummaryResult:
         return sum(not r.ok for r in self.records)
 
 
+JOB_DIR_EXCLUDES = "hydra.job.config.override_dirname.exclude_keys"
+
+
+def name_jobs_by_what_varies(argv: list[str]) -> list[str]:
+    """`argv` of a multirun plus an override that names each job dir `<num>_<the swept values>` only: the keys
+    given one value (num_envs=16, rl_device=cpu, ...) are left out of `hydra.job.override_dirname`, as task and
+    train are unless they are swept. Unchanged if not a multirun, or if it sets that list itself."""
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+    from hydra.errors import HydraException
+
+    if not any(arg in ("-m", "--multirun") for arg in argv) or any(a.startswith(JOB_DIR_EXCLUDES) for a in argv):
+        return argv
+    candidates = [arg for arg in argv if "=" in arg and not arg.startswith("-")]
+    try:
+        overrides = OverridesParser.create().parse_overrides(candidates)
+    except HydraException:
+        return argv  # Hydra reports the bad override itself
+    swept = {o.key_or_group for o in overrides if o.is_sweep_override()}
+    fixed = {o.key_or_group for o in overrides if not o.key_or_group.startswith("hydra")} - swept
+    excluded = sorted(fixed | ({"task", "train"} - swept))
+    return [*argv, f"{JOB_DIR_EXCLUDES}=[{','.join(excluded)}]"]
+
+
 def is_multirun() -> bool:
     return HydraConfig.initialized() and HydraConfig.get().mode == RunMode.MULTIRUN
 
