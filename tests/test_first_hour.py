@@ -225,3 +225,123 @@ def test_newest_run_without_a_best_checkpoint_says_why_and_lists_what_it_has(tmp
         "when the mean episode reward improves, from epoch save_best_after=10 on "
         "(train.params.config.save_best_after); its checkpoints: runs/Cartpole/nn/last_Cartpole_ep_5_rew_2.3.pth")
     assert "2026-01-01" not in message  # never the older run's file
+
+
+# Item 6: one voice for every library.
+
+LIBRARY_NOISE = ("MAX EPOCHS NUM", "Seed:", "saving next best rewards", "Learning iteration", "Actor Model",
+                 "Resolved observation sets", "\x1b[")
+
+
+@pytest.mark.parametrize("train", ["CartpoleSAC", "CartpoleRslRl", "CartpoleSkrl"])
+def test_every_library_prints_what_rl_games_ppo_prints(tmp_path, train):
+    proc = subprocess.run([sys.executable, TRAIN, "task=Cartpole", f"train={train}", "num_envs=8", "max_iterations=3",
+                           "sim_device=cpu", "rl_device=cpu", "headless=True"], cwd=tmp_path, capture_output=True,
+                          text=True, timeout=600)
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    assert proc.stderr == ""  # no second, coloured seed line
+    lines = proc.stdout.strip().splitlines()
+    assert [line.split(" | ")[0] for line in lines[:3]] == ["epoch 1/3", "epoch 2/3", "epoch 3/3"], lines
+    assert all(re.fullmatch(r"epoch \d/3 \| [\d,]+ steps/s \| (reward|no episode).* \| ETA .*", line)
+               for line in lines[:3]), lines
+    assert lines[3].startswith("training finished: 3 epochs, ") and " env steps in " in lines[3], lines
+    (checkpoints,) = [line for line in lines if line.startswith("checkpoints: ")]
+    listed = re.findall(r"(\S+) \((?:best|last)\)", checkpoints)
+    assert listed and all(Path(path).is_file() for path in listed), checkpoints
+    assert any(line.startswith("latest run of experiment 'Cartpole': ") for line in lines)
+    assert lines[-1].startswith("run dir: ")
+    for noise in LIBRARY_NOISE:
+        assert noise not in proc.stdout, noise
+
+
+# Item 7: more worlds than memory holds.
+
+def test_worlds_that_do_not_fit_name_the_estimate_and_the_largest_num_envs():
+    from isaacgym_envs.memory import MARGIN, check_worlds_fit, recorded_bytes_per_world
+
+    per_world = recorded_bytes_per_world()["Ant"] * MARGIN  # benchmarks/results: measured on an H100
+    check_worlds_fit("Ant", 1000, int(per_world * 1000), "of RAM")  # exactly fits: no error
+    with pytest.raises(ConfigError) as info:
+        check_worlds_fit("Ant", 1001, int(per_world * 1000), "of RAM")
+    message = str(info.value)
+    assert message.startswith(f"num_envs=1001 will not fit: Ant needs about {per_world / 1024:.0f} KiB per world")
+    assert message.endswith("of RAM is available; the largest num_envs that fits is about 1000")
+    check_worlds_fit("MyTask", 10**12, 1, "of RAM")  # no recorded size: not checked
+
+
+def test_too_many_worlds_from_train_py_exits_2_before_anything(tmp_path):
+    message = train_error(tmp_path, "task=Ant", "num_envs=1000000000", "sim_device=cpu", "rl_device=cpu",
+                          "headless=True", "max_iterations=1")
+    assert message.startswith("num_envs=1000000000 will not fit: Ant needs about ") and "of RAM is available" in message
+    fits = int(message.rsplit(" ", 1)[1])
+    assert 0 < fits < 10**9
+
+
+# Item 8: the smaller things.
+
+def test_sweep_job_dirs_are_named_by_what_varies(tmp_path):
+    from isaacgym_envs import sweep
+
+    argv = ["-m", "task=Cartpole", "num_envs=8", "max_iterations=1", "seed=1,2", "hydra.sweep.dir=x"]
+    assert sweep.name_jobs_by_what_varies(argv)[-1] == (
+        "hydra.job.config.override_dirname.exclude_keys=[max_iterations,num_envs,task,train]")
+    assert sweep.name_jobs_by_what_varies(["task=Cartpole", "seed=1"]) == ["task=Cartpole", "seed=1"]
+    proc = subprocess.run([sys.executable, TRAIN, "-m", "task=Cartpole", "num_envs=8", "max_iterations=1",
+                           "sim_device=cpu", "rl_device=cpu", "headless=True", "seed=1,2",
+                           f"hydra.sweep.dir={tmp_path / 'sweep'}"], cwd=tmp_path, capture_output=True, text=True,
+                          timeout=600)
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    jobs = sorted(p.name for p in (tmp_path / "sweep").iterdir() if p.is_dir() and p.name[0].isdigit())
+    assert jobs == ["0_seed=1", "1_seed=2"]
+    assert not list((tmp_path / "sweep").rglob("train.log"))  # no empty log file per job
+
+
+def test_a_run_dir_has_no_empty_train_log():
+    from isaacgym_envs.api import compose_config
+
+    logging_cfg = compose_config(["task=Cartpole"], return_hydra_config=True).hydra.job_logging
+    assert list(logging_cfg.handlers) == ["console"] and list(logging_cfg.root.handlers) == ["console"]
+
+
+class _FakeRenderer:
+    def render(self):
+        import numpy as np
+
+        return np.zeros((32, 32, 3), dtype=np.uint8)
+
+    def close(self) -> None:
+        pass
+
+
+def test_a_video_cut_short_by_the_end_of_the_run_says_so(tmp_path, capsys):
+    from types import SimpleNamespace
+
+    from isaacgym_envs.render import VideoRecorder
+
+    recorder = VideoRecorder(SimpleNamespace(dt=1 / 60), str(tmp_path), every=10, length=4, renderer=_FakeRenderer())
+    for _ in range(13):  # a full clip at steps 0-3, then 3 of 4 frames from step 10 when the run ends
+        recorder.after_step()
+    recorder.close()
+    lines = capsys.readouterr().out.strip().splitlines()
+    assert lines == [f"video: {tmp_path}/rl-video-step-0.mp4 (4 frames)",
+                     f"video: {tmp_path}/rl-video-step-10.mp4 (3 frames of capture_video_len=4: cut short, the run "
+                     f"ended before the clip was complete)"]
+
+
+def test_readme_make_example_uses_the_obs_dict():
+    readme = (ROOT / "README.md").read_text()
+    block = readme.split("```python\nimport torch, isaacgym_envs\n", 1)[1].split("```", 1)[0]
+
+    class FakeEnv:  # make()'s contract (docs/api.md): reset() and step() return IsaacGymEnvs' obs dict
+        num_actions = 8
+
+        def reset(self):
+            return {"obs": torch.zeros(64, 60)}
+
+        def step(self, actions):
+            return {"obs": torch.ones(64, 60)}, torch.zeros(64), torch.zeros(64), {}
+
+    namespace = {"torch": torch, "isaacgym_envs": type("M", (), {"make": staticmethod(lambda **kw: FakeEnv())})}
+    exec(block, namespace)
+    assert isinstance(namespace["obs"], torch.Tensor) and namespace["obs"].shape == (64, 60)
+    assert bool((namespace["obs"] == 1).all())  # the observation after the step, taken from its dict
