@@ -1,9 +1,10 @@
 """Time from process start to train.py's one-line error for the usual mistakes (issue: < 1.5 s on a 2-core CPU).
 
-    python -m benchmarks errors [repeats=5] [out=DIR]
+    python -m benchmarks errors [repeats=5] [out=DIR] [only=NAME,...]
 
-Runs each command `repeats` times from a scratch working dir (so no run dir could land in the checkout), checks that it
-exits 2 with one line on stderr and left nothing behind, and prints the median wall time. With `out=DIR` it writes
+Runs each command `repeats` times from a scratch working dir (so no run dir could land in the checkout; some mistakes
+get the files they need there first), checks that it exits 2 with one line on stderr and left nothing behind, and
+prints the median wall time (`only=`: the mistakes whose names contain one of these words). With `out=DIR` it writes
 DIR/error_latency_<host>.json.
 """
 
@@ -21,7 +22,7 @@ from pathlib import Path
 
 from benchmarks.common import ROOT, commit, parse_args, utc_date
 
-DEFAULTS = {"repeats": "5", "out": ""}
+DEFAULTS = {"repeats": "5", "out": "", "only": ""}
 TARGET_S = 1.5
 MISTAKES = {
     "unknown task": ["task=Antt"],
@@ -32,31 +33,70 @@ MISTAKES = {
     "typo'd train key with +": ["+train.params.config.learning_rat=1e-3"],
     # Checked against the task's schema, so the task module (torch, the simulator) is imported first: not a target.
     "typo'd task key with + (schema)": ["task=Ant", "+task.env.headingWieght=0.3"],
+    # issue #29
+    "bad train value": ["task=Ant", "train.params.config.learning_rate=fast"],
+    "bad SAC value": ["train=CartpoleSAC", "train.params.config.batch_size=big"],
+    "bad task value": ["task=Ant", "task.env.headingWeight=fast"],
+    "task name in the wrong case": ["task=humanoid"],
+    "train name in the wrong case": ["task=Ant", "train=antppo"],
+    "missing checkpoint": ["checkpoint=nonexistent.pth", "test=True"],
+    "checkpoint of another task": ["task=Ant", "test=True", f"checkpoint={ROOT / 'assets/policies/Humanoid.pth'}"],
+    "no best checkpoint yet": ["task=Cartpole", "test=True", "checkpoint=runs/Cartpole/nn/Cartpole.pth"],
+    "more worlds than RAM holds": ["task=Ant", "num_envs=1000000000", "sim_device=cpu", "rl_device=cpu"],
+    # Needs the task module for the observation size (torch, warp): before the simulator loads, not a target.
+    "checkpoint of another observation size (schema)": ["task=ShadowHand", "test=True", "checkpoint=obs5.pth"],
 }
+NOT_TARGETS = ("(schema)",)  # names of mistakes that are timed but have no < TARGET_S target
 
 
-def time_mistake(args: list[str], repeats: int) -> dict:
+def prepare(name: str, cwd: str) -> None:
+    """Files some mistakes need in the scratch dir: a short run without a best checkpoint, a checkpoint of
+    another observation size."""
+    if name == "no best checkpoint yet":
+        run = Path(cwd) / "runs" / "Cartpole_2026-01-01_10-00-00"
+        (run / "nn").mkdir(parents=True)
+        (run / "nn" / "last_Cartpole_ep_5_rew_2.3.pth").write_bytes(b"")
+        (run / "config.yaml").write_text("train:\n  params:\n    config:\n      save_best_after: 10\n")
+        (Path(cwd) / "runs" / "Cartpole").symlink_to(run.name)
+    elif name.startswith("checkpoint of another observation size"):
+        import torch
+
+        torch.save({"model": {}, "task_info": {"name": "ShadowHand", "num_obs": 5, "num_actions": 20}},
+                   Path(cwd) / "obs5.pth")
+
+
+def listing(cwd: str) -> list[str]:
+    return sorted(str(p.relative_to(cwd)) for p in Path(cwd).rglob("*"))
+
+
+def time_mistake(name: str, args: list[str], repeats: int) -> dict:
     times, lines = [], []
     for _ in range(repeats):
         with tempfile.TemporaryDirectory() as cwd:
+            prepare(name, cwd)
+            before = listing(cwd)
             start = time.perf_counter()
             proc = subprocess.run([sys.executable, str(ROOT / "train.py"), *args], cwd=cwd, capture_output=True,
                                   text=True)
             times.append(time.perf_counter() - start)
             lines = proc.stderr.strip().splitlines()
-            if proc.returncode != 2 or len(lines) != 1 or os.listdir(cwd):
-                sys.exit(f"error: {args}: rc {proc.returncode}, stderr {lines}, left {os.listdir(cwd)}")
+            left = sorted(set(listing(cwd)) - set(before))
+            if proc.returncode != 2 or len(lines) != 1 or left:
+                sys.exit(f"error: {args}: rc {proc.returncode}, stderr {lines}, left {left}")
     return {"args": args, "median_s": statistics.median(times), "max_s": max(times), "error": lines[0]}
 
 
 def main(argv: list[str]) -> None:
     args = parse_args(argv, DEFAULTS)
     repeats, out = int(args["repeats"]), args["out"]
-    rows = {name: time_mistake(mistake, repeats) for name, mistake in MISTAKES.items()}
+    only = [n for n in args["only"].split(",") if n]
+    rows = {name: time_mistake(name, mistake, repeats) for name, mistake in MISTAKES.items()
+            if not only or any(o in name for o in only)}
     host = f"{platform.node()} ({os.cpu_count()} CPUs)"
     print(f"train.py, process start to its one-line error, median of {repeats} ({host}); target < {TARGET_S} s")
     for name, row in rows.items():
-        print(f"  {row['median_s']:5.2f} s (max {row['max_s']:.2f})  {name}: {' '.join(row['args'])}")
+        over = "" if row["median_s"] < TARGET_S or name.endswith(NOT_TARGETS) else "  OVER TARGET"
+        print(f"  {row['median_s']:5.2f} s (max {row['max_s']:.2f})  {name}: {' '.join(row['args'])}{over}")
     if out:
         path = Path(out) / f"error_latency_{platform.node()}.json"
         path.parent.mkdir(parents=True, exist_ok=True)

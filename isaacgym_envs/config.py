@@ -453,7 +453,7 @@ def check_train_config(train: DictConfig, task_name: str) -> None:
     if params is None or params.get("config") is None:
         raise ConfigError(f"The train config ({source}) needs a 'params.config' section")
     if sac:
-        from isaacgym_envs.rl.sac import check_sac_config
+        from isaacgym_envs.rl.sac_config import check_sac_config
 
         check_sac_config(OmegaConf.to_container(params.config, resolve=True), source)
     for keys, allowed, prefix in (
