@@ -537,7 +537,7 @@ RL_GAMES_CONFIG_TYPES: dict[str, Any] = {
     **dict.fromkeys("name env_name device device_name train_dir full_experiment_name".split(), str),
     **dict.fromkeys("reward_shaper env_config player central_value_config".split(), dict),
     "minibatch_size": (int, "auto"),  # ours: auto = num_envs * horizon_length / num_minibatches
-    "lr_schedule": (None, "adaptive", "linear", "constant"),  # rl_games: anything else is a constant rate
+    "lr_schedule": (None, "adaptive", "linear", "constant", "None"),  # rl_games: other than the first two: constant
     "schedule_type": ("legacy", "standard"),
     "bound_loss_type": ("bound", "regularisation"),
 }
@@ -627,5 +627,7 @@ def task_value_problem(key: str, value: Any, yaml_value: Any, source: str) -> No
     else:
         return
     wanted = type_problem(value, spec)
+    if spec is bool and type(value) is int and value in (0, 1):  # the schema's bool takes 0 and 1 as well
+        return
     if wanted is not None and not (spec in (list, dict) and value is None):
         raise ConfigError(f"{key}={value!r} is not allowed: it must be {wanted}, as in {source} ({yaml_value!r})")
