@@ -70,7 +70,10 @@ def check_task_override_types(cfg: DictConfig, overrides: Sequence[str], config_
             if "=" in o and o.startswith(("task.", "++task.")) and not o.startswith("~")]
     if not keys:
         return
-    defaults = compose_config([o for o in overrides if o.split("=", 1)[0].lstrip("+") not in keys], config_dirs)
+    try:
+        defaults = compose_config([o for o in overrides if o.split("=", 1)[0].lstrip("+") not in keys], config_dirs)
+    except ConfigError:  # the overrides need each other: the task's schema checks them
+        return
     for key in keys:
         yaml_value = OmegaConf.select(defaults, key, default=None, throw_on_resolution_failure=False)
         value = OmegaConf.select(cfg, key, default=None, throw_on_resolution_failure=False)
