@@ -13,6 +13,7 @@ from __future__ import annotations
 import json
 import os
 import platform
+import resource
 import statistics
 import subprocess
 import sys
@@ -69,21 +70,30 @@ def listing(cwd: str) -> list[str]:
     return sorted(str(p.relative_to(cwd)) for p in Path(cwd).rglob("*"))
 
 
+def _children_cpu_s() -> float:
+    """User + system CPU seconds of the finished child processes: on a shared machine the wall time also counts the
+    time others' processes held the cores."""
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
 def time_mistake(name: str, args: list[str], repeats: int) -> dict:
-    times, lines = [], []
+    times, cpu, lines = [], [], []
     for _ in range(repeats):
         with tempfile.TemporaryDirectory() as cwd:
             prepare(name, cwd)
             before = listing(cwd)
-            start = time.perf_counter()
+            start, cpu_start = time.perf_counter(), _children_cpu_s()
             proc = subprocess.run([sys.executable, str(ROOT / "train.py"), *args], cwd=cwd, capture_output=True,
                                   text=True)
             times.append(time.perf_counter() - start)
+            cpu.append(_children_cpu_s() - cpu_start)
             lines = proc.stderr.strip().splitlines()
             left = sorted(set(listing(cwd)) - set(before))
             if proc.returncode != 2 or len(lines) != 1 or left:
                 sys.exit(f"error: {args}: rc {proc.returncode}, stderr {lines}, left {left}")
-    return {"args": args, "median_s": statistics.median(times), "max_s": max(times), "error": lines[0]}
+    return {"args": args, "median_s": statistics.median(times), "max_s": max(times),
+            "median_cpu_s": statistics.median(cpu), "error": lines[0]}
 
 
 def main(argv: list[str]) -> None:
@@ -96,7 +106,8 @@ def main(argv: list[str]) -> None:
     print(f"train.py, process start to its one-line error, median of {repeats} ({host}); target < {TARGET_S} s")
     for name, row in rows.items():
         over = "" if row["median_s"] < TARGET_S or name.endswith(NOT_TARGETS) else "  OVER TARGET"
-        print(f"  {row['median_s']:5.2f} s (max {row['max_s']:.2f})  {name}: {' '.join(row['args'])}{over}")
+        print(f"  {row['median_s']:5.2f} s (max {row['max_s']:.2f}, CPU {row['median_cpu_s']:.2f})  {name}: "
+              f"{' '.join(row['args'])}{over}")
     if out:
         path = Path(out) / f"error_latency_{platform.node()}.json"
         path.parent.mkdir(parents=True, exist_ok=True)
