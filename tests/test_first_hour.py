@@ -178,6 +178,19 @@ def test_checkpoint_with_another_observation_or_action_size(tmp_path):
         f"checkpoint='{other_obs}' expects 5 observations and 1 actions; task Cartpole has 4 and 1")
 
 
+def test_checkpoint_without_task_identity_is_judged_by_its_weight_shapes(tmp_path):
+    from isaacgym_envs.rl.checkpoints import preflight_checkpoint
+
+    path = tmp_path / "elsewhere.pth"  # rl_games' own layout: input normalizer and mean head, no task_info
+    weights = {"running_mean_std.running_mean": torch.zeros(7), "a2c_network.mu.weight": torch.zeros(1, 32)}
+    torch.save({"model": weights}, path)
+    with pytest.raises(ConfigError) as info:
+        preflight_checkpoint(str(path), "Cartpole", 4, 1)
+    assert str(info.value) == (f"checkpoint='{path}' holds a policy for 7 observations and 1 actions (from its "
+                               f"weights); task Cartpole has 4 and 1")
+    preflight_checkpoint(str(path), "MyTask", 7, 1)  # it fits
+
+
 def test_expected_observation_size_follows_the_config():
     from isaacgym_envs.rl.checkpoints import expected_num_obs
 

@@ -111,6 +111,23 @@ def preflight_checkpoint(path: str, task_name: str, num_obs: int | None, num_act
         raise ConfigError(f"checkpoint={path!r} is not a checkpoint of this project (no task identity)")
     info = state.get("task_info") or state.get("infos")
     if not isinstance(info, dict) or "name" not in info:
-        return  # a checkpoint made elsewhere: the library's own load reports what does not fit
+        check_weight_shapes(path, state, task_name, num_obs, num_actions)  # an rl_games checkpoint made elsewhere
+        return
     check_checkpoint_matches(path, info, task_name, info.get("num_obs") if num_obs is None else num_obs,
                              info.get("num_actions") if num_actions is None else num_actions)
+
+
+def check_weight_shapes(path: str, state: dict, task_name: str, num_obs: int | None, num_actions: int | None) -> None:
+    """For an rl_games PPO checkpoint without our task identity: the observation size from its input normalizer
+    (`running_mean_std.running_mean`) and the action count from its mean head (`a2c_network.mu.weight`)."""
+    model = state.get("model")
+    if not isinstance(model, dict):
+        return
+    mean, mu = model.get("running_mean_std.running_mean"), model.get("a2c_network.mu.weight")
+    saved_obs = int(mean.shape[0]) if isinstance(mean, torch.Tensor) and mean.dim() == 1 else None
+    saved_actions = int(mu.shape[0]) if isinstance(mu, torch.Tensor) and mu.dim() == 2 else None
+    if (num_obs is not None and saved_obs not in (None, num_obs)) or \
+            (num_actions is not None and saved_actions not in (None, num_actions)):
+        raise ConfigError(f"checkpoint={path!r} holds a policy for {saved_obs or '?'} observations and "
+                          f"{saved_actions or '?'} actions (from its weights); task {task_name} has {num_obs} and "
+                          f"{num_actions}")
