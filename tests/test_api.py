@@ -118,7 +118,8 @@ def test_readme_python_example_steps_an_env():
     code = re.search(r"```python\n(.*?)```", text, re.S).group(1)
     scope: dict = {}
     exec(compile(code, "README.md", "exec"), scope)
-    assert scope["obs"]["obs"].shape == (64, 60) and scope["rewards"].shape == (64,)
+    assert scope["obs"].shape == (64, 60) and scope["rewards"].shape == (64,)  # a tensor, from step()'s obs dict
+    assert scope["obs"] is scope["obs_dict"]["obs"]
     scope["env"].close()
 
 

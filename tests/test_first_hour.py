@@ -339,22 +339,3 @@ def test_a_video_cut_short_by_the_end_of_the_run_says_so(tmp_path, capsys):
     assert lines == [f"video: {tmp_path}/rl-video-step-0.mp4 (4 frames)",
                      f"video: {tmp_path}/rl-video-step-10.mp4 (3 frames of capture_video_len=4: cut short, the run "
                      f"ended before the clip was complete)"]
-
-
-def test_readme_make_example_uses_the_obs_dict():
-    readme = (ROOT / "README.md").read_text()
-    block = readme.split("```python\nimport torch, isaacgym_envs\n", 1)[1].split("```", 1)[0]
-
-    class FakeEnv:  # make()'s contract (docs/api.md): reset() and step() return IsaacGymEnvs' obs dict
-        num_actions = 8
-
-        def reset(self):
-            return {"obs": torch.zeros(64, 60)}
-
-        def step(self, actions):
-            return {"obs": torch.ones(64, 60)}, torch.zeros(64), torch.zeros(64), {}
-
-    namespace = {"torch": torch, "isaacgym_envs": type("M", (), {"make": staticmethod(lambda **kw: FakeEnv())})}
-    exec(block, namespace)
-    assert isinstance(namespace["obs"], torch.Tensor) and namespace["obs"].shape == (64, 60)
-    assert bool((namespace["obs"] == 1).all())  # the observation after the step, taken from its dict
