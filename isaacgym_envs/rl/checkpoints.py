@@ -79,3 +79,55 @@ def install_cpu_loading() -> None:
     from rl_games.algos_torch import torch_ext
 
     torch_ext.safe_load = load_to_cpu
+
+
+def expected_num_obs(task_class: type, task_cfg: Any) -> int | None:
+    """The observation size a task of `task_class` with config `task_cfg` will have, from the class alone (no
+    simulator): its `obs_layout` sizes, or ShadowHand's `observationType`; None where only the built task knows
+    (image observations, a task that sets its layout at run time)."""
+    env = getattr(task_cfg, "env", None)
+    if list(getattr(env, "observations", ["state"])) != ["state"]:
+        return None
+    observation_type = getattr(env, "observationType", None)
+    if observation_type is not None:
+        import importlib
+
+        size = getattr(importlib.import_module(task_class.__module__), "observation_size", None)
+        return size(observation_type) if callable(size) else None
+    return getattr(task_class, "num_obs", None) if "obs_layout" in vars(task_class) else None
+
+
+def preflight_checkpoint(path: str, task_name: str, num_obs: int | None, num_actions: int | None) -> None:
+    """Before the simulator loads: one line if `checkpoint=path` is missing, unreadable, or was made for another task
+    or another observation/action size (the task identity every library's checkpoint here records: rl_games'
+    and SAC's `task_info`, skrl's `task_info` module, rsl_rl's `infos`). `num_obs` None: not checked here (the
+    built task checks it again)."""
+    check_checkpoint_path(path)
+    try:
+        state = torch.load(path, map_location="cpu", weights_only=False)
+    except Exception as error:  # truncated or foreign file: torch raises many kinds
+        raise ConfigError(f"checkpoint={path!r} is not a readable checkpoint ({type(error).__name__})") from None
+    if not isinstance(state, dict):
+        raise ConfigError(f"checkpoint={path!r} is not a checkpoint of this project (no task identity)")
+    info = state.get("task_info") or state.get("infos")
+    if not isinstance(info, dict) or "name" not in info:
+        check_weight_shapes(path, state, task_name, num_obs, num_actions)  # an rl_games checkpoint made elsewhere
+        return
+    check_checkpoint_matches(path, info, task_name, info.get("num_obs") if num_obs is None else num_obs,
+                             info.get("num_actions") if num_actions is None else num_actions)
+
+
+def check_weight_shapes(path: str, state: dict, task_name: str, num_obs: int | None, num_actions: int | None) -> None:
+    """For an rl_games PPO checkpoint without our task identity: the observation size from its input normalizer
+    (`running_mean_std.running_mean`) and the action count from its mean head (`a2c_network.mu.weight`)."""
+    model = state.get("model")
+    if not isinstance(model, dict):
+        return
+    mean, mu = model.get("running_mean_std.running_mean"), model.get("a2c_network.mu.weight")
+    saved_obs = int(mean.shape[0]) if isinstance(mean, torch.Tensor) and mean.dim() == 1 else None
+    saved_actions = int(mu.shape[0]) if isinstance(mu, torch.Tensor) and mu.dim() == 2 else None
+    if (num_obs is not None and saved_obs not in (None, num_obs)) or \
+            (num_actions is not None and saved_actions not in (None, num_actions)):
+        raise ConfigError(f"checkpoint={path!r} holds a policy for {saved_obs or '?'} observations and "
+                          f"{saved_actions or '?'} actions (from its weights); task {task_name} has {num_obs} and "
+                          f"{num_actions}")

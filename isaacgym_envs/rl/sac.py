@@ -18,7 +18,6 @@ IsaacGymEnvs' `train=AntSAC` crash (its issue #208) came from an older rl_games 
 from __future__ import annotations
 
 import copy
-import difflib
 import math
 import os
 
@@ -30,37 +29,6 @@ from isaacgym_envs.rl.checkpoints import atomic_torch_save
 from isaacgym_envs.utils.errors import ConfigError
 
 ALGO_NAME = "sac"
-
-# Keys rl_games 1.6.5's SAC agent, its player and its runner read from `train.params.config` (from their source).
-SAC_CONFIG_KEYS = frozenset(
-    """actor_betas actor_lr alpha_lr alphas_betas batch_size critic_betas critic_grad_clip critic_lr critic_tau
-    device device_name env_config env_name full_experiment_name gamma games_to_track init_alpha learnable_temperature
-    max_epochs max_frames mixed_precision multi_gpu name normalize_input num_actors num_steps_per_episode
-    num_updates_per_step num_warmup_frames num_warmup_steps player policy_frequency print_stats replay_buffer_size
-    reward_shaper save_best_after save_frequency score_to_win target_entropy_coef torch_compile train_dir
-    value_bootstrap""".split()
-)
-SAC_REQUIRED_KEYS = ("actor_lr", "critic_lr", "alpha_lr", "batch_size", "init_alpha", "learnable_temperature",
-                     "replay_buffer_size", "reward_shaper")
-SAC_POSITIVE_KEYS = ("actor_lr", "critic_lr", "alpha_lr", "batch_size", "init_alpha", "replay_buffer_size",
-                     "num_steps_per_episode", "num_updates_per_step", "policy_frequency")
-
-
-def check_sac_config(config: dict, source: str) -> None:
-    """One-line errors for missing, misspelled or non-positive SAC keys (rl_games ignores unknown ones)."""
-    for key in config:
-        if key not in SAC_CONFIG_KEYS:
-            hint = difflib.get_close_matches(str(key), SAC_CONFIG_KEYS, n=1)
-            suggestion = f" Did you mean '{hint[0]}'?" if hint else ""
-            raise ConfigError(f"Unknown config key 'train.params.config.{key}' ({source}).{suggestion}")
-    for key in SAC_REQUIRED_KEYS:
-        if key not in config:
-            raise ConfigError(f"train.params.config.{key} is missing ({source}); rl_games' SAC needs it")
-    for key in SAC_POSITIVE_KEYS:
-        value = config.get(key)
-        if value is not None and (isinstance(value, bool) or not isinstance(value, (int, float)) or value <= 0):
-            raise ConfigError(f"train.params.config.{key}={value} is not allowed: it must be a number > 0")
-
 
 def build_sac_params(train: dict, *, task_name: str, num_envs: int, rl_device: str, seed: int, run_dir: str,
                      max_epochs: int | None, multi_gpu: bool) -> dict:
@@ -104,6 +72,14 @@ class SACAgent(sac_agent.SACAgent):
         state["task_info"] = {"name": task.cfg.name, "num_obs": task.num_obs, "num_actions": task.num_actions,
                               "algo": ALGO_NAME}
         atomic_torch_save(state, fn + ".pth")
+        notify = getattr(self.algo_observer, "checkpoint_saved", None)  # the end-of-run `checkpoints:` line, as PPO's
+        if notify is not None:
+            notify(fn + ".pth")
+
+    def _say(self, text: str) -> None:
+        """rl_games' own progress messages, shown with verbose=True only (as rl_games PPO's are)."""
+        if getattr(self.algo_observer, "verbose", True):
+            print(text)
 
     def restore(self, fn: str, set_epoch: bool = True) -> None:
         super().restore(fn, set_epoch=set_epoch)
@@ -157,18 +133,18 @@ class SACAgent(sac_agent.SACAgent):
                 if self.save_freq > 0 and self.epoch_num % self.save_freq == 0:
                     self._checkpoint("last_", mean_reward)
                 if mean_reward > self.last_mean_rewards and self.epoch_num >= self.save_best_after:
-                    print(f"saving next best rewards: {mean_reward}")
+                    self._say(f"saving next best rewards: {mean_reward}")
                     self.last_mean_rewards = mean_reward
                     self.save(os.path.join(self.nn_dir, self.config["name"]))
                     if self.last_mean_rewards > self.config.get("score_to_win", math.inf):
-                        print("Maximum reward achieved. Network won!")
+                        self._say("Maximum reward achieved. Network won!")
                         self._checkpoint("", mean_reward)
                         should_exit = True
             if self.max_epochs != -1 and self.epoch_num >= self.max_epochs:
-                print("MAX EPOCHS NUM!")
+                self._say("MAX EPOCHS NUM!")
                 should_exit = True
             if self.max_frames != -1 and self.frame >= self.max_frames:
-                print("MAX FRAMES NUM!")
+                self._say("MAX FRAMES NUM!")
                 should_exit = True
             if should_exit:
                 self._checkpoint("last_", mean_reward)

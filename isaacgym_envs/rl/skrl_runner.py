@@ -20,8 +20,9 @@ import torch
 from skrl.envs.wrappers.torch import wrap_env
 from skrl.utils.runner.torch import Runner
 
+from isaacgym_envs.config import annotation_type, check_value_types
 from isaacgym_envs.rl.checkpoints import check_checkpoint_matches
-from isaacgym_envs.rl.libraries import EpisodeLog, load_checkpoint_state
+from isaacgym_envs.rl.libraries import EpisodeLog, load_checkpoint_state, numbered_files
 from isaacgym_envs.rl.playback import PlaybackResult, play_policy
 from isaacgym_envs.tasks.base.vec_task import VecTask
 from isaacgym_envs.utils.errors import ConfigError
@@ -122,6 +123,9 @@ def check_runner_config(runner: dict, source: str) -> None:
             if name not in allowed:
                 raise ConfigError(f"Unknown config key 'train.runner.{key}.{name}' ({source}); allowed: "
                                   f"{', '.join(sorted(allowed))}")
+        types = {f.name: annotation_type(f.type) for f in dataclasses.fields(schema)}
+        check_value_types(section, {name: spec for name, spec in types.items() if spec is not None},
+                          f"train.runner.{key}", source)
 
 
 def _runner(task: VecTask, runner_cfg: dict, *, run_dir: str, seed: int, timesteps: int,
@@ -155,13 +159,20 @@ def train(task: VecTask, runner_cfg: dict, *, run_dir: str, device: str, seed: i
     its timestep count)."""
     rollouts = runner_cfg["agent"].get("rollouts", 16)
     iterations = max_iterations or runner_cfg["trainer"].get("timesteps", 1600) // rollouts
-    log = EpisodeLog(task, run_dir)
+    log = EpisodeLog(task, run_dir, max_epochs=iterations, horizon=rollouts)
     runner, env = _runner(task, runner_cfg, run_dir=run_dir, seed=seed, timesteps=iterations * rollouts, log=log)
     if checkpoint:
         _load(runner, checkpoint, task)
     env.start = time.perf_counter()
     runner.run("train")
     return log.history
+
+
+def checkpoints(run_dir: str) -> dict[str, str]:
+    """The checkpoints a run wrote, for the end-of-run `checkpoints:` line: skrl's best and latest agent."""
+    saved = numbered_files(os.path.join(run_dir, "checkpoints", "agent_*.pt"))
+    best = os.path.join(run_dir, "checkpoints", "best_agent.pt")
+    return {**({"best": best} if os.path.isfile(best) else {}), **({"last": saved[-1]} if saved else {})}
 
 
 def play(task: VecTask, runner_cfg: dict, checkpoint: str, steps: int, *, run_dir: str, device: str) -> PlaybackResult:
