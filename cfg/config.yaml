@@ -3,6 +3,7 @@ defaults:
   - task: Cartpole
   - train: ${task}PPO
   - pbt: no_pbt  # population-based training off; pbt=pbt_default turns it on (docs/pbt.md)
+  - override hydra/job_logging: console  # no empty <run dir>/train.log (cfg/hydra/job_logging/console.yaml)
   - _self_
 
 experiment: ${task.name}      # run name: outputs go to runs/<experiment>_<date>_<time>/

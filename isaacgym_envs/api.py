@@ -14,8 +14,10 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from isaacgym_envs import ige_compat
 from isaacgym_envs.config import TopLevelConfig, ValidatedConfig, pick_seed, validate_config
-from isaacgym_envs.utils.errors import ConfigError
+from isaacgym_envs.config_files import chosen_files
+from isaacgym_envs.utils.errors import ConfigError, did_you_mean
 
 if TYPE_CHECKING:
     from omegaconf import DictConfig
@@ -42,10 +44,11 @@ def compose_config(overrides: Sequence[str] = (), config_dirs: Sequence[str | Pa
     from hydra import initialize_config_dir
     from hydra.errors import HydraException, MissingConfigException
 
+    given = list(overrides)
     overrides = [*overrides, *search_path_override(config_dirs)]
     try:
         with initialize_config_dir(config_dir=str(CONFIG_DIR), version_base="1.3"):
-            return hydra_compose(config_name="config", overrides=overrides, return_hydra_config=return_hydra_config)
+            cfg = hydra_compose(config_name="config", overrides=overrides, return_hydra_config=return_hydra_config)
     except MissingConfigException as error:
         raise _missing_config_error(error) from None
     except HydraException as error:
@@ -53,15 +56,45 @@ def compose_config(overrides: Sequence[str] = (), config_dirs: Sequence[str | Pa
         if missing:
             raise _unknown_key_error(missing.group(1), overrides) from None
         raise ConfigError(str(error).strip().splitlines()[0]) from None
+    check_task_override_types(cfg, given, config_dirs)
+    return cfg
+
+
+def check_task_override_types(cfg: DictConfig, overrides: Sequence[str], config_dirs: Sequence[str | Path]) -> None:
+    """A `task.KEY=VALUE` override whose value is not of the kind the task's YAML gives there (a number, true/false,
+    a list, a mapping) fails here with one line, before the task module (torch, the simulator) is imported; the
+    task's schema checks the exact type and range afterwards."""
+    from omegaconf import DictConfig, ListConfig, OmegaConf
+
+    from isaacgym_envs.config import task_value_problem
+
+    keys = [o.split("=", 1)[0].lstrip("+") for o in overrides
+            if "=" in o and o.startswith(("task.", "++task.")) and not o.startswith("~")]
+    if not keys:
+        return
+    try:
+        defaults = compose_config([o for o in overrides if o.split("=", 1)[0].lstrip("+") not in keys], config_dirs)
+    except ConfigError:  # the overrides need each other: the task's schema checks them
+        return
+    for key in keys:
+        yaml_value = OmegaConf.select(defaults, key, default=None, throw_on_resolution_failure=False)
+        value = OmegaConf.select(cfg, key, default=None, throw_on_resolution_failure=False)
+        if isinstance(value, DictConfig | ListConfig):
+            value = OmegaConf.to_container(value)
+        if isinstance(yaml_value, DictConfig | ListConfig):
+            yaml_value = OmegaConf.to_container(yaml_value)
+        task_value_problem(key, value, yaml_value, f"cfg/task/{cfg.task.name}.yaml")
 
 
 def _missing_config_error(error: Exception) -> ConfigError:
     found = re.search(r"Could not find '([^'/]+)/([^']+)'", str(error))
     options = sorted(getattr(error, "options", None) or [])
     if found and found.group(1) == "task":
-        return ConfigError(f"Unknown task '{found.group(2)}'. Available: {', '.join(options)}")
+        hint = did_you_mean(found.group(2), options)
+        return ConfigError(f"Unknown task '{found.group(2)}'.{hint} Available: {', '.join(options)}")
     if found:
-        return ConfigError(f"Unknown {found.group(1)} config '{found.group(2)}'. Available: {', '.join(options)}")
+        hint = did_you_mean(found.group(2), options)
+        return ConfigError(f"Unknown {found.group(1)} config '{found.group(2)}'.{hint} Available: {', '.join(options)}")
     return ConfigError(str(error).strip().splitlines()[0])
 
 
@@ -76,15 +109,15 @@ def _unknown_key_error(key: str, overrides: list[str]) -> ConfigError:
 
     parent_path, _, leaf = key.rpartition(".")
     try:
-        cfg = compose_config([o for o in overrides if o.split("=", 1)[0] != key])
+        cfg, files = _compose_with_files([o for o in overrides if o.split("=", 1)[0] != key])
     except ConfigError:
-        cfg = None
+        cfg, files = None, {}
     task_name = str(cfg.task.name) if cfg is not None else "?"
     if not parent_path:  # the same line as the schema's for `+key=value`
         allowed, source = [f.name for f in fields(TopLevelConfig)], "command line or cfg/config.yaml"
     elif parent_path in ("train.params", "train.params.config"):  # as check_train_config words it
         keys = RL_GAMES_PARAMS_KEYS if parent_path == "train.params" else RL_GAMES_CONFIG_KEYS
-        source = f"cfg/train/{task_name}PPO.yaml"
+        source = files.get("train", f"cfg/train/{task_name}PPO.yaml")
         if leaf in keys:
             return ConfigError(f"'{key}' is not in {source}: to add this rl_games key, use +{key}=VALUE")
         hint = difflib.get_close_matches(leaf, keys, n=1)
@@ -94,7 +127,8 @@ def _unknown_key_error(key: str, overrides: list[str]) -> ConfigError:
         parent = OmegaConf.select(cfg, parent_path) if cfg is not None else None
         allowed = [str(k) for k in parent.keys()] if isinstance(parent, DictConfig) else []
         group = parent_path.split(".", 1)[0]
-        source = {"task": f"cfg/task/{task_name}.yaml", "pbt": "cfg/pbt"}.get(group, f"cfg/train/{task_name}PPO.yaml")
+        guess = {"task": f"cfg/task/{task_name}.yaml", "pbt": "cfg/pbt"}.get(group, f"cfg/train/{task_name}PPO.yaml")
+        source = files.get(group, guess)
     hint = difflib.get_close_matches(leaf, allowed, n=1)
     suggestion = f" Did you mean '{hint[0]}'?" if hint else ""
     where = f" Allowed here: {', '.join(sorted(allowed))}" if allowed else " (to add a key, use +KEY=VALUE)"
@@ -108,19 +142,41 @@ def compose(overrides: Sequence[str] = (), config_dirs: Sequence[str | Path] = (
     >>> config.task.env.numEnvs
     64
     """
-    return validate_config(compose_config(overrides, config_dirs))
+    return compose_with_run_dir(overrides, config_dirs)[0]
+
+
+def _compose_with_files(overrides: Sequence[str] = (), config_dirs: Sequence[str | Path] = (),
+                        hydra_out: dict | None = None) -> tuple[DictConfig, dict[str, str]]:
+    """`compose_config` without its `hydra` node, and the file each group came from (for error messages)."""
+    from omegaconf import open_dict
+
+    cfg = compose_config(overrides, config_dirs, return_hydra_config=True)
+    files = chosen_files(cfg.hydra)
+    if hydra_out is not None:
+        hydra_out["run_dir"] = str(cfg.hydra.run.dir)
+    with open_dict(cfg):
+        del cfg["hydra"]
+    return cfg, files
 
 
 def compose_with_run_dir(overrides: Sequence[str] = (),
                          config_dirs: Sequence[str | Path] = ()) -> tuple[ValidatedConfig, str]:
     """`compose`, and the run dir that Hydra would give this command line (`hydra.run.dir`, its time taken now)."""
-    from omegaconf import open_dict
+    from omegaconf import OmegaConf
 
-    cfg = compose_config(overrides, config_dirs, return_hydra_config=True)
-    run_dir = str(cfg.hydra.run.dir)
-    with open_dict(cfg):
-        del cfg["hydra"]
-    return validate_config(cfg), run_dir
+    from isaacgym_envs.memory import check_cpu_worlds_fit
+    from isaacgym_envs.run_dirs import check_checkpoint_path, check_checkpoint_task
+
+    hydra: dict = {}
+    cfg, files = _compose_with_files(overrides, config_dirs, hydra)
+    checkpoint = cfg.get("checkpoint")
+    if isinstance(checkpoint, str) and checkpoint not in ("", "auto"):
+        check_checkpoint_path(checkpoint)  # a missing file: one line before the task module (torch) loads
+        check_checkpoint_task(checkpoint, str(cfg.task.name), OmegaConf.select(cfg, "task.env.numActions"))
+    num_envs = cfg.get("num_envs") or OmegaConf.select(cfg, "task.env.numEnvs")
+    if isinstance(num_envs, int) and isinstance(cfg.get("sim_device"), str):
+        check_cpu_worlds_fit(str(cfg.task.name), num_envs, cfg.sim_device)  # too many worlds for the RAM
+    return validate_config(cfg, files), hydra["run_dir"]
 
 
 def resolve_device(requested: str, what: str) -> str:
@@ -150,27 +206,71 @@ def build_task(config: ValidatedConfig, sim_device: str, rl_device: str, seed: i
 
 
 def make(
+    seed: int = 42,
     task: str = "Ant",
     num_envs: int | None = None,
     sim_device: str = "auto",
     rl_device: str = "auto",
-    seed: int = 42,
-    headless: bool = True,
+    graphics_device_id: int = -1,
+    headless: bool = False,
+    multi_gpu: bool = False,
+    virtual_screen_capture: bool = False,
+    force_render: bool = True,
+    cfg: DictConfig | ValidatedConfig | None = None,
+    *,
     overrides: Sequence[str] = (),
     config_dirs: Sequence[str | Path] = (),
 ) -> VecTask:
-    """A ready task (IsaacGymEnvs' `isaacgymenvs.make`): `cfg/task/<task>.yaml` with `overrides`, validated, built.
+    """A ready task: `cfg/task/<task>.yaml` with `overrides`, validated, built. IsaacGymEnvs' `isaacgymenvs.make`
+    signature (same positional order, keywords and defaults), so its calls run unchanged.
 
-    num_envs: None keeps the YAML's `numEnvs`. seed: -1 picks one (printed). headless is recorded only: the viewer
-    belongs to train.py. Returns the VecTask: `reset()` -> obs dict, `step(actions)` -> (obs dict, rewards, dones,
-    extras), torch tensors on `rl_device`. Call `close()` when done to free the simulation.
+    num_envs: None keeps the YAML's `numEnvs`. seed: -1 picks one (printed). cfg: a composed config (a DictConfig
+    with task and train, from `compose_config`, or `compose`'s ValidatedConfig) used instead of composing `task`;
+    num_envs, if given, still sets its numEnvs. headless is recorded only (the viewer belongs to train.py);
+    graphics_device_id, multi_gpu, virtual_screen_capture and force_render are noted and ignored when given another
+    value than their default (ige_compat.MAKE_IGNORED). Returns the VecTask: `reset()` -> obs dict, `step(actions)`
+    -> (obs dict, rewards, dones, extras), torch tensors on `rl_device`. Call `close()` when done.
     """
-    args = [f"task={task}", f"sim_device={sim_device}", f"rl_device={rl_device}", f"seed={seed}",
-            f"headless={headless}"]
+    from omegaconf import DictConfig
+
+    args = [f"sim_device={sim_device}", f"rl_device={rl_device}", f"seed={seed}", f"headless={headless}"]
     if num_envs is not None:
         args.append(f"num_envs={num_envs}")
-    config = compose([*args, *overrides], config_dirs)
-    for note in config.top.notes():
+    if cfg is None:
+        config = compose([f"task={task}", *args, *overrides], config_dirs)
+    else:
+        if isinstance(cfg, DictConfig):
+            files = {}
+            if "hydra" in cfg:  # composed with its hydra node (return_hydra_config=True, or a Hydra job's cfg)
+                from omegaconf import open_dict
+
+                files, cfg = chosen_files(cfg.hydra), cfg.copy()
+                with open_dict(cfg):
+                    del cfg["hydra"]
+            cfg = validate_config(cfg, files)
+        if not isinstance(cfg, ValidatedConfig):
+            raise ConfigError(f"make(cfg=...) takes a composed config (a DictConfig or compose()'s result), not "
+                              f"{type(cfg).__name__}")
+        config = cfg
+        config = _with_make_arguments(config, seed, num_envs, sim_device, rl_device)
+    notes = ige_compat.make_notes(graphics_device_id=graphics_device_id, multi_gpu=multi_gpu,
+                                  virtual_screen_capture=virtual_screen_capture, force_render=force_render)
+    for note in [*config.top.notes(), *config.notes, *notes]:
         print(note)
     sim, rl = resolve_devices(config.top)
     return build_task(config, sim, rl, pick_seed(config.top.seed))
+
+
+def _with_make_arguments(config: ValidatedConfig, seed: int, num_envs: int | None, sim_device: str,
+                         rl_device: str) -> ValidatedConfig:
+    """A given config with make()'s own seed, devices and (if given) num_envs, checked as the schema checks them."""
+    from dataclasses import replace
+
+    top = TopLevelConfig(**{**{f: getattr(config.top, f) for f in config.top.__dataclass_fields__},
+                            "seed": seed, "sim_device": sim_device, "rl_device": rl_device})
+    task = config.task
+    if num_envs is not None:
+        if num_envs <= 0:
+            raise ConfigError(f"num_envs={num_envs} is not allowed: it must be > 0")
+        task = replace(task, env=replace(task.env, numEnvs=num_envs))
+    return replace(config, top=top, task=task)

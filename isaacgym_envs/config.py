@@ -15,8 +15,9 @@ from dataclasses import dataclass, field, fields, is_dataclass
 from typing import Any, Dict, List, Optional
 
 from omegaconf import DictConfig, OmegaConf
-from omegaconf.errors import ConfigKeyError, ValidationError
+from omegaconf.errors import ConfigKeyError, OmegaConfBaseException, ValidationError
 
+from isaacgym_envs import ige_compat  # registers IsaacGymEnvs' resolvers (eq, contains, if, resolve_default)
 from isaacgym_envs.utils.errors import ConfigError
 
 
@@ -139,7 +140,7 @@ def check_cameras(cameras: List[CameraConfig], observations: List[str]) -> None:
 
 # -- domain randomization (isaacgym_envs/randomization.py applies it; README "Domain randomization" documents it)
 DISTRIBUTIONS = ("uniform", "loguniform", "gaussian")
-OPERATIONS = ("scaling", "additive")
+OPERATIONS = ("scaling", "additive", "absolute")
 
 
 @dataclass
@@ -151,7 +152,7 @@ class RandomParamConfig:
     # uniform: U(low, high); loguniform: exp U(log low, log high) (low > 0); gaussian: mean (low + high) / 2,
     # std (high - low) / 4, clipped to [low, high]
     distribution: str = "uniform"
-    operation: str = "scaling"  # scaling: nominal x sample; additive: nominal + sample
+    operation: str = "scaling"  # scaling: nominal x sample; additive: nominal + sample; absolute: the sample
     resample_interval: int = 0  # 0: draw on that world's reset; N > 0: redraw every world every N control steps
     schedule_steps: int = 0  # > 0: widen linearly from the nominal value (zero width) to `range` over N steps
 
@@ -186,6 +187,8 @@ def _default_physics() -> dict[str, RandomParamConfig]:
         "armature": RandomParamConfig(range=[0.8, 1.2]),
         "actuator_gain": RandomParamConfig(range=[0.9, 1.1], distribution="gaussian"),
         "gravity": RandomParamConfig(range=[-0.3, 0.3], operation="additive", resample_interval=500),
+        # off unless enabled: the coefficient of restitution of every contact (its range is the coefficient itself)
+        "restitution": RandomParamConfig(enabled=False, range=[0.0, 0.0], operation="absolute"),
     }
 
 
@@ -206,12 +209,22 @@ class CameraRandomizationConfig:
 
 
 @dataclass
+class TerrainRandomizationConfig:
+    """Ground slopes, one per world, drawn on each world's reset. The slope is a tilt of that world's gravity by the
+    slope angle toward a random downhill direction: the exact physics of an infinite inclined plane. The ground stays
+    the plane z = 0, so heights are measured along the slope's normal, and "up" terms use -gravity."""
+
+    slope_deg: List[float] = field(default_factory=lambda: [0.0, 0.0])  # [low, high] degrees, U(low, high); 0: flat
+
+
+@dataclass
 class RandomizationConfig:
     """Active only when the task's `randomize` is true. Only the physics fields named here are batched per world."""
 
     # Name -> parameter. Named parameters: friction (geom sliding friction), mass (body mass, inertia scaled with
     # it), com (body centre-of-mass offset, m), damping / armature (hinge and slide dofs), actuator_gain (gain and
-    # the matching position-servo bias), gravity (m/s^2, per axis, per world). Any other batchable MuJoCo Warp
+    # the matching position-servo bias), gravity (m/s^2, per axis, per world), restitution (the coefficient of
+    # restitution of contacts, through geom_solref's damping ratio; off by default). Any other batchable MuJoCo Warp
     # Model field (spec starting with '*') may be named directly, randomized element-wise. YAML entries merge into
     # these defaults: switch one off with `task.randomization.physics.<name>.enabled=false`.
     physics: Dict[str, RandomParamConfig] = field(default_factory=_default_physics)
@@ -220,9 +233,14 @@ class RandomizationConfig:
     action_noise_std: float = 0.01  # additive gaussian on the applied actions (after latency), then re-clipped
     action_latency: int = 1  # control steps between the policy's action and its application (0: none)
     camera: CameraRandomizationConfig = field(default_factory=CameraRandomizationConfig)
+    terrain: TerrainRandomizationConfig = field(default_factory=TerrainRandomizationConfig)
 
     def __post_init__(self) -> None:
         key = "task.randomization"
+        slope = self.terrain.slope_deg
+        if len(slope) != 2 or not 0.0 <= slope[0] <= slope[1] < 90.0:
+            raise ConfigError(f"{key}.terrain.slope_deg={slope} is not allowed: it must be [low, high] degrees with "
+                              f"0 <= low <= high < 90")
         for name in ("position", "rotation", "fovy"):
             param = getattr(self.camera, name)
             where = f"{key}.camera.{name}"
@@ -249,6 +267,10 @@ class RandomizationConfig:
             if param.operation not in OPERATIONS:
                 raise ConfigError(f"{where}.operation={param.operation!r} is not allowed; allowed: "
                                   f"{', '.join(OPERATIONS)}")
+            if name == "restitution" and param.enabled and (param.operation != "absolute"
+                                                            or not 0.0 <= low <= high < 1.0):
+                raise ConfigError(f"{where}: range={param.range}, operation={param.operation!r} is not allowed: "
+                                  f"restitution is the coefficient itself, operation: absolute, 0 <= low <= high < 1")
             if name in ("friction", "mass") and param.operation == "scaling" and low <= 0:
                 raise ConfigError(f"{where}.range={param.range} is not allowed: a scaling range for {name} must "
                                   f"have low > 0 ({name} must stay positive)")
@@ -436,28 +458,29 @@ def merge_into_schema(schema: type, values: DictConfig | dict, prefix: str, sour
         raise _schema_error(error, prefix, source) from None
 
 
-def check_train_config(train: DictConfig, task_name: str) -> None:
+def check_train_config(train: DictConfig, task_name: str, source: str | None = None) -> None:
     """Reject misspelled keys in `train.params` and `train.params.config` (rl_games ignores unknown ones).
 
     `train.library: rsl_rl | skrl` configs are checked by `isaacgym_envs.rl.libraries` against that library;
-    `train.params.algo.name: sac` ones against rl_games' SAC keys.
+    `train.params.algo.name: sac` ones against rl_games' SAC keys. `source`: the file `train=` chose (default: the
+    task's shipped one).
     """
     if train.get("library", "rl_games") != "rl_games":
         from isaacgym_envs.rl.libraries import check_library_config
 
-        check_library_config(OmegaConf.to_container(train, resolve=True), task_name)
+        check_library_config(OmegaConf.to_container(train, resolve=True), task_name, source)
         return
     params = train.get("params")
     sac = params is not None and (params.get("algo") or {}).get("name") == "sac"
-    source = f"cfg/train/{task_name}{'SAC' if sac else 'PPO'}.yaml"
+    source = source or f"cfg/train/{task_name}{'SAC' if sac else 'PPO'}.yaml"
     if params is None or params.get("config") is None:
         raise ConfigError(f"The train config ({source}) needs a 'params.config' section")
     if sac:
-        from isaacgym_envs.rl.sac import check_sac_config
+        from isaacgym_envs.rl.sac_config import check_sac_config
 
         check_sac_config(OmegaConf.to_container(params.config, resolve=True), source)
     for keys, allowed, prefix in (
-        (params.keys(), RL_GAMES_PARAMS_KEYS, "train.params"),
+        (params.keys(), RL_GAMES_PARAMS_KEYS | ige_compat.TRAIN_PARAMS_KEYS, "train.params"),
         (() if sac else params.config.keys(), RL_GAMES_CONFIG_KEYS, "train.params.config"),
     ):
         for key in keys:
@@ -465,6 +488,8 @@ def check_train_config(train: DictConfig, task_name: str) -> None:
                 hint = difflib.get_close_matches(str(key), allowed, n=1)
                 suggestion = f" Did you mean '{hint[0]}'?" if hint else ""
                 raise ConfigError(f"Unknown config key '{prefix}.{key}' ({source}).{suggestion}")
+    if not sac:
+        check_rl_games_values(OmegaConf.to_container(params.config, resolve=True), source)
 
 
 def map_seq_len(config: dict) -> None:
@@ -536,42 +561,182 @@ class ValidatedConfig:
     train: dict
     task_class: type
     resolved: dict
+    files: Dict[str, str] = field(default_factory=dict)  # config group -> the file it came from (config_files.py)
+    notes: List[str] = field(default_factory=list)  # IsaacGymEnvs keys that do nothing here, printed at start-up
     pbt: PbtConfig = field(default_factory=PbtConfig)  # population-based training (`pbt` group; off by default)
 
 
-def validate_config(cfg: DictConfig) -> ValidatedConfig:
+def _resolved(node: DictConfig, group: str, source: str) -> Any:
+    """`node` resolved to plain values; a failing interpolation (an unknown resolver, a missing key) is one line
+    naming the key and the file it is in."""
+    try:
+        return OmegaConf.to_container(node, resolve=True)
+    except OmegaConfBaseException as error:
+        key = getattr(error, "full_key", None) or group
+        key = key if not group or key.startswith(group) else f"{group}.{key}"
+        message = str(error).strip().splitlines()[0]
+        raise ConfigError(f"Bad value for '{key}' ({source}): {message}") from None
+
+
+def validate_config(cfg: DictConfig, files: Dict[str, str] | None = None) -> ValidatedConfig:
     """Validate the composed config; raises ConfigError with a one-line message on the first problem.
 
     The top level and the train keys are checked first: they need no task module, so their mistakes are reported
-    before the task's (and with it torch's and the simulator's) import.
+    before the task's (and with it torch's and the simulator's) import. `files` maps each config group to the file
+    Hydra took it from (`config_files.chosen_files`), so messages name that file; without it, the shipped names.
     """
     from isaacgym_envs.tasks import TASKS, task_class  # local: resolving the class imports the task module
 
     if cfg.get("task") is None or cfg.task.get("name") is None:
         raise ConfigError("No task selected: pass task=<name>")
+    files = dict(files or {})
     task_name = str(cfg.task.name)
+    task_source = files.get("task", f"cfg/task/{task_name}.yaml")
+    train_source = files.get("train")
     top_values = {k: v for k, v in cfg.items() if k not in ("task", "train", "pbt")}
-    top = merge_into_schema(TopLevelConfig, top_values, "", "command line or cfg/config.yaml")
-    pbt = merge_into_schema(PbtConfig, cfg.get("pbt") or {}, "pbt", "cfg/pbt or the command line")
-    check_train_config(cfg.train, task_name)
-    resolved = OmegaConf.to_container(cfg, resolve=True)
-    train = OmegaConf.to_container(cfg.train, resolve=True)
+    top_source = "command line or " + files.get("", "cfg/config.yaml")
+    top = merge_into_schema(TopLevelConfig, top_values, "", top_source)
+    pbt = merge_into_schema(PbtConfig, cfg.get("pbt") or {}, "pbt", files.get("pbt", "cfg/pbt or the command line"))
+    check_train_config(cfg.train, task_name, train_source)
+    train_source = train_source or f"cfg/train/{task_name}PPO.yaml"
+    for group in cfg:
+        if group not in ("task", "train") and isinstance(cfg[group], DictConfig):  # pbt, ...: a group's own file
+            _resolved(cfg[group], str(group), files.get(str(group), top_source))
+    train = _resolved(cfg.train, "train", train_source)
     library = train.get("library", "rl_games")
     algo = (train.get("params") or {}).get("algo", {}).get("name") if library == "rl_games" else library
     if pbt.enabled and algo != "a2c_continuous":
         raise ConfigError(f"pbt=pbt_default trains rl_games' PPO (train=<Task>PPO), not {algo}; or pass pbt=no_pbt")
+    task_values = _resolved(cfg.task, "task", task_source)
+    resolved = OmegaConf.to_container(cfg, resolve=True)
+    notes = ige_compat.train_notes(train, top.checkpoint, train_source, top.test)
     if "params" in train:  # rl_games; the other libraries' configs hold their own `runner:` section
         map_seq_len(train["params"]["config"])
         map_seq_len(resolved["train"]["params"]["config"])
-    task_values = OmegaConf.to_container(cfg.task, resolve=True)
     class_path = task_values.pop("class", None)
     if class_path is None and task_name not in TASKS:
-        raise ConfigError(f"cfg/task/{task_name}.yaml names no task class: add class: 'pkg.module:Class' (the "
+        raise ConfigError(f"{task_source} names no task class: add class: 'pkg.module:Class' (the "
                           f"shipped tasks are {', '.join(sorted(TASKS))})")
     cls = task_class(task_name, class_path)
+    env_keys = set(OmegaConf.structured(cls.config_class).env.keys())
+    task_values, task_notes = ige_compat.translate_task(task_values, task_name, task_source, env_keys,
+                                                        set(_default_physics()))
     if top.num_envs is not None:
         task_values.setdefault("env", {})["numEnvs"] = top.num_envs
     if top.randomize is not None:
         task_values["randomize"] = top.randomize
-    task = merge_into_schema(cls.config_class, task_values, "task", f"cfg/task/{task_name}.yaml")
-    return ValidatedConfig(top=top, task=task, train=train, task_class=cls, resolved=resolved, pbt=pbt)
+    task = merge_into_schema(cls.config_class, task_values, "task", task_source)
+    return ValidatedConfig(top=top, task=task, train=train, task_class=cls, resolved=resolved, files=files,
+                           notes=[*task_notes, *notes], pbt=pbt)
+
+
+# -- value types of the train config: rl_games (and SAC, rsl_rl, skrl) read these values without checking them, so a
+# `learning_rate=fast` would fail as a traceback after the simulator loaded. Checked with the keys, before any work.
+NUMBER = float  # an int or a float (never a bool)
+RL_GAMES_CONFIG_TYPES: dict[str, Any] = {
+    **dict.fromkeys("""adv_rms_momentum bounds_loss_coef critic_coef e_clip entropy_coef gamma grad_norm kl_threshold
+        learning_rate score_to_win tau weight_decay""".split(), NUMBER),
+    **dict.fromkeys("""bptt_length epochs_between_resets games_to_track horizon_length max_epochs max_frames mini_epochs
+        minibatch_size_per_env num_actors num_minibatches save_best_after save_frequency seq_length seq_len""".split(),
+                    int),
+    **dict.fromkeys("""clip_actions clip_value freeze_critic mixed_precision multi_gpu normalize_advantage
+        normalize_input normalize_rms_advantage normalize_value ppo print_stats schedule_entropy sync_free_rollout
+        fused_adam torch_compile truncate_grads use_diagnostics use_smooth_clamp value_bootstrap
+        zero_rnn_on_done""".split(), bool),
+    **dict.fromkeys("name env_name device device_name train_dir full_experiment_name".split(), str),
+    **dict.fromkeys("reward_shaper env_config player central_value_config".split(), dict),
+    "minibatch_size": (int, "auto"),  # ours: auto = num_envs * horizon_length / num_minibatches
+    "lr_schedule": (None, "adaptive", "linear", "constant", "None"),  # rl_games: other than the first two: constant
+    "schedule_type": ("legacy", "standard"),
+    "bound_loss_type": ("bound", "regularisation"),
+}
+# Keys whose value must be > 0 (rl_games divides by them, or a zero never trains); and ranges.
+RL_GAMES_POSITIVE_KEYS = ("learning_rate", "horizon_length", "mini_epochs", "num_minibatches", "minibatch_size",
+                          "e_clip", "max_epochs", "games_to_track")
+RL_GAMES_UNIT_INTERVAL_KEYS = ("gamma", "tau")  # in [0, 1]
+
+_TYPE_WORDS = {NUMBER: "a number", int: "an integer", bool: "true or false", str: "a string",
+               dict: "a mapping (key: value)", list: "a list"}
+
+
+def type_problem(value: Any, expected: Any) -> str | None:
+    """What `value` should be instead ('a number', 'an integer', ...), or None if it is a value of type `expected`.
+
+    `expected`: NUMBER (int or float), int, bool, str, dict, list, or a tuple of allowed types and literal values
+    (None among them allows null). bool is never a number, and a number is never a bool.
+    """
+    choices = expected if isinstance(expected, tuple) else (expected,)
+    for choice in choices:
+        if isinstance(choice, type):
+            if choice is bool and isinstance(value, bool):
+                return None
+            if choice in (NUMBER, int) and isinstance(value, bool):
+                continue
+            if isinstance(value, (int, float) if choice is NUMBER else choice):
+                return None
+            if choice in (dict, list) and value is None:  # an empty YAML section
+                return None
+        elif value == choice and type(value) is type(choice):
+            return None
+    words = [_TYPE_WORDS.get(c, getattr(c, "__name__", str(c))) if isinstance(c, type) else
+             ("null" if c is None else repr(c)) for c in choices]
+    return " or ".join(words)
+
+
+def check_value_types(values: dict, types: dict[str, Any], prefix: str, source: str) -> None:
+    """One line for the first value of `values` whose type is not its entry in `types` (keys not in it: unchecked)."""
+    for key, value in values.items():
+        if key in types:
+            wanted = type_problem(value, types[key])
+            if wanted is not None:
+                raise ConfigError(f"{prefix}.{key}={value!r} is not allowed: it must be {wanted} ({source})")
+
+
+def check_rl_games_values(config: dict, source: str) -> None:
+    """Types and ranges of the `train.params.config` values rl_games' PPO reads (its a2c_common.py, 1.6.5)."""
+    prefix = "train.params.config"
+    check_value_types(config, RL_GAMES_CONFIG_TYPES, prefix, source)
+    for key in RL_GAMES_POSITIVE_KEYS:
+        value = config.get(key)
+        if isinstance(value, (int, float)) and value <= 0 and not (key == "max_epochs" and value == -1):
+            raise ConfigError(f"{prefix}.{key}={value} is not allowed: it must be > 0 ({source})")
+    for key in RL_GAMES_UNIT_INTERVAL_KEYS:
+        value = config.get(key)
+        if isinstance(value, (int, float)) and not 0 <= value <= 1:
+            raise ConfigError(f"{prefix}.{key}={value} is not allowed: it must be in [0, 1] ({source})")
+
+
+_ANNOTATION_TYPES = {"float": NUMBER, "int": int, "bool": bool, "str": str, "dict": dict, "list": list, "tuple": list,
+                     "None": None}
+
+
+def annotation_type(annotation: Any) -> Any:
+    """The `type_problem` spec of a simple annotation ('float', 'dict | None', int, ...), for libraries whose
+    signatures or config dataclasses carry the types (rsl_rl, skrl); None for anything else (left unchecked)."""
+    text = annotation if isinstance(annotation, str) else getattr(annotation, "__name__", str(annotation))
+    parts = []
+    for part in text.replace("Optional[", "None | ").replace("]", "").split("|"):
+        name = part.strip().split("[", 1)[0]
+        if name not in _ANNOTATION_TYPES:
+            return None
+        parts.append(_ANNOTATION_TYPES[name])
+    return tuple(parts) if len(parts) > 1 else parts[0]
+
+
+def task_value_problem(key: str, value: Any, yaml_value: Any, source: str) -> None:
+    """One line if a command-line `task.KEY=value` is not of the kind of the task YAML's value there (a number stays
+    a number, true/false stays a bool, a list a list, a mapping a mapping); strings and nulls in the YAML are left to
+    the task's schema, which checks every value again once the task module is imported."""
+    if isinstance(yaml_value, bool):
+        spec: Any = bool
+    elif isinstance(yaml_value, (int, float)):
+        spec = NUMBER
+    elif isinstance(yaml_value, (list, dict)):
+        spec = type(yaml_value)
+    else:
+        return
+    wanted = type_problem(value, spec)
+    if spec is bool and type(value) is int and value in (0, 1):  # the schema's bool takes 0 and 1 as well
+        return
+    if wanted is not None and not (spec in (list, dict) and value is None):
+        raise ConfigError(f"{key}={value!r} is not allowed: it must be {wanted}, as in {source} ({yaml_value!r})")
