@@ -76,14 +76,14 @@ def build_task(name: str, num_envs: int, device: str, *overrides: str):
 def render_rows(args: dict) -> list[dict]:
     from isaacgym_envs.cameras import CameraSensors
     from isaacgym_envs.config import CameraConfig
-    from isaacgym_envs.simulation import Simulation
+    from isaacgym_envs.sim.warp import WarpSimulation
 
     device, size, steps = args["device"], int(args["size"]), int(args["steps"])
     rows = []
     for task in args["tasks"].split(","):
         model, camera = scene(task)
         for n in [int(v) for v in args["num_envs"].split(",")]:
-            sim = Simulation(model, n, device, substeps=2, use_graph=True)
+            sim = WarpSimulation(model, n, device, substeps=2, use_graph=True)
             sim.ctrl.uniform_(-1, 1)
             for _ in range(5):
                 sim.step()

@@ -6,7 +6,8 @@
 from __future__ import annotations
 
 from benchmarks.common import make_task, parse_args, timed
-from isaacgym_envs.simulation import REFRESH_MODES, Simulation
+from isaacgym_envs.sim import REFRESH_MODES
+from isaacgym_envs.sim.warp import WarpSimulation
 
 DEFAULTS = {"task": "ShadowHand", "num_envs": "16", "steps": "20", "device": "auto"}
 
@@ -16,7 +17,7 @@ def main(argv: list[str]) -> None:
     device, num_envs = args["device"], int(args["num_envs"])
     task = make_task(args["task"], num_envs, device)
     for mode in REFRESH_MODES:
-        sim = Simulation(task.mj_model, num_envs, device, substeps=task.sim.substeps,
+        sim = WarpSimulation(task.mj_model, num_envs, device, substeps=task.sim.substeps,
                          buffer_sizes=task.sim.buffer_sizes, use_graph=True, refresh=mode)
         sim.step()  # capture
         seconds = timed(sim.step, int(args["steps"]), device)

@@ -31,9 +31,9 @@ DEFAULTS = {"task": "Ant", "num_envs": "4096", "epochs": "10", "device": "auto",
 
 def raw_sim_rate(task, steps: int, device: str) -> float:
     """Physics steps/s of bare mjw.step on the task's own model, graph-captured, random controls."""
-    from isaacgym_envs.simulation import Simulation
+    from isaacgym_envs.sim.warp import WarpSimulation
 
-    sim = Simulation(task.mj_model, task.num_envs, device, substeps=task.sim.substeps,
+    sim = WarpSimulation(task.mj_model, task.num_envs, device, substeps=task.sim.substeps,
                      buffer_sizes=task.sim.buffer_sizes, use_graph=True)
     sim.ctrl.uniform_(-1, 1)
     seconds = timed(sim.step, steps, device)

@@ -11,6 +11,8 @@ torch_deterministic: false
 max_iterations: null          # overrides train.params.config.max_epochs
 sim_device: auto              # auto: cuda:0 if CUDA is available, else cpu (Warp's CPU device)
 rl_device: auto
+physics: null                 # auto (null): MuJoCo Warp on CUDA, MuJoCo C on the CPU; warp; mujoco (CPU only)
+physics_threads: null         # MuJoCo C's threads; null: every core
 headless: false
 test: false                   # true: play `checkpoint` back for `test_steps` control steps, then exit
 checkpoint: ''                # with test: the policy; without test: resume training from it
@@ -37,10 +39,10 @@ capture_video_camera: ''      # an MJCF camera; empty: the free camera (gl) / th
 
 # IsaacGymEnvs keys for Isaac Gym itself: accepted so its command lines run; a given one prints that it is ignored.
 pipeline: null                # ignored: the whole step runs on sim_device
-physics_engine: null          # ignored: the simulator is MuJoCo Warp (no physx / flex)
+physics_engine: null          # ignored: the simulator is MuJoCo (no physx / flex); see physics
 force_render: null            # ignored: rendering follows headless and capture_video
 graphics_device_id: null      # ignored: the viewer and video capture render with MuJoCo on the host
-num_threads: null             # ignored: PhysX's CPU threads
+num_threads: null             # ignored: PhysX's CPU threads (MuJoCo C's: physics_threads)
 solver_type: null             # ignored: PhysX's solver; MuJoCo's is set in the task's MJCF
 num_subscenes: null           # ignored: PhysX scenes; all worlds are one MuJoCo Warp batch
 

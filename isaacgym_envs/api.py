@@ -133,7 +133,7 @@ def resolve_device(requested: str, what: str) -> str:
         return requested
     if torch.cuda.is_available():
         return "cuda:0"
-    print(f"note: {what}=auto found no CUDA device; using Warp's CPU device (slower)")
+    print(f"note: {what}=auto found no CUDA device; using the CPU")
     return "cpu"
 
 

@@ -27,7 +27,7 @@ import torch
 import warp as wp
 
 from isaacgym_envs.config import CameraConfig
-from isaacgym_envs.simulation import GraphedLaunches, Simulation, mjw
+from isaacgym_envs.sim.warp import GraphedLaunches, WarpSimulation, mjw
 from isaacgym_envs.utils.errors import ConfigError
 
 CHANNELS = {"rgb": 3, "depth": 1, "segmentation": 1}
@@ -111,8 +111,8 @@ class CameraSensors:
     `frames` images stacked along channels (oldest first; a reset world's stack is filled with its first image).
     """
 
-    def __init__(self, sim: Simulation, cameras: list[CameraConfig], *, task_name: str, per_world_fovy: bool = False,
-                 use_graph: bool = True) -> None:
+    def __init__(self, sim: WarpSimulation, cameras: list[CameraConfig], *, task_name: str,
+                 per_world_fovy: bool = False, use_graph: bool = True) -> None:
         mj_model = sim.mj_model
         self.sim = sim
         self.configs = {cam.name: cam for cam in cameras}

@@ -41,13 +41,30 @@ class SimConfig:
     nconmax: Optional[int] = None  # contacts per world; None: derived from a rollout of the model
     njmax: Optional[int] = None  # constraint rows per world (strict); None: derived from a rollout
     max_unstable_fraction: float = 0.01  # stop when more world-steps than this blow up (NaN) or overflow per epoch
+    # The engine (the top-level `physics` and `physics_threads` set these): auto: MuJoCo Warp on CUDA, MuJoCo C on the
+    # CPU; warp; mujoco (MuJoCo C, CPU only). docs/performance.md "Which physics engine".
+    physics: str = "auto"
+    physics_threads: Optional[int] = None  # MuJoCo C's thread pool; null: every core this process may use
 
     def __post_init__(self) -> None:
         _positive("task.sim", dt=self.dt, substeps=self.substeps)
+        check_physics(self.physics, self.physics_threads, "task.sim.")
         for name in ("nconmax", "njmax"):
             value = getattr(self, name)
             if value is not None and value <= 0:
                 raise ConfigError(f"task.sim.{name}={value} is not allowed: it must be > 0 or null (derived)")
+
+
+PHYSICS_CHOICES = ("auto", "warp", "mujoco")  # isaacgym_envs.sim.PHYSICS_ENGINES
+
+
+def check_physics(physics: str | None, threads: int | None, prefix: str = "") -> None:
+    """One-line errors for a bad `physics` / `physics_threads` (None: not given)."""
+    if physics is not None and physics not in PHYSICS_CHOICES:
+        raise ConfigError(f"{prefix}physics={physics!r} is not allowed; allowed: {', '.join(PHYSICS_CHOICES)}")
+    if threads is not None and (isinstance(threads, bool) or threads <= 0):
+        raise ConfigError(f"{prefix}physics_threads={threads} is not allowed: it must be a positive integer, or "
+                          f"null for every core")
 
 
 # -- cameras (isaacgym_envs/cameras.py renders them; docs/cameras.md documents them)
@@ -292,10 +309,10 @@ DEVICE_HELP = "auto, cpu, cuda, cuda:N"
 # IsaacGymEnvs command lines run, and each one, when given, prints what it does here (nothing).
 IGNORED_ISAACGYM_KEYS = {
     "pipeline": "the whole step (physics, observations, rewards) runs on sim_device",
-    "physics_engine": "the simulator is MuJoCo Warp",
+    "physics_engine": "the simulator is MuJoCo; choose MuJoCo Warp or MuJoCo C with physics=auto|warp|mujoco",
     "force_render": "rendering follows headless and capture_video",
     "graphics_device_id": "the viewer and video capture render with MuJoCo on the host",
-    "num_threads": "it sets PhysX's CPU threads; MuJoCo Warp has none",
+    "num_threads": "it sets PhysX's CPU threads; MuJoCo C's are physics_threads",
     "solver_type": "it picks PhysX's solver; MuJoCo's solver is set in the task's MJCF",
     "num_subscenes": "it splits PhysX scenes; all worlds are one MuJoCo Warp batch",
 }
@@ -333,6 +350,8 @@ class TopLevelConfig:
     capture_video_camera: str = ""  # an MJCF camera; empty: the free camera (gl) or the model's first camera (batched)
     multi_gpu: bool = False
     randomize: Optional[bool] = None  # alias of task.randomize (null: keep the task YAML's value)
+    physics: Optional[str] = None  # auto | warp | mujoco (MuJoCo C); null keeps task.sim.physics (auto)
+    physics_threads: Optional[int] = None  # MuJoCo C's threads; null keeps task.sim.physics_threads (every core)
     verbose: bool = False  # also print rl_games' own output (fps lines, checkpoint saves, start-up details)
     # Isaac Gym only (IGNORED_ISAACGYM_KEYS): null unless given; a given one prints that it is ignored.
     pipeline: Optional[str] = None
@@ -365,6 +384,7 @@ class TopLevelConfig:
             raise ConfigError("test=True needs checkpoint=PATH (a .pth under runs/<run>/nn/)")
         if self.sigma is not None:
             _positive("", sigma=self.sigma)
+        check_physics(self.physics, self.physics_threads)
 
     def notes(self) -> list[str]:
         """One line for each given key that does something other than in IsaacGymEnvs (printed at start-up)."""
@@ -515,5 +535,8 @@ def validate_config(cfg: DictConfig) -> ValidatedConfig:
         task_values.setdefault("env", {})["numEnvs"] = top.num_envs
     if top.randomize is not None:
         task_values["randomize"] = top.randomize
+    for key in ("physics", "physics_threads"):
+        if getattr(top, key) is not None:
+            task_values.setdefault("sim", {})[key] = getattr(top, key)
     task = merge_into_schema(cls.config_class, task_values, "task", f"cfg/task/{task_name}.yaml")
     return ValidatedConfig(top=top, task=task, train=train, task_class=cls, resolved=resolved)

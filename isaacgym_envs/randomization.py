@@ -29,9 +29,6 @@ import mujoco
 import torch
 
 from isaacgym_envs.config import RandomizationConfig, RandomParamConfig, TaskConfig
-from isaacgym_envs.simulation import (
-    mjw,  # MuJoCo Warp, imported after Warp's quiet initialisation
-)
 from isaacgym_envs.utils.errors import ConfigError
 
 if TYPE_CHECKING:
@@ -54,6 +51,8 @@ _NON_NEGATIVE = ("damping", "armature")  # must stay >= 0 everywhere
 
 def _model_specs() -> dict[str, tuple]:
     """Model field name -> its array spec shape (the first entry '*' means batchable)."""
+    from isaacgym_envs.sim.warp import mjw  # MuJoCo Warp's Model schema; a MuJoCo C run that never asks skips Warp
+
     return {f.name: tuple(getattr(f.type, "shape", ())) for f in dataclasses.fields(mjw.Model)}
 
 

@@ -229,7 +229,7 @@ class BatchedFrameRenderer:
         import warp as wp
 
         from isaacgym_envs.cameras import RENDERER_NAME, _needs_subtree_com, _unpack_rgb_uint8
-        from isaacgym_envs.simulation import mjw
+        from isaacgym_envs.sim.warp import mjw
 
         self.task, sim, model = task, task.sim, task.mj_model
         if model.ncam == 0:

@@ -45,7 +45,7 @@ import mujoco_warp as mjw
 import numpy as np
 import warp as wp
 
-from isaacgym_envs.simulation import BufferSizes
+from isaacgym_envs.sim import BufferSizes
 from isaacgym_envs.utils.errors import ConfigError
 
 FINGERTIPS = ("ff", "mf", "rf", "lf", "th")  # first, middle, ring, little finger, thumb

@@ -31,7 +31,7 @@ import torch
 
 from isaacgym_envs import randomization
 from isaacgym_envs.config import TaskConfig
-from isaacgym_envs.simulation import BufferSizes, Simulation, estimate_buffer_sizes
+from isaacgym_envs.sim import BufferSizes, Simulation, estimate_buffer_sizes, make_simulation, resolve_physics
 from isaacgym_envs.utils.errors import ConfigError
 
 
@@ -49,7 +49,8 @@ def layout_slices(layout: tuple[tuple[str, int], ...]) -> Mapping[str, slice]:
 
 
 class VecTask:
-    """Batched MuJoCo Warp task with the IsaacGymEnvs `VecTask` contract, all buffers on `device`.
+    """Batched MuJoCo task (MuJoCo Warp or MuJoCo C, `task.sim.physics`) with the IsaacGymEnvs `VecTask` contract,
+    all buffers on `device`.
 
     Attributes (N = num_envs):
         obs_buf: (N, num_obs) float, observations returned by `step`/`reset` (clipped).
@@ -71,7 +72,7 @@ class VecTask:
     num_actions: int
     num_states: int = 0
     # Tasks whose observations need poses, velocities or sensors of the *current* state (not only qpos/qvel) set
-    # this to "kinematics" or "forward" (`simulation.REFRESH_MODES`); it runs inside the captured graph.
+    # this to "kinematics" or "forward" (`sim.REFRESH_MODES`); it runs inside the captured graph.
     refresh_after_physics: str = "none"
 
     def __init_subclass__(cls, **kwargs: Any) -> None:
@@ -108,7 +109,12 @@ class VecTask:
         if sizes.nconmax is None or sizes.njmax is None:  # derive what the config leaves open
             derived = estimate_buffer_sizes(self.mj_model)
             sizes = BufferSizes(nconmax=sizes.nconmax or derived.nconmax, njmax=sizes.njmax or derived.njmax)
-        self.sim = Simulation(
+        self.physics = resolve_physics(cfg.sim.physics, sim_device)  # "warp" or "mujoco"
+        if cfg.env.cameras and self.physics != "warp":
+            raise ConfigError(f"{cfg.name}: cameras (task.env.cameras) are not supported on physics=mujoco yet; "
+                              f"allowed: physics=warp")
+        self.sim: Simulation = make_simulation(
+            self.physics,
             self.mj_model,
             self.num_envs,
             sim_device,
@@ -118,6 +124,7 @@ class VecTask:
             refresh=self.refresh_after_physics,
             batch_sizes=randomization.batch_sizes(cfg, self.mj_model, self.num_envs),
             deterministic=cfg.sim.deterministic,
+            threads=cfg.sim.physics_threads,
         )
         n, dev = self.num_envs, self.device
         self.obs_buf = torch.zeros(n, self.num_obs, device=dev)

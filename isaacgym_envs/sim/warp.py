@@ -1,4 +1,4 @@
-"""One batched MuJoCo Warp simulation: model, data, graph-captured substeps and masked resets.
+"""MuJoCo Warp behind `Simulation`: model, data, graph-captured substeps and masked resets (CUDA or Warp's CPU).
 
 Each task owns one `Simulation`; there is no module-level state, so several simulations (a multirun, two tasks, a
 test suite) live side by side in one process and are released by `close()`.
@@ -9,7 +9,6 @@ from __future__ import annotations
 import gc
 import os
 from collections.abc import Callable
-from dataclasses import dataclass
 
 import mujoco
 import numpy as np
@@ -38,6 +37,12 @@ _init_warp()
 
 import mujoco_warp as mjw  # noqa: E402  (after Warp is initialised quietly)
 
+from isaacgym_envs.sim.base import (  # noqa: E402
+    BufferSizes,
+    Simulation,
+    check_engine_params,
+    estimate_buffer_sizes,
+)
 from isaacgym_envs.utils.errors import ConfigError  # noqa: E402
 
 # Overflow bits that mean "results are wrong": buffers too small. Solver iteration limits are not failures.
@@ -55,7 +60,7 @@ class GraphedLaunches:
     launches use (a capture records launches, it cannot compile); it defaults to one eager `launch()`.
     """
 
-    def __init__(self, sim: Simulation, launch: Callable[[], None], use_graph: bool,
+    def __init__(self, sim: WarpSimulation, launch: Callable[[], None], use_graph: bool,
                  warm_up: Callable[[], None] | None = None) -> None:
         self.sim = sim
         self.launch = launch
@@ -92,32 +97,6 @@ class GraphedLaunches:
 
     def release(self) -> None:
         self.graph = None
-
-
-@dataclass(frozen=True)
-class BufferSizes:
-    """Per-world contact (`nconmax`) and constraint-row (`njmax`) capacities."""
-
-    nconmax: int
-    njmax: int
-
-
-def estimate_buffer_sizes(mj_model: mujoco.MjModel, steps: int = 300, seed: int = 0) -> BufferSizes:
-    """Size contact/constraint buffers from a short CPU MuJoCo rollout with random controls, with 2x headroom.
-
-    `njmax` is a strict per-world limit in MuJoCo Warp (rows past it are dropped), so it gets the larger margin.
-    """
-    data = mujoco.MjData(mj_model)
-    rng = np.random.default_rng(seed)
-    low, high = mj_model.actuator_ctrlrange[:, 0], mj_model.actuator_ctrlrange[:, 1]
-    max_con, max_efc = 0, 0
-    for _ in range(steps):
-        if mj_model.nu:
-            limited = mj_model.actuator_ctrllimited.any()
-            data.ctrl[:] = rng.uniform(low, high) if limited else rng.uniform(-1, 1, mj_model.nu)
-        mujoco.mj_step(mj_model, data)
-        max_con, max_efc = max(max_con, data.ncon), max(max_efc, data.nefc)
-    return BufferSizes(nconmax=max(16, 2 * max_con + 8), njmax=max(32, 3 * max_efc + 16))
 
 
 @wp.kernel(enable_backward=False)
@@ -166,20 +145,15 @@ def _reset_worlds_kernel(
     overflow[world] = 0
 
 
-# What `Simulation.step` recomputes after the substeps, since `mjw.step` leaves derived quantities describing the
-# state before the last integration: "none"; "kinematics": body/site poses (xpos, xquat, site_xpos, ...), cvel and
-# the position/velocity-stage sensors of frames, joints and subtree quantities (sensors that need collision,
-# transmission, tendon velocities or accelerations, e.g. touch, keep the last substep's values); "forward": all
-# of it, through a full `mjw.forward` (about one more substep's cost).
-REFRESH_MODES = ("none", "kinematics", "forward")
-
-
-class Simulation:
+class WarpSimulation(Simulation):
     """Owns MuJoCo Warp `Model`/`Data` for `num_worlds` worlds on one Warp device.
 
     `step()` advances every world by `substeps` physics steps; on CUDA (and on CPU when `use_graph`) the substep
-    loop is captured once in a Warp graph and replayed, so a control step costs one launch.
+    loop is captured once in a Warp graph and replayed, so a control step costs one launch. The views are
+    zero-copy `wp.to_torch` views of `data`; `xpos`/`xquat` (N, nbody, 3/4) and `overflow` besides the interface's.
     """
+
+    engine = "warp"
 
     def __init__(
         self,
@@ -196,15 +170,10 @@ class Simulation:
         """`batch_sizes`: Model fields (spec starting with '*') to hold per world, as for `mjw.put_model`; the key
         "gravity" batches `opt.gravity`. None or empty: one shared model, as without randomization.
         """
-        if num_worlds <= 0:
-            raise ConfigError(f"num_envs must be a positive integer, got {num_worlds}")
-        if substeps <= 0:
-            raise ConfigError(f"sim.substeps must be a positive integer, got {substeps}")
+        check_engine_params("warp", num_worlds, substeps, refresh)
         self.mj_model = mj_model
         self.num_worlds = num_worlds
         self.substeps = substeps
-        if refresh not in REFRESH_MODES:
-            raise ValueError(f"refresh={refresh!r} is not allowed; allowed: {', '.join(REFRESH_MODES)}")
         self.refresh = refresh
         self.wp_device = wp.get_device(device)
         self.torch_device = torch.device(device)

@@ -1,0 +1,52 @@
+"""Physics engines behind one `Simulation` interface: MuJoCo Warp (`warp.py`) and MuJoCo C (`mujoco_c.py`).
+
+`make_simulation(engine, ...)` builds one; each engine module is imported only when it is used, so a MuJoCo C run
+never initialises Warp and a Warp run never starts a thread pool.
+"""
+
+from __future__ import annotations
+
+import mujoco
+
+from isaacgym_envs.sim.base import (
+    PHYSICS_ENGINES,
+    REFRESH_MODES,
+    BufferSizes,
+    Simulation,
+    available_cores,
+    estimate_buffer_sizes,
+    resolve_physics,
+    resolve_threads,
+)
+
+__all__ = ["PHYSICS_ENGINES", "REFRESH_MODES", "BufferSizes", "Simulation", "available_cores",
+           "estimate_buffer_sizes", "make_simulation", "resolve_physics", "resolve_threads"]
+
+
+def make_simulation(
+    engine: str,
+    mj_model: mujoco.MjModel,
+    num_worlds: int,
+    device: str,
+    substeps: int,
+    *,
+    buffer_sizes: BufferSizes | None = None,
+    use_graph: bool = True,
+    refresh: str = "none",
+    batch_sizes: dict[str, int] | None = None,
+    deterministic: bool = False,
+    threads: int | None = None,
+) -> Simulation:
+    """The `Simulation` of `engine` ("warp" or "mujoco", as `resolve_physics` returns). `use_graph`,
+    `buffer_sizes` and `deterministic` are MuJoCo Warp's; `threads` (None: every core) is MuJoCo C's."""
+    if engine == "warp":
+        from isaacgym_envs.sim.warp import WarpSimulation
+
+        return WarpSimulation(mj_model, num_worlds, device, substeps, buffer_sizes=buffer_sizes, use_graph=use_graph,
+                              refresh=refresh, batch_sizes=batch_sizes, deterministic=deterministic)
+    if engine == "mujoco":
+        from isaacgym_envs.sim.mujoco_c import MujocoSimulation
+
+        return MujocoSimulation(mj_model, num_worlds, device, substeps, refresh=refresh, batch_sizes=batch_sizes,
+                                threads=resolve_threads(threads), buffer_sizes=buffer_sizes)
+    raise ValueError(f"engine {engine!r} is not allowed; allowed: warp, mujoco (resolve_physics picks one)")

@@ -1,0 +1,157 @@
+"""The `Simulation` interface every task steps through, whichever engine fills it, and what both engines share.
+
+Two engines implement it: MuJoCo Warp (`sim/warp.py`: CUDA, or Warp's CPU device) and MuJoCo C (`sim/mujoco_c.py`:
+`mujoco.rollout` on a thread pool, the CPU only). Tasks read the same named views (`qpos`, `qvel`, `ctrl`,
+`sensordata`, ...) as torch tensors and never learn which engine filled them. This module imports neither engine.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+import torch
+
+from isaacgym_envs.utils.errors import ConfigError
+
+# `physics=`: which engine steps the worlds. auto: MuJoCo Warp when the simulation device is CUDA, MuJoCo C on the CPU.
+PHYSICS_ENGINES = ("auto", "warp", "mujoco")
+
+# What `Simulation.step` recomputes after the substeps, since a MuJoCo step leaves derived quantities describing the
+# state before the last integration: "none"; "kinematics": body/site poses (xpos, xquat, site_xpos, ...), cvel and
+# the position/velocity-stage sensors of frames, joints and subtree quantities (on MuJoCo Warp, sensors that need
+# collision, transmission, tendon velocities or accelerations, e.g. touch, keep the last substep's values; MuJoCo C
+# runs a full forward pass for both modes); "forward": all of it, through a full forward pass.
+REFRESH_MODES = ("none", "kinematics", "forward")
+
+
+@dataclass(frozen=True)
+class BufferSizes:
+    """Per-world contact (`nconmax`) and constraint-row (`njmax`) capacities (MuJoCo Warp's fixed buffers)."""
+
+    nconmax: int
+    njmax: int
+
+
+def estimate_buffer_sizes(mj_model: mujoco.MjModel, steps: int = 300, seed: int = 0) -> BufferSizes:
+    """Size contact/constraint buffers from a short CPU MuJoCo rollout with random controls, with 2x headroom.
+
+    `njmax` is a strict per-world limit in MuJoCo Warp (rows past it are dropped), so it gets the larger margin.
+    """
+    data = mujoco.MjData(mj_model)
+    rng = np.random.default_rng(seed)
+    low, high = mj_model.actuator_ctrlrange[:, 0], mj_model.actuator_ctrlrange[:, 1]
+    max_con, max_efc = 0, 0
+    for _ in range(steps):
+        if mj_model.nu:
+            limited = mj_model.actuator_ctrllimited.any()
+            data.ctrl[:] = rng.uniform(low, high) if limited else rng.uniform(-1, 1, mj_model.nu)
+        mujoco.mj_step(mj_model, data)
+        max_con, max_efc = max(max_con, data.ncon), max(max_efc, data.nefc)
+    return BufferSizes(nconmax=max(16, 2 * max_con + 8), njmax=max(32, 3 * max_efc + 16))
+
+
+def available_cores() -> int:
+    """CPU cores this process may run on (its affinity mask where the OS has one)."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # macOS, Windows
+        return os.cpu_count() or 1
+
+
+def resolve_physics(physics: str, device: str) -> str:
+    """`physics` ("auto", "warp", "mujoco") on the resolved simulation `device` -> the engine, "warp" or "mujoco".
+
+    auto picks MuJoCo Warp on CUDA and MuJoCo C on the CPU (with a one-line notice). MuJoCo C steps on the host only,
+    so physics=mujoco with a CUDA simulation device is an error (sim_device=cpu rl_device=cuda:0 trains the networks
+    on the GPU and the physics on the CPU).
+    """
+    if physics not in PHYSICS_ENGINES:
+        raise ConfigError(f"physics={physics!r} is not allowed; allowed: {', '.join(PHYSICS_ENGINES)}")
+    on_cuda = torch.device(device).type == "cuda"
+    if physics == "auto":
+        if on_cuda:
+            return "warp"
+        print("note: physics=auto on the CPU: MuJoCo C on a thread pool (physics=warp: MuJoCo Warp on Warp's CPU "
+              "device)")
+        return "mujoco"
+    if physics == "mujoco" and on_cuda:
+        raise ConfigError(f"physics=mujoco runs on the CPU but sim_device={device}; allowed: sim_device=cpu (with "
+                          f"rl_device={device} for the networks), or physics=warp or auto on {device}")
+    return physics
+
+
+def resolve_threads(threads: int | None) -> int:
+    """`physics_threads`: None -> every available core; otherwise a positive count."""
+    if threads is None:
+        return available_cores()
+    if isinstance(threads, bool) or not isinstance(threads, int) or threads <= 0:
+        raise ConfigError(f"physics_threads={threads!r} is not allowed: it must be a positive integer, or null "
+                          f"for every core ({available_cores()} here)")
+    return threads
+
+
+class Simulation:
+    """`num_worlds` copies of one MuJoCo model stepped together; the interface tasks and VecTask use.
+
+    Views (torch tensors on `torch_device`, float32, one row per world; written in place by the engine each step,
+    so a task may bind slices of them once at init):
+        qpos (N, nq), qvel (N, nv): the state; a task writes its resets into them.
+        ctrl (N, nu): actuator controls held over the substeps.
+        actuator_force (N, nu): actuator forces of the last substep.
+        sensordata (N, nsensordata): the model's sensors, of the state before the last substep's integration
+            (after the substeps too where `refresh` asks for it).
+        xfrc_applied (N, nbody, 6): external force and torque at each body's centre of mass, world frame (pushes).
+    """
+
+    engine: str  # "warp" or "mujoco"
+    mj_model: mujoco.MjModel
+    num_worlds: int
+    substeps: int
+    refresh: str
+    torch_device: torch.device
+    buffer_sizes: BufferSizes
+    qpos: torch.Tensor
+    qvel: torch.Tensor
+    ctrl: torch.Tensor
+    actuator_force: torch.Tensor
+    sensordata: torch.Tensor
+    xfrc_applied: torch.Tensor
+
+    def step(self) -> None:
+        """Advance every world by `substeps` physics steps."""
+        raise NotImplementedError
+
+    def forward(self) -> None:
+        """Recompute derived quantities (sensors, ...) from qpos/qvel for every world."""
+        raise NotImplementedError
+
+    def reset_worlds(self, mask: torch.Tensor) -> None:
+        """Reset the worlds where `mask` (num_worlds,) is True to the model defaults (qpos0, zero velocity, ...)."""
+        raise NotImplementedError
+
+    def buffer_overflow(self) -> torch.Tensor:
+        """(num_worlds,) bool: worlds whose contact/constraint buffers overflowed since their last reset."""
+        raise NotImplementedError
+
+    def model_field(self, name: str) -> torch.Tensor:
+        """A per-world view of a Model field ("gravity": `opt.gravity`) that domain randomization writes into."""
+        raise NotImplementedError
+
+    def close(self) -> None:
+        """Release the engine's memory and threads now instead of at garbage collection."""
+        raise NotImplementedError
+
+
+def check_engine_params(physics: str, num_worlds: int, substeps: int, refresh: str) -> None:
+    """One-line errors for sizes and modes both engines reject."""
+    if num_worlds <= 0:
+        raise ConfigError(f"num_envs must be a positive integer, got {num_worlds}")
+    if substeps <= 0:
+        raise ConfigError(f"sim.substeps must be a positive integer, got {substeps}")
+    if refresh not in REFRESH_MODES:
+        raise ValueError(f"refresh={refresh!r} is not allowed; allowed: {', '.join(REFRESH_MODES)}")
+    if physics not in ("warp", "mujoco"):
+        raise ValueError(f"engine {physics!r} is not resolved; allowed: warp, mujoco (resolve_physics picks one)")

@@ -1,0 +1,283 @@
+"""MuJoCo C behind `Simulation`: every world stepped by `mujoco.rollout` on a persistent thread pool (one MjData
+per thread), on the CPU.
+
+The engine's state is float64 (`mujoco.rollout`'s FULLPHYSICS layout: time, qpos, qvel, act, ...); tasks see float32
+torch views of it. Before each step the views are merged back into the float64 state element by element: where a
+view still equals its float64 value rounded to float32 the float64 value is kept, so the physics keeps its full
+precision and only what a task wrote (its resets) enters the state. `rollout` returns only the state and the sensors:
+`actuator_force` is computed from the state at the start of the last substep (affine actuators on joints, what every
+task here uses), and a refresh after the substeps is one more rollout step of a copy of the model whose timestep is 0
+(a forward pass that leaves the state where it is). Each world is stepped by one thread from its own state, so the
+result does not depend on the thread count (nor does it carry a warm start from one control step to the next).
+"""
+
+from __future__ import annotations
+
+import copy
+
+import mujoco
+import numpy as np
+import torch
+from mujoco import rollout
+
+from isaacgym_envs.sim.base import BufferSizes, Simulation, check_engine_params, estimate_buffer_sizes
+from isaacgym_envs.utils.errors import ConfigError
+
+_FULL = int(mujoco.mjtState.mjSTATE_FULLPHYSICS)
+_CTRL = int(mujoco.mjtState.mjSTATE_CTRL)
+_CTRL_XFRC = _CTRL | int(mujoco.mjtState.mjSTATE_XFRC_APPLIED)
+
+
+def state_offsets(mj_model: mujoco.MjModel, spec: int = _FULL) -> dict[str, tuple[int, int]]:
+    """mjtState bit name (e.g. "QPOS") -> (offset, size) of its block in a state vector of `spec`."""
+    bits = sorted((int(v), k.removeprefix("mjSTATE_")) for k, v in mujoco.mjtState.__members__.items()
+                  if int(v) and int(v) & (int(v) - 1) == 0 and int(v) & spec)
+    offsets, start = {}, 0
+    for bit, name in bits:
+        size = mujoco.mj_stateSize(mj_model, bit)
+        offsets[name] = (start, size)
+        start += size
+    return offsets
+
+
+class _ActuatorForce:
+    """`actuator_force` in torch from a state and the controls, for affine actuators without dynamics on hinge or
+    slide joints (MuJoCo's `mj_fwdActuation` for those): gain(length, velocity) * clamp(ctrl) + bias(length,
+    velocity), clamped to the force range. `unsupported` names what it cannot compute (None: everything)."""
+
+    def __init__(self, m: mujoco.MjModel) -> None:
+        gains = {int(mujoco.mjtGain.mjGAIN_FIXED), int(mujoco.mjtGain.mjGAIN_AFFINE)}
+        biases = {int(mujoco.mjtBias.mjBIAS_NONE), int(mujoco.mjtBias.mjBIAS_AFFINE)}
+        joint_types = {int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE)}
+        problems = []
+        for i in range(m.nu):
+            name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_ACTUATOR, i) or f"#{i}"
+            joint = int(m.actuator_trnid[i, 0])
+            if (int(m.actuator_dyntype[i]) != int(mujoco.mjtDyn.mjDYN_NONE) or int(m.actuator_gaintype[i]) not in gains
+                    or int(m.actuator_biastype[i]) not in biases
+                    or int(m.actuator_trntype[i]) != int(mujoco.mjtTrn.mjTRN_JOINT)
+                    or int(m.jnt_type[joint]) not in joint_types):
+                problems.append(name)
+        self.unsupported = ", ".join(problems) or None
+        if self.unsupported:
+            return
+        f64 = torch.float64
+        joints = m.actuator_trnid[:, 0]
+        self.qadr = torch.as_tensor(m.jnt_qposadr[joints], dtype=torch.long)
+        self.dadr = torch.as_tensor(m.jnt_dofadr[joints], dtype=torch.long)
+        self.gear = torch.as_tensor(m.actuator_gear[:, 0], dtype=f64)
+        affine_gain = torch.as_tensor(m.actuator_gaintype == int(mujoco.mjtGain.mjGAIN_AFFINE), dtype=f64)
+        self.gain = torch.as_tensor(m.actuator_gainprm[:, :3], dtype=f64)
+        self.gain[:, 1:] *= affine_gain.unsqueeze(-1)
+        affine_bias = torch.as_tensor(m.actuator_biastype == int(mujoco.mjtBias.mjBIAS_AFFINE), dtype=f64)
+        self.bias = torch.as_tensor(m.actuator_biasprm[:, :3], dtype=f64) * affine_bias.unsqueeze(-1)
+        clamp_ctrl = not m.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_CLAMPCTRL
+        inf = torch.full((m.nu,), float("inf"), dtype=f64)
+        ctrl_limited = torch.as_tensor(m.actuator_ctrllimited.astype(bool)) & clamp_ctrl
+        self.ctrl_low = torch.where(ctrl_limited, torch.as_tensor(m.actuator_ctrlrange[:, 0]), -inf)
+        self.ctrl_high = torch.where(ctrl_limited, torch.as_tensor(m.actuator_ctrlrange[:, 1]), inf)
+        force_limited = torch.as_tensor(m.actuator_forcelimited.astype(bool))
+        self.force_low = torch.where(force_limited, torch.as_tensor(m.actuator_forcerange[:, 0]), -inf)
+        self.force_high = torch.where(force_limited, torch.as_tensor(m.actuator_forcerange[:, 1]), inf)
+        self.disabled = bool(m.opt.disableflags & mujoco.mjtDisableBit.mjDSBL_ACTUATION)
+
+    def __call__(self, qpos: torch.Tensor, qvel: torch.Tensor, ctrl: torch.Tensor, out: torch.Tensor) -> None:
+        """qpos (N, nq), qvel (N, nv) float64 and ctrl (N, nu) -> `out` (N, nu) float32, in place."""
+        if self.disabled:
+            out.zero_()
+            return
+        length = qpos[:, self.qadr] * self.gear
+        velocity = qvel[:, self.dadr] * self.gear
+        control = torch.clamp(ctrl.double(), self.ctrl_low, self.ctrl_high)
+        gain = self.gain[:, 0] + self.gain[:, 1] * length + self.gain[:, 2] * velocity
+        bias = self.bias[:, 0] + self.bias[:, 1] * length + self.bias[:, 2] * velocity
+        out.copy_(torch.clamp(gain * control + bias, self.force_low, self.force_high))
+
+
+class MujocoSimulation(Simulation):
+    """`num_worlds` worlds of one MjModel stepped by MuJoCo C on `threads` threads (`mujoco.rollout`).
+
+    Per-world physics randomization and MuJoCo Warp's `model`/`data` (cameras, the batched video renderer, tasks
+    that read Warp arrays) are not available here: each is a one-line ConfigError naming the feature.
+    """
+
+    engine = "mujoco"
+
+    def __init__(
+        self,
+        mj_model: mujoco.MjModel,
+        num_worlds: int,
+        device: str,
+        substeps: int,
+        *,
+        threads: int,
+        refresh: str = "none",
+        batch_sizes: dict[str, int] | None = None,
+        buffer_sizes: BufferSizes | None = None,
+    ) -> None:
+        check_engine_params("mujoco", num_worlds, substeps, refresh)
+        if torch.device(device).type != "cpu":
+            raise ConfigError(f"physics=mujoco runs on the CPU but sim_device={device}; allowed: sim_device=cpu")
+        if batch_sizes:
+            raise ConfigError(f"domain randomization of physics fields ({', '.join(sorted(batch_sizes))}) is not "
+                              f"supported on physics=mujoco yet; allowed: physics=warp, or switch them off "
+                              f"(task.randomization.physics.<name>.enabled=false; pushes, noise and latency work)")
+        self.mj_model = mj_model
+        self.num_worlds = num_worlds
+        self.substeps = substeps
+        self.refresh = refresh
+        self.threads = threads
+        self.torch_device = torch.device("cpu")
+        self.buffer_sizes = buffer_sizes or estimate_buffer_sizes(mj_model)  # reported only: C grows its arena
+        # The engine's own copy: a non-finite world stays non-finite (the health guard resets and counts it) instead
+        # of MuJoCo resetting it silently.
+        m = copy.copy(mj_model)
+        m.opt.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET
+        self._model = m
+        self._refresh_model = copy.copy(m)  # timestep 0: one step is a forward pass that leaves the state as it is
+        self._refresh_model.opt.timestep = 0.0
+        n, nq, nv, na = num_worlds, m.nq, m.nv, m.na
+        offsets = state_offsets(m)
+        self._nstate = mujoco.mj_stateSize(m, _FULL)
+        data = mujoco.MjData(m)
+        state0 = np.empty(self._nstate)
+        mujoco.mj_getState(m, data, state0, _FULL)
+        self._state0 = torch.from_numpy(state0)  # (nstate,) float64: time 0, qpos0, at rest
+        self._state = np.tile(state0, (n, 1))  # (N, nstate) float64, rollout's input
+        self._state_t = torch.from_numpy(self._state)
+        start = offsets["QPOS"][0]
+        self._phys64 = self._state_t[:, start:start + nq + nv + na]  # qpos, qvel, act: consecutive in FULLPHYSICS
+        self._phys32 = self._phys64.float()
+        self.qpos = self._phys32[:, :nq]
+        self.qvel = self._phys32[:, nq:nq + nv]
+        self.act = self._phys32[:, nq + nv:]
+        self.ctrl = torch.zeros(n, m.nu)
+        self._actuator_force = torch.zeros(n, m.nu)
+        self.sensordata = torch.zeros(n, m.nsensordata)
+        self.xfrc_applied = torch.zeros(n, m.nbody, 6)
+        self._no_overflow = torch.zeros(n, dtype=torch.bool)
+        self._force = _ActuatorForce(m)
+        # rollout's buffers: controls (N, substeps, ncontrol) and outputs (N, substeps, ...), float64.
+        # Torch views of them are made here once: the step then moves no data between numpy and torch objects.
+        self._control = {spec: np.zeros((n, substeps, mujoco.mj_stateSize(m, spec))) for spec in (_CTRL, _CTRL_XFRC)}
+        self._control_t = {spec: torch.from_numpy(array) for spec, array in self._control.items()}
+        self._xfrc_np = self.xfrc_applied.numpy()
+        self._out_state = np.empty((n, substeps, self._nstate))
+        self._out_state_t = torch.from_numpy(self._out_state)
+        self._out_sensors = np.empty((n, substeps, m.nsensordata))
+        self._out_sensors_t = torch.from_numpy(self._out_sensors)
+        self._refresh_control = np.zeros((n, 1, m.nu))
+        self._refresh_control_t = torch.from_numpy(self._refresh_control)
+        self._refresh_state = np.empty((n, 1, self._nstate))
+        self._refresh_sensors = np.empty((n, 1, m.nsensordata))
+        self._refresh_sensors_t = torch.from_numpy(self._refresh_sensors)
+        start = offsets["QPOS"][0]
+        self._qpos_cols = slice(start, start + nq)
+        self._qvel_cols = slice(start + nq, start + nq + nv)
+        self._models = [m] * n
+        self._refresh_models = [self._refresh_model] * n
+        self._datas = [mujoco.MjData(m) for _ in range(threads)]
+        self._pool = rollout.Rollout(nthread=threads)
+
+    # -- what MuJoCo C does not have -------------------------------------------------------------------------------
+    def _missing(self, what: str) -> ConfigError:
+        return ConfigError(f"{what} is not available on physics=mujoco (MuJoCo C returns state and sensors only); "
+                           f"allowed: physics=warp, or a sensor in the task's MJCF")
+
+    @property
+    def xpos(self) -> torch.Tensor:
+        raise self._missing("sim.xpos (body positions)")
+
+    @property
+    def xquat(self) -> torch.Tensor:
+        raise self._missing("sim.xquat (body orientations)")
+
+    @property
+    def model(self):
+        raise self._missing("MuJoCo Warp's sim.model (cameras, the batched renderer, Warp-array views)")
+
+    @property
+    def data(self):
+        raise self._missing("MuJoCo Warp's sim.data (cameras, the batched renderer, Warp-array views)")
+
+    def model_field(self, name: str) -> torch.Tensor:
+        raise ConfigError(f"randomizing the model field {name!r} is not supported on physics=mujoco yet; allowed: "
+                          f"physics=warp")
+
+    # -- stepping --------------------------------------------------------------------------------------------------
+    def _merge_views(self) -> None:
+        """Take into the float64 state what a task wrote into the float32 views since the last step."""
+        written = self._phys32 != self._phys64.float()
+        self._phys64.copy_(torch.where(written, self._phys32.double(), self._phys64))
+
+    def _controls(self) -> tuple[int, np.ndarray]:
+        """The control spec and (N, substeps, ncontrol) controls: ctrl, and xfrc_applied when any world pushes."""
+        spec = _CTRL_XFRC if self._xfrc_np.any() else _CTRL
+        control = self._control_t[spec]
+        nu = self.ctrl.shape[1]
+        control[:, :, :nu].copy_(self.ctrl.unsqueeze(1))
+        if spec == _CTRL_XFRC:
+            control[:, :, nu:].copy_(self.xfrc_applied.flatten(1).unsqueeze(1))
+        return spec, self._control[spec]
+
+    def step(self) -> None:
+        """Advance all worlds by `substeps` physics steps on the thread pool (one rollout call)."""
+        self._merge_views()
+        spec, control = self._controls()
+        self._pool.rollout(self._models, self._datas, self._state, control, control_spec=spec, skip_checks=True,
+                           nstep=self.substeps, state=self._out_state, sensordata=self._out_sensors)
+        if self._force.unsupported is None:  # forces of the last substep: from the state it started from
+            self._forces_from(self._state_t if self.substeps == 1 else self._out_state_t[:, -2])
+        self._state_t.copy_(self._out_state_t[:, -1])
+        self._phys32.copy_(self._phys64)
+        self.sensordata.copy_(self._out_sensors_t[:, -1])
+        if self.refresh != "none":
+            self._refresh_sensors_now()
+
+    def _forces_from(self, state: torch.Tensor) -> None:
+        self._force(state[:, self._qpos_cols], state[:, self._qvel_cols], self.ctrl, self._actuator_force)
+
+    def _refresh_sensors_now(self) -> None:
+        """Sensors of the current state: one step of the timestep-0 model (a forward pass)."""
+        if not self.mj_model.nsensordata:
+            return
+        self._refresh_control_t[:, 0].copy_(self.ctrl)
+        self._pool.rollout(self._refresh_models, self._datas, self._state, self._refresh_control, control_spec=_CTRL,
+                           skip_checks=True, nstep=1, state=self._refresh_state, sensordata=self._refresh_sensors)
+        self.sensordata.copy_(self._refresh_sensors_t[:, 0])
+
+    def forward(self) -> None:
+        """Recompute the sensors (and actuator forces) of every world from its qpos/qvel."""
+        self._merge_views()
+        if self._force.unsupported is None:
+            self._forces_from(self._state_t)
+        self._refresh_sensors_now()
+
+    @property
+    def actuator_force(self) -> torch.Tensor:
+        """(N, nu) actuator forces of the last substep (affine actuators on hinge/slide joints only)."""
+        if self._force.unsupported is not None:
+            raise self._missing(f"sim.actuator_force of actuators {self._force.unsupported} (dynamics, a "
+                                f"non-affine gain or bias, or a non-joint transmission)")
+        return self._actuator_force
+
+    def reset_worlds(self, mask: torch.Tensor) -> None:
+        """Reset the worlds where `mask` (num_worlds,) is True: time 0, qpos0, at rest, no controls or pushes."""
+        rows = mask.unsqueeze(-1)
+        self._state_t.copy_(torch.where(rows, self._state0, self._state_t))
+        self._phys32.copy_(torch.where(rows, self._phys64.float(), self._phys32))
+        for view in (self.ctrl, self._actuator_force, self.sensordata):
+            view.masked_fill_(rows, 0.0)
+        self.xfrc_applied.masked_fill_(rows.unsqueeze(-1), 0.0)
+
+    def buffer_overflow(self) -> torch.Tensor:
+        """Always False: MuJoCo C grows its contact and constraint arena instead of dropping rows."""
+        return self._no_overflow
+
+    def close(self) -> None:
+        if getattr(self, "_pool", None) is not None:
+            self._pool.close()
+            self._pool = None
+        self._datas = []
+        self._models = []
+        self._refresh_models = []
