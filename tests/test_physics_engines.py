@@ -195,13 +195,22 @@ def test_a_non_integer_thread_count_is_one_line():
 
 
 @pytest.mark.parametrize(("task", "overrides", "feature"), [
-    ("CartpoleCamera", (), r"CartpoleCamera: cameras \(task.env.cameras\) are not supported on physics=mujoco"),
+    ("CartpoleCamera", (), r"cameras \(task.env.cameras\) are not supported on physics=mujoco"),
     ("Ant", ("randomize=True",), r"domain randomization of physics fields .* not supported on physics=mujoco"),
 ])
 def test_features_mujoco_c_lacks_are_one_line_errors(task, overrides, feature):
     with pytest.raises(ConfigError, match=rf"^{feature}.*allowed: physics=warp") as error:
         build(task, "mujoco", 2, *overrides)
     assert "\n" not in str(error.value)
+
+
+def test_auto_keeps_camera_tasks_on_mujoco_warp(capsys):
+    task = build("CartpoleCamera", "auto", 2)
+    try:
+        assert task.sim.engine == "warp"
+    finally:
+        task.close()
+    assert "MuJoCo Warp on Warp's CPU device (cameras (task.env.cameras) need MuJoCo Warp)" in capsys.readouterr().out
 
 
 def test_warp_only_views_name_the_engine(twins):

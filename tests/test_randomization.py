@@ -44,7 +44,7 @@ RANDOMIZATION = {
 
 def ant_config(randomization: dict, randomize: bool = True, num_envs: int = N):
     """Ant's config with exactly `randomization` (built in Python: YAML physics entries merge into the defaults)."""
-    config = compose(["task=Ant", f"num_envs={num_envs}"])
+    config = compose(["task=Ant", f"num_envs={num_envs}", "physics=warp"])  # per-world Model fields: MuJoCo Warp
     cfg = config.task
     values = dict(randomization, push=PushConfig(**randomization.get("push", {"enabled": False})),
                   observation_noise=ObservationNoiseConfig(**randomization.get("observation_noise", {})),
@@ -104,13 +104,15 @@ def test_physics_change_on_that_worlds_reset_only(rant):
         assert not torch.equal(after[mask], before[name][mask]), name
 
 
-def test_off_keeps_the_nominal_shared_model(ant):
+def test_off_keeps_the_nominal_shared_model():
+    ant = build_task(ant_config(RANDOMIZATION, randomize=False), "cpu", "cpu", seed=0)
     assert ant.randomizer is None
     for name in ("geom_friction", "body_mass", "body_inertia", "dof_damping", "body_ipos", "gravity"):
         values = ant.sim.model_field(name)
         assert values.shape[0] == 1, name
         nominal = ant.mj_model.opt.gravity if name == "gravity" else getattr(ant.mj_model, name)
         torch.testing.assert_close(values[0], torch.tensor(nominal, dtype=torch.float32), rtol=0, atol=0)
+    ant.close()
 
 
 MODEL_FIELDS = ("geom_friction", "body_mass", "body_inertia", "dof_damping", "gravity")

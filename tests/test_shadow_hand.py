@@ -43,7 +43,8 @@ STATED_SIZES = {"full_state": 162, "full_no_vel": 77, "openai": 42}
 @pytest.fixture(scope="module")
 def hand():
     """One task for the module: openai observations for the policy, full_state for an asymmetric critic."""
-    task = make_task("ShadowHand", NUM_ENVS, observationType="openai", asymmetric_observations=True)
+    # MuJoCo Warp: some tests read its Data (body poses) directly.
+    task = make_task("ShadowHand", NUM_ENVS, "physics=warp", observationType="openai", asymmetric_observations=True)
     task.reset()
     yield task
     task.close()

@@ -61,11 +61,12 @@ def available_cores() -> int:
         return os.cpu_count() or 1
 
 
-def resolve_physics(physics: str, device: str) -> str:
+def resolve_physics(physics: str, device: str, warp_only: str | None = None) -> str:
     """`physics` ("auto", "warp", "mujoco") on the resolved simulation `device` -> the engine, "warp" or "mujoco".
 
-    auto picks MuJoCo Warp on CUDA and MuJoCo C on the CPU (with a one-line notice). MuJoCo C steps on the host only,
-    so physics=mujoco with a CUDA simulation device is an error (sim_device=cpu rl_device=cuda:0 trains the networks
+    auto picks MuJoCo Warp on CUDA and MuJoCo C on the CPU (with a one-line notice), or MuJoCo Warp where the task
+    uses `warp_only`, a feature only MuJoCo Warp has (e.g. "cameras"). MuJoCo C steps on the host only, so
+    physics=mujoco with a CUDA simulation device is an error (sim_device=cpu rl_device=cuda:0 trains the networks
     on the GPU and the physics on the CPU).
     """
     if physics not in PHYSICS_ENGINES:
@@ -74,9 +75,14 @@ def resolve_physics(physics: str, device: str) -> str:
     if physics == "auto":
         if on_cuda:
             return "warp"
+        if warp_only:
+            print(f"note: physics=auto on the CPU: MuJoCo Warp on Warp's CPU device ({warp_only} need MuJoCo Warp)")
+            return "warp"
         print("note: physics=auto on the CPU: MuJoCo C on a thread pool (physics=warp: MuJoCo Warp on Warp's CPU "
               "device)")
         return "mujoco"
+    if physics == "mujoco" and warp_only:
+        raise ConfigError(f"{warp_only} are not supported on physics=mujoco yet; allowed: physics=warp or auto")
     if physics == "mujoco" and on_cuda:
         raise ConfigError(f"physics=mujoco runs on the CPU but sim_device={device}; allowed: sim_device=cpu (with "
                           f"rl_device={device} for the networks), or physics=warp or auto on {device}")
@@ -104,6 +110,7 @@ class Simulation:
         sensordata (N, nsensordata): the model's sensors, of the state before the last substep's integration
             (after the substeps too where `refresh` asks for it).
         xfrc_applied (N, nbody, 6): external force and torque at each body's centre of mass, world frame (pushes).
+        mocap_pos (N, nmocap, 3), mocap_quat (N, nmocap, 4): poses of the mocap bodies (wxyz), world frame.
     """
 
     engine: str  # "warp" or "mujoco"
@@ -119,6 +126,8 @@ class Simulation:
     actuator_force: torch.Tensor
     sensordata: torch.Tensor
     xfrc_applied: torch.Tensor
+    mocap_pos: torch.Tensor
+    mocap_quat: torch.Tensor
 
     def step(self) -> None:
         """Advance every world by `substeps` physics steps."""

@@ -25,7 +25,8 @@ from isaacgym_envs.utils.errors import ConfigError
 
 _FULL = int(mujoco.mjtState.mjSTATE_FULLPHYSICS)
 _CTRL = int(mujoco.mjtState.mjSTATE_CTRL)
-_CTRL_XFRC = _CTRL | int(mujoco.mjtState.mjSTATE_XFRC_APPLIED)
+_XFRC = int(mujoco.mjtState.mjSTATE_XFRC_APPLIED)
+_MOCAP = int(mujoco.mjtState.mjSTATE_MOCAP_POS) | int(mujoco.mjtState.mjSTATE_MOCAP_QUAT)
 
 
 def state_offsets(mj_model: mujoco.MjModel, spec: int = _FULL) -> dict[str, tuple[int, int]]:
@@ -155,18 +156,23 @@ class MujocoSimulation(Simulation):
         self._actuator_force = torch.zeros(n, m.nu)
         self.sensordata = torch.zeros(n, m.nsensordata)
         self.xfrc_applied = torch.zeros(n, m.nbody, 6)
+        self.mocap_pos = torch.as_tensor(m.body_pos[m.body_mocapid >= 0], dtype=torch.float32).repeat(n, 1, 1)
+        self.mocap_quat = torch.as_tensor(m.body_quat[m.body_mocapid >= 0], dtype=torch.float32).repeat(n, 1, 1)
         self._no_overflow = torch.zeros(n, dtype=torch.bool)
         self._force = _ActuatorForce(m)
         # rollout's buffers: controls (N, substeps, ncontrol) and outputs (N, substeps, ...), float64.
         # Torch views of them are made here once: the step then moves no data between numpy and torch objects.
-        self._control = {spec: np.zeros((n, substeps, mujoco.mj_stateSize(m, spec))) for spec in (_CTRL, _CTRL_XFRC)}
+        # The controls: ctrl, xfrc_applied only while some world is pushed, and the mocap poses where there are any.
+        base = _CTRL | (_MOCAP if m.nmocap else 0)
+        self._specs = (base, base | _XFRC)
+        self._control = {spec: np.zeros((n, substeps, mujoco.mj_stateSize(m, spec))) for spec in self._specs}
         self._control_t = {spec: torch.from_numpy(array) for spec, array in self._control.items()}
         self._xfrc_np = self.xfrc_applied.numpy()
         self._out_state = np.empty((n, substeps, self._nstate))
         self._out_state_t = torch.from_numpy(self._out_state)
         self._out_sensors = np.empty((n, substeps, m.nsensordata))
         self._out_sensors_t = torch.from_numpy(self._out_sensors)
-        self._refresh_control = np.zeros((n, 1, m.nu))
+        self._refresh_control = np.zeros((n, 1, mujoco.mj_stateSize(m, self._specs[0])))
         self._refresh_control_t = torch.from_numpy(self._refresh_control)
         self._refresh_state = np.empty((n, 1, self._nstate))
         self._refresh_sensors = np.empty((n, 1, m.nsensordata))
@@ -211,14 +217,20 @@ class MujocoSimulation(Simulation):
         self._phys64.copy_(torch.where(written, self._phys32.double(), self._phys64))
 
     def _controls(self) -> tuple[int, np.ndarray]:
-        """The control spec and (N, substeps, ncontrol) controls: ctrl, and xfrc_applied when any world pushes."""
-        spec = _CTRL_XFRC if self._xfrc_np.any() else _CTRL
-        control = self._control_t[spec]
-        nu = self.ctrl.shape[1]
-        control[:, :, :nu].copy_(self.ctrl.unsqueeze(1))
-        if spec == _CTRL_XFRC:
-            control[:, :, nu:].copy_(self.xfrc_applied.flatten(1).unsqueeze(1))
+        """The control spec and (N, substeps, ncontrol) controls, in mjtState order (ctrl, xfrc, mocap)."""
+        spec = self._specs[1] if self._xfrc_np.any() else self._specs[0]
+        self._fill_controls(spec)
         return spec, self._control[spec]
+
+    def _fill_controls(self, spec: int) -> None:
+        control, start = self._control_t[spec], 0
+        parts = (self.ctrl, self.xfrc_applied if spec & _XFRC else None, self.mocap_pos if spec & _MOCAP else None,
+                 self.mocap_quat if spec & _MOCAP else None)
+        for part in parts:
+            if part is not None:
+                size = part[0].numel()
+                control[:, :, start:start + size].copy_(part.flatten(1).unsqueeze(1))
+                start += size
 
     def step(self) -> None:
         """Advance all worlds by `substeps` physics steps on the thread pool (one rollout call)."""
@@ -241,9 +253,11 @@ class MujocoSimulation(Simulation):
         """Sensors of the current state: one step of the timestep-0 model (a forward pass)."""
         if not self.mj_model.nsensordata:
             return
-        self._refresh_control_t[:, 0].copy_(self.ctrl)
-        self._pool.rollout(self._refresh_models, self._datas, self._state, self._refresh_control, control_spec=_CTRL,
-                           skip_checks=True, nstep=1, state=self._refresh_state, sensordata=self._refresh_sensors)
+        self._fill_controls(self._specs[0])
+        self._refresh_control_t.copy_(self._control_t[self._specs[0]][:, :1])  # ctrl and mocap poses
+        self._pool.rollout(self._refresh_models, self._datas, self._state, self._refresh_control,
+                           control_spec=self._specs[0], skip_checks=True, nstep=1, state=self._refresh_state,
+                           sensordata=self._refresh_sensors)
         self.sensordata.copy_(self._refresh_sensors_t[:, 0])
 
     def forward(self) -> None:

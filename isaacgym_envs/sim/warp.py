@@ -207,6 +207,8 @@ class WarpSimulation(Simulation):
         self.xpos = wp.to_torch(self.data.xpos)
         self.xquat = wp.to_torch(self.data.xquat)
         self.xfrc_applied = wp.to_torch(self.data.xfrc_applied)
+        self.mocap_pos = wp.to_torch(self.data.mocap_pos)
+        self.mocap_quat = wp.to_torch(self.data.mocap_quat)
         self.overflow = wp.to_torch(self.data.overflow)
 
     def model_field(self, name: str) -> torch.Tensor:
@@ -281,7 +283,7 @@ class WarpSimulation(Simulation):
         """Release the graph and device arrays now instead of at garbage collection."""
         self._substep_graph.release()
         for name in ("qpos", "qvel", "ctrl", "actuator_force", "sensordata", "xpos", "xquat", "xfrc_applied",
-                     "overflow", "_reset_mask"):
+                     "mocap_pos", "mocap_quat", "overflow", "_reset_mask"):
             setattr(self, name, None)
         self.model = None
         self.data = None

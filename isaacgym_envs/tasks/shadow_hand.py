@@ -22,7 +22,6 @@ from dataclasses import dataclass, field, replace
 
 import mujoco
 import torch
-import warp as wp
 
 from isaacgym_envs.config import EnvConfig, SimConfig, TaskConfig
 from isaacgym_envs.tasks.base.vec_task import VecTask
@@ -230,8 +229,8 @@ class ShadowHand(VecTask):
         self.fingertip_site_ids = [m.site(f"robot0:S_{f}tip").id for f in FINGERTIPS]
 
         mocap_id = int(m.body_mocapid[self.body_id("target")])
-        self.goal_marker_pos_w = wp.to_torch(sim.data.mocap_pos)[:, mocap_id]  # (N, 3) view, rendering only
-        self.goal_marker_quat_w = wp.to_torch(sim.data.mocap_quat)[:, mocap_id]  # (N, 4) view, rendering only
+        self.goal_marker_pos_w = sim.mocap_pos[:, mocap_id]  # (N, 3) view, rendering only
+        self.goal_marker_quat_w = sim.mocap_quat[:, mocap_id]  # (N, 4) view, rendering only
         self.goal_marker_offset = torch.tensor(cfg.env.goalMarkerDisplacement, device=dev)
 
         goal_pos = self.object_start_pos_w + torch.tensor(cfg.env.goalOffset, device=dev)

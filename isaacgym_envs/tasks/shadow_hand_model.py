@@ -41,11 +41,10 @@ import importlib.util
 from pathlib import Path
 
 import mujoco
-import mujoco_warp as mjw
 import numpy as np
-import warp as wp
 
 from isaacgym_envs.sim import BufferSizes
+from isaacgym_envs.sim.warp import mjw, wp  # Warp initialised quietly (its buffer-size bound runs MuJoCo Warp)
 from isaacgym_envs.utils.errors import ConfigError
 
 FINGERTIPS = ("ff", "mf", "rf", "lf", "th")  # first, middle, ring, little finger, thumb

@@ -109,10 +109,8 @@ class VecTask:
         if sizes.nconmax is None or sizes.njmax is None:  # derive what the config leaves open
             derived = estimate_buffer_sizes(self.mj_model)
             sizes = BufferSizes(nconmax=sizes.nconmax or derived.nconmax, njmax=sizes.njmax or derived.njmax)
-        self.physics = resolve_physics(cfg.sim.physics, sim_device)  # "warp" or "mujoco"
-        if cfg.env.cameras and self.physics != "warp":
-            raise ConfigError(f"{cfg.name}: cameras (task.env.cameras) are not supported on physics=mujoco yet; "
-                              f"allowed: physics=warp")
+        warp_only = "cameras (task.env.cameras)" if cfg.env.cameras else None
+        self.physics = resolve_physics(cfg.sim.physics, sim_device, warp_only)  # "warp" or "mujoco"
         self.sim: Simulation = make_simulation(
             self.physics,
             self.mj_model,
