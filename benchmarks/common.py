@@ -58,11 +58,13 @@ def timed(fn, repeats: int, device: str) -> float:
     return (time.perf_counter() - start) / repeats
 
 
-def make_task(name: str, num_envs: int, device: str, randomize: bool = False, **sim: bool):
-    """The task as `cfg/task/<name>.yaml` configures it, with `num_envs` worlds and `task.sim` overrides `sim`."""
+def make_task(name: str, num_envs: int, device: str, randomize: bool = False, physics: str = "warp", **sim: bool):
+    """The task as `cfg/task/<name>.yaml` configures it, with `num_envs` worlds and `task.sim` overrides `sim`, on
+    `physics` (MuJoCo Warp unless asked: most benchmarks measure its step variants)."""
     import isaacgym_envs
 
-    overrides = [f"randomize={randomize}", *(f"task.sim.{key}={value}" for key, value in sim.items())]
+    overrides = [f"randomize={randomize}", f"physics={physics}",
+                 *(f"task.sim.{key}={value}" for key, value in sim.items())]
     return isaacgym_envs.make(task=name, num_envs=num_envs, sim_device=device, rl_device=device, seed=0,
                               overrides=overrides)
 

@@ -222,7 +222,8 @@ def _camera_id(mj_model: mujoco.MjModel, name: str) -> int:
 
 class BatchedFrameRenderer:
     """Renders worlds 0..grid-1 of a task to one (H, W, 3) uint8 frame with MuJoCo Warp's batched ray tracer, on
-    the simulation's device (no OpenGL). Needs an MJCF camera: `camera`, or the model's first one."""
+    the simulation's device (no OpenGL); on MuJoCo C, on Warp's CPU device from the C state (its own copy of the
+    model). Needs an MJCF camera: `camera`, or the model's first one."""
 
     def __init__(self, task: Any, width: int = VIDEO_WIDTH, height: int = VIDEO_HEIGHT, grid: int = 1,
                  camera: str = "") -> None:
@@ -242,18 +243,20 @@ class BatchedFrameRenderer:
             if self.worlds > 1 else (1, 1, height, width)
         self.wp, self.mjw, self._unpack = wp, mjw, _unpack_rgb_uint8
         self._needs_com = _needs_subtree_com(model)
-        with wp.ScopedDevice(sim.wp_device):
+        self.wp_device = sim.wp_device if sim.engine == "warp" else wp.get_device("cpu")
+        with wp.ScopedDevice(self.wp_device):
+            self.model = sim.model if sim.engine == "warp" else mjw.put_model(model)
             self.data = mjw.make_data(model, nworld=self.worlds, nconmax=1, njmax=1)  # poses only, no contacts
             self.rc = mjw.create_render_context(model, nworld=self.worlds, cam_res=(self.tile_w, self.tile_h),
                                                 render_rgb=True, render_depth=False, cam_active=[cam],
                                                 use_shadows=False)
         self.qpos = wp.to_torch(self.data.qpos)
-        self.mocap = [(wp.to_torch(self.data.mocap_pos), wp.to_torch(sim.data.mocap_pos)),
-                      (wp.to_torch(self.data.mocap_quat), wp.to_torch(sim.data.mocap_quat))] if model.nmocap else []
+        self.mocap = [(wp.to_torch(self.data.mocap_pos), sim.mocap_pos),
+                      (wp.to_torch(self.data.mocap_quat), sim.mocap_quat)] if model.nmocap else []
         self.image = torch.zeros(self.worlds, 3, self.tile_h, self.tile_w, dtype=torch.uint8, device=sim.torch_device)
         self._image_wp = wp.from_torch(self.image)
         self._adr = int(self.rc.rgb_adr.numpy()[0])
-        self.description = f"{RENDERER_NAME} on {sim.wp_device}, camera {name}"
+        self.description = f"{RENDERER_NAME} on {self.wp_device}, camera {name}"
 
     def render(self) -> np.ndarray:
         sim, wp, mjw = self.task.sim, self.wp, self.mjw
@@ -261,8 +264,8 @@ class BatchedFrameRenderer:
         self.qpos.copy_(sim.qpos[:k])
         for mine, theirs in self.mocap:
             mine.copy_(theirs[:k])
-        m, d = sim.model, self.data
-        with wp.ScopedDevice(sim.wp_device):
+        m, d = self.model, self.data
+        with wp.ScopedDevice(self.wp_device):
             mjw.kinematics(m, d)
             if self._needs_com:
                 mjw.com_pos(m, d)
@@ -278,6 +281,7 @@ class BatchedFrameRenderer:
     def close(self) -> None:
         self.rc = None
         self.data = None
+        self.model = None
 
 
 def make_frame_renderer(task: Any, choice: str = "auto", grid: int = 1, camera: str = "",

@@ -85,10 +85,12 @@ def test_throughput_benchmark_writes_its_table_and_json(tmp_path):
     proc = bench("throughput", "task=Cartpole", "num_envs=4,8", "epochs=2", "steps=5", "cpu_steps=5", "device=cpu",
                  f"out={tmp_path}")
     assert proc.returncode == 0, proc.stderr[-3000:]
-    assert "raw mjw" in proc.stdout and "MuJoCo C rollout" in proc.stdout
+    assert "raw engine" in proc.stdout and "MuJoCo C rollout" in proc.stdout
     (path,) = tmp_path.glob("Cartpole_*.json")
     result = json.loads(path.read_text())
-    assert [row["num_envs"] for row in result["rows"]] == [4, 8]
+    # On the CPU both engines, side by side: MuJoCo Warp (Warp's CPU device) and MuJoCo C.
+    assert [(row["num_envs"], row["physics"]) for row in result["rows"]] == [
+        (4, "warp"), (4, "mujoco"), (8, "warp"), (8, "mujoco")]
     for row in result["rows"]:
         assert row["raw_env_steps_per_s"] > 0 and row["vectask_steps_per_s"] > 0
         assert row["train"]["fps_total"] > 0

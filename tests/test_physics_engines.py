@@ -233,3 +233,21 @@ def test_shipped_humanoid_policy_walks_on_both_engines(physics, tmp_path):
     match = re.search(r"mean episode length ([\d.]+); tracking/vx_abs_error ([\d.]+)", line)
     assert match, line
     assert float(match[1]) >= 900 and float(match[2]) < 0.25, line
+
+
+def test_batched_video_renderer_draws_the_mujoco_c_state():
+    """Video without OpenGL on MuJoCo C: MuJoCo Warp's ray tracer on Warp's CPU device, fed the C state, draws the
+    same pixels as on MuJoCo Warp for the same pose, and a moved pole changes them."""
+    from isaacgym_envs.render import BatchedFrameRenderer
+
+    frames = {}
+    for physics in ("warp", "mujoco"):
+        task = build("Cartpole", physics, 2)
+        renderer = BatchedFrameRenderer(task, width=64, height=48)
+        for angle in (0.0, 0.8):
+            task.sim.qpos[:] = torch.tensor([0.3, angle])
+            frames[physics, angle] = renderer.render().copy()  # render() returns its own buffer
+        renderer.close()
+        task.close()
+    assert (frames["mujoco", 0.0] == frames["warp", 0.0]).all() and (frames["mujoco", 0.8] == frames["warp", 0.8]).all()
+    assert (frames["mujoco", 0.0] != frames["mujoco", 0.8]).any()
