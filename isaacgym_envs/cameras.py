@@ -27,6 +27,7 @@ import torch
 import warp as wp
 
 from isaacgym_envs.config import CameraConfig
+from isaacgym_envs.sim import BufferSizes, Simulation
 from isaacgym_envs.sim.warp import GraphedLaunches, WarpSimulation, mjw
 from isaacgym_envs.utils.errors import ConfigError
 
@@ -111,17 +112,22 @@ class CameraSensors:
     `frames` images stacked along channels (oldest first; a reset world's stack is filled with its first image).
     """
 
-    def __init__(self, sim: WarpSimulation, cameras: list[CameraConfig], *, task_name: str,
+    def __init__(self, sim: Simulation, cameras: list[CameraConfig], *, task_name: str,
                  per_world_fovy: bool = False, use_graph: bool = True) -> None:
         mj_model = sim.mj_model
         self.sim = sim
+        # On MuJoCo C the ray tracer runs on Warp's CPU device over a MuJoCo Warp copy of the worlds (never stepped:
+        # `render` copies qpos and the mocap poses into it first).
+        self._mirror = None if sim.engine == "warp" else WarpSimulation(
+            mj_model, sim.num_worlds, "cpu", 1, buffer_sizes=BufferSizes(nconmax=1, njmax=1), use_graph=use_graph)
+        self._warp: WarpSimulation = self._mirror or sim
         self.configs = {cam.name: cam for cam in cameras}
         self.ids = [camera_id(mj_model, cam.name, f"task.env.cameras[{i}].name", task_name)
                     for i, cam in enumerate(cameras)]
-        self._render = GraphedLaunches(sim, self._launch, use_graph)
+        self._render = GraphedLaunches(self._warp, self._launch, use_graph)
         self._needs_com = _needs_subtree_com(mj_model)
         n = sim.num_worlds
-        with wp.ScopedDevice(sim.wp_device):
+        with wp.ScopedDevice(self._warp.wp_device):
             # Rays are precomputed from the model's field of view unless it varies per world (randomized cameras).
             self.rc = mjw.create_render_context(
                 mj_model, nworld=n, cam_res=[(cam.width, cam.height) for cam in cameras],
@@ -155,13 +161,13 @@ class CameraSensors:
                 if cam.frames > 1 and modality != "segmentation":
                     self._stacks[(cam.name, modality)] = torch.zeros(
                         (n, cam.frames * shape[1], cam.height, cam.width), dtype=dtype, device=dev)
-        self.description = (f"{RENDERER_NAME} on {sim.wp_device} ({n} worlds; "
+        self.description = (f"{RENDERER_NAME} on {self._warp.wp_device} ({n} worlds; "
                             + ", ".join(f"{c.name} {c.width}x{c.height} {'+'.join(c.modalities)}" for c in cameras)
                             + ")")
 
     # -- rendering -----------------------------------------------------------------------------------------------
     def _launch(self) -> None:
-        m, d, rc = self.sim.model, self.sim.data, self.rc
+        m, d, rc = self._warp.model, self._warp.data, self.rc
         mjw.kinematics(m, d)  # the state after the step and its resets (mjw.step leaves the pre-integration poses)
         if self._needs_com:
             mjw.com_pos(m, d)
@@ -174,6 +180,10 @@ class CameraSensors:
 
     def render(self) -> None:
         """Render every camera of every world into `images` (no host sync)."""
+        if self._mirror is not None:
+            for mine, theirs in ((self._mirror.qpos, self.sim.qpos), (self._mirror.mocap_pos, self.sim.mocap_pos),
+                                 (self._mirror.mocap_quat, self.sim.mocap_quat)):
+                mine.copy_(theirs)
         self._render()
 
     def update_stacks(self, reset_mask: torch.Tensor) -> None:
@@ -205,6 +215,9 @@ class CameraSensors:
         self.images = {}
         self._stacks = {}
         self.rc = None
+        if self._mirror is not None:
+            self._mirror.close()
+            self._mirror = None
 
 
 def observation_key(entry: str, observations: list[str]) -> str:

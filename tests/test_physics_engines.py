@@ -195,7 +195,8 @@ def test_a_non_integer_thread_count_is_one_line():
 
 
 @pytest.mark.parametrize(("task", "overrides", "feature"), [
-    ("CartpoleCamera", (), r"cameras \(task.env.cameras\) are not supported on physics=mujoco"),
+    ("CartpoleCamera", ("randomize=True", "+task.randomization.camera.enabled=true"),
+     r"randomized cameras \(task.randomization.camera\) are not supported on physics=mujoco"),
     ("Ant", ("randomize=True",), r"domain randomization of physics fields .* not supported on physics=mujoco"),
 ])
 def test_features_mujoco_c_lacks_are_one_line_errors(task, overrides, feature):
@@ -204,13 +205,22 @@ def test_features_mujoco_c_lacks_are_one_line_errors(task, overrides, feature):
     assert "\n" not in str(error.value)
 
 
-def test_auto_keeps_camera_tasks_on_mujoco_warp(capsys):
-    task = build("CartpoleCamera", "auto", 2)
+def test_camera_images_agree_between_engines():
+    """CartpoleCamera on MuJoCo C: MuJoCo Warp's ray tracer on Warp's CPU device renders the C state, the same
+    pixels as on MuJoCo Warp after the same reset, and nearly the same after a step (1e-7 apart in qpos)."""
+    warp, mujoco_c = build("CartpoleCamera", "warp", 2), build("CartpoleCamera", "mujoco", 2)
     try:
-        assert task.sim.engine == "warp"
+        assert mujoco_c.sim.engine == "mujoco" and mujoco_c.cameras is not None
+        # The front camera's images, (N, 3, H, W): the renderer's own tensors, so copied before the next render.
+        first_w, first_c = warp.reset()["obs"].clone(), mujoco_c.reset()["obs"].clone()
+        assert torch.equal(first_w, first_c) and first_c.float().std() > 0
+        actions = torch.full((2, 1), 0.5)
+        for _ in range(3):
+            obs_w, obs_c = warp.step(actions)[0]["obs"], mujoco_c.step(actions)[0]["obs"]
+        assert (obs_w != obs_c).float().mean() < 0.01 and not torch.equal(obs_c, first_c)
     finally:
-        task.close()
-    assert "MuJoCo Warp on Warp's CPU device (cameras (task.env.cameras) need MuJoCo Warp)" in capsys.readouterr().out
+        warp.close()
+        mujoco_c.close()
 
 
 def test_warp_only_views_name_the_engine(twins):

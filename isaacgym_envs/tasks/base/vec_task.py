@@ -109,7 +109,8 @@ class VecTask:
         if sizes.nconmax is None or sizes.njmax is None:  # derive what the config leaves open
             derived = estimate_buffer_sizes(self.mj_model)
             sizes = BufferSizes(nconmax=sizes.nconmax or derived.nconmax, njmax=sizes.njmax or derived.njmax)
-        warp_only = "cameras (task.env.cameras)" if cfg.env.cameras else None
+        warp_only = "randomized cameras (task.randomization.camera)" if randomization.camera_fields(
+            cfg, self.mj_model) else None
         self.physics = resolve_physics(cfg.sim.physics, sim_device, warp_only)  # "warp" or "mujoco"
         self.sim: Simulation = make_simulation(
             self.physics,
