@@ -85,7 +85,7 @@ def test_same_seed_runs_are_bit_identical_whatever_the_thread_count():
         task.progress_buf[:3] = task.max_episode_length - 2  # a time-out reset inside the run
         generator = torch.Generator().manual_seed(3)
         trajectory = []
-        for _ in range(12):
+        for _ in range(30):  # the legs reach the floor: contacts, where a solver's warm start would matter
             obs, rew, done, _ = task.step(torch.rand(8, 8, generator=generator) * 2 - 1)
             trajectory.append(torch.cat([obs["obs"].flatten(), rew, done.float(), task.sim.qpos.flatten()]))
         runs.append(torch.stack(trajectory))
@@ -197,7 +197,6 @@ def test_a_non_integer_thread_count_is_one_line():
 @pytest.mark.parametrize(("task", "overrides", "feature"), [
     ("CartpoleCamera", ("randomize=True", "+task.randomization.camera.enabled=true"),
      r"randomized cameras \(task.randomization.camera\) are not supported on physics=mujoco"),
-    ("Ant", ("randomize=True",), r"domain randomization of physics fields .* not supported on physics=mujoco"),
 ])
 def test_features_mujoco_c_lacks_are_one_line_errors(task, overrides, feature):
     with pytest.raises(ConfigError, match=rf"^{feature}.*allowed: physics=warp") as error:

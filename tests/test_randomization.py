@@ -42,9 +42,9 @@ RANDOMIZATION = {
 }
 
 
-def ant_config(randomization: dict, randomize: bool = True, num_envs: int = N):
+def ant_config(randomization: dict, randomize: bool = True, num_envs: int = N, physics: str = "warp"):
     """Ant's config with exactly `randomization` (built in Python: YAML physics entries merge into the defaults)."""
-    config = compose(["task=Ant", f"num_envs={num_envs}", "physics=warp"])  # per-world Model fields: MuJoCo Warp
+    config = compose(["task=Ant", f"num_envs={num_envs}", f"physics={physics}"])
     cfg = config.task
     values = dict(randomization, push=PushConfig(**randomization.get("push", {"enabled": False})),
                   observation_noise=ObservationNoiseConfig(**randomization.get("observation_noise", {})),
@@ -55,9 +55,10 @@ def ant_config(randomization: dict, randomize: bool = True, num_envs: int = N):
     return dataclasses.replace(config, task=task)
 
 
-@pytest.fixture(scope="module")
-def rant():
-    task = build_task(ant_config(RANDOMIZATION), "cpu", "cpu", seed=0)
+@pytest.fixture(scope="module", params=["warp", "mujoco"])
+def rant(request):
+    """The randomized Ant on each engine (MuJoCo C: one MjModel per world)."""
+    task = build_task(ant_config(RANDOMIZATION, physics=request.param), "cpu", "cpu", seed=0)
     task.reset()
     yield task
     task.close()
@@ -105,7 +106,7 @@ def test_physics_change_on_that_worlds_reset_only(rant):
 
 
 def test_off_keeps_the_nominal_shared_model():
-    ant = build_task(ant_config(RANDOMIZATION, randomize=False), "cpu", "cpu", seed=0)
+    ant = build_task(ant_config(RANDOMIZATION, randomize=False), "cpu", "cpu", seed=0)  # MuJoCo Warp's batching
     assert ant.randomizer is None
     for name in ("geom_friction", "body_mass", "body_inertia", "dof_damping", "body_ipos", "gravity"):
         values = ant.sim.model_field(name)
@@ -207,6 +208,32 @@ def test_step_makes_no_host_sync_when_randomized(rant):
         for _ in range(3):
             rant.step(torch.rand(N, rant.num_actions) * 2 - 1)
     assert rant.progress_buf[0] == 2
+
+
+def test_randomized_physics_agree_between_engines():
+    """The same seed draws the same per-world parameters on both engines, and they reach the physics: from the same
+    state one step agrees (MuJoCo C's per-world MjModels against MuJoCo Warp's batched Model), and differs from the
+    unrandomized model's step."""
+    config = {**RANDOMIZATION, "push": {"enabled": False}, "action_latency": 0}
+    tasks = [build_task(ant_config(config, randomize=r, physics=p), "cpu", "cpu", seed=0)
+             for p, r in (("warp", True), ("mujoco", True), ("mujoco", False))]
+    try:
+        for task in tasks:
+            task.reset()
+        warp, mujoco_c, plain = tasks
+        for name in ("geom_friction", "body_mass", "dof_damping", "gravity"):
+            torch.testing.assert_close(mujoco_c.sim.model_field(name), warp.sim.model_field(name), rtol=0, atol=0)
+        for task in (mujoco_c, plain):
+            task.sim.qpos.copy_(warp.sim.qpos)
+            task.sim.qvel.copy_(warp.sim.qvel)
+        actions = torch.full((N, 8), 0.5)
+        for task in tasks:
+            task.step(actions)
+        torch.testing.assert_close(mujoco_c.sim.qvel, warp.sim.qvel, rtol=0, atol=1e-3)
+        assert (mujoco_c.sim.qvel - plain.sim.qvel).abs().max() > 1e-2
+    finally:
+        for task in tasks:
+            task.close()
 
 
 def test_sampled_values_are_logged(rant):

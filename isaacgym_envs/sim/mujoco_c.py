@@ -1,14 +1,15 @@
 """MuJoCo C behind `Simulation`: every world stepped by `mujoco.rollout` on a persistent thread pool (one MjData
 per thread), on the CPU.
 
-The engine's state is float64 (`mujoco.rollout`'s FULLPHYSICS layout: time, qpos, qvel, act, ...); tasks see float32
-torch views of it. Before each step the views are merged back into the float64 state element by element: where a
-view still equals its float64 value rounded to float32 the float64 value is kept, so the physics keeps its full
-precision and only what a task wrote (its resets) enters the state. `rollout` returns only the state and the sensors:
+The state between control steps is what the tasks see: float32 torch views (qpos, qvel, act), as on MuJoCo Warp, so
+writing a saved state back restores it exactly. Each step computes in float64 from it (`mujoco.rollout`'s
+FULLPHYSICS layout: time, qpos, qvel, act, ...) and rounds the result to float32. `rollout` returns only the state
+and the sensors:
 `actuator_force` is computed from the state at the start of the last substep (affine actuators on joints, what every
 task here uses), and a refresh after the substeps is one more rollout step of a copy of the model whose timestep is 0
 (a forward pass that leaves the state where it is). Each world is stepped by one thread from its own state, so the
-result does not depend on the thread count (nor does it carry a warm start from one control step to the next).
+result does not depend on the thread count; each control step's solver starts cold (`rollout` does not return the
+warm start).
 """
 
 from __future__ import annotations
@@ -98,8 +99,8 @@ class _ActuatorForce:
 class MujocoSimulation(Simulation):
     """`num_worlds` worlds of one MjModel stepped by MuJoCo C on `threads` threads (`mujoco.rollout`).
 
-    Per-world physics randomization and MuJoCo Warp's `model`/`data` (cameras, the batched video renderer, tasks
-    that read Warp arrays) are not available here: each is a one-line ConfigError naming the feature.
+    MuJoCo Warp's `model`/`data` (and `xpos`/`xquat`) are not available here: each is a one-line ConfigError
+    naming the feature. Randomized Model fields give each world its own MjModel copy.
     """
 
     engine = "mujoco"
@@ -119,10 +120,6 @@ class MujocoSimulation(Simulation):
         check_engine_params("mujoco", num_worlds, substeps, refresh)
         if torch.device(device).type != "cpu":
             raise ConfigError(f"physics=mujoco runs on the CPU but sim_device={device}; allowed: sim_device=cpu")
-        if batch_sizes:
-            raise ConfigError(f"domain randomization of physics fields ({', '.join(sorted(batch_sizes))}) is not "
-                              f"supported on physics=mujoco yet; allowed: physics=warp, or switch them off "
-                              f"(task.randomization.physics.<name>.enabled=false; pushes, noise and latency work)")
         self.mj_model = mj_model
         self.num_worlds = num_worlds
         self.substeps = substeps
@@ -168,6 +165,10 @@ class MujocoSimulation(Simulation):
         self._control = {spec: np.zeros((n, substeps, mujoco.mj_stateSize(m, spec))) for spec in self._specs}
         self._control_t = {spec: torch.from_numpy(array) for spec, array in self._control.items()}
         self._xfrc_np = self.xfrc_applied.numpy()
+        self._pushed = False  # the last step sent xfrc_applied (so the threads' MjData hold some)
+        # Every world's solver starts from zero: without it, a thread's MjData would hand the warm start of the
+        # world it stepped last to the next one, and results would depend on the thread count and chunking.
+        self._warmstart = np.zeros((n, m.nv))
         self._out_state = np.empty((n, substeps, self._nstate))
         self._out_state_t = torch.from_numpy(self._out_state)
         self._out_sensors = np.empty((n, substeps, m.nsensordata))
@@ -180,8 +181,7 @@ class MujocoSimulation(Simulation):
         start = offsets["QPOS"][0]
         self._qpos_cols = slice(start, start + nq)
         self._qvel_cols = slice(start + nq, start + nq + nv)
-        self._models = [m] * n
-        self._refresh_models = [self._refresh_model] * n
+        self._batch_fields(m, batch_sizes or {})
         self._datas = [mujoco.MjData(m) for _ in range(threads)]
         self._pool = rollout.Rollout(nthread=threads)
 
@@ -206,19 +206,71 @@ class MujocoSimulation(Simulation):
     def data(self):
         raise self._missing("MuJoCo Warp's sim.data (cameras, the batched renderer, Warp-array views)")
 
+    # -- per-world models (domain randomization) ------------------------------------------------------------------
+    def _batch_fields(self, m: mujoco.MjModel, batch_sizes: dict[str, int]) -> None:
+        """One MjModel per world where fields are randomized ("gravity": `opt.gravity`), else one shared model.
+
+        `model_field` hands out (N, ...) float32 tensors of those fields; before each step the worlds whose rows
+        changed since the last step (on MuJoCo C: those that were reset or resampled) get the new values written
+        into their own MjModel, so the loop runs over the changed worlds only.
+        """
+        n = self.num_worlds
+        self._fields: dict[str, torch.Tensor] = {}
+        self._synced: dict[str, torch.Tensor] = {}
+        for name in batch_sizes:
+            if name != "gravity" and not isinstance(getattr(m, name, None), np.ndarray):
+                raise ConfigError(f"cannot randomize {name!r} on physics=mujoco: MjModel has no such array field; "
+                                  f"allowed: MjModel array fields (geom_friction, body_mass, ...) and gravity")
+            field = torch.as_tensor(np.array(self._model_array(m, name)), dtype=torch.float32)
+            self._fields[name] = field.unsqueeze(0).repeat(n, *([1] * field.dim()))
+            self._synced[name] = self._fields[name].numpy().copy()  # numpy: the sync touches no torch tensor
+        self._fields_np = {name: field.numpy() for name, field in self._fields.items()}
+        if not batch_sizes:
+            self._models = [m] * n
+            self._refresh_models = [self._refresh_model] * n
+            return
+        self._models = [copy.copy(m) for _ in range(n)]
+        self._refresh_models = []  # made on the first forward pass (`_refresh_sensors_now`)
+        for name, values in self._fields_np.items():  # the float32 values exactly, as later writes will be
+            for model, row in zip(self._models, values):
+                self._model_array(model, name)[...] = row
+
+    @staticmethod
+    def _model_array(m: mujoco.MjModel, name: str) -> np.ndarray:
+        return m.opt.gravity if name == "gravity" else getattr(m, name)
+
+    def _sync_fields(self) -> None:
+        """Write the randomized rows that changed since the last step into the worlds' own MjModels."""
+        for name, values in self._fields_np.items():
+            synced = self._synced[name]
+            changed = np.flatnonzero((values != synced).reshape(len(values), -1).any(1))
+            for world in changed:  # the worlds reset or resampled this step, not every world
+                self._model_array(self._models[world], name)[...] = values[world]
+                if self._refresh_models:
+                    self._model_array(self._refresh_models[world], name)[...] = values[world]
+            synced[changed] = values[changed]
+
     def model_field(self, name: str) -> torch.Tensor:
-        raise ConfigError(f"randomizing the model field {name!r} is not supported on physics=mujoco yet; allowed: "
-                          f"physics=warp")
+        """(N, ...) float32 rows of a randomized Model field ("gravity": `opt.gravity`), written in place by domain
+        randomization; a field that is not randomized comes as a (1, ...) copy of the shared model's (read only)."""
+        if name in self._fields:
+            return self._fields[name]
+        if name != "gravity" and not isinstance(getattr(self.mj_model, name, None), np.ndarray):
+            raise ConfigError(f"the model has no field {name!r}; allowed: MjModel array fields and gravity")
+        return torch.as_tensor(np.array(self._model_array(self._model, name)), dtype=torch.float32).unsqueeze(0)
 
     # -- stepping --------------------------------------------------------------------------------------------------
     def _merge_views(self) -> None:
-        """Take into the float64 state what a task wrote into the float32 views since the last step."""
-        written = self._phys32 != self._phys64.float()
-        self._phys64.copy_(torch.where(written, self._phys32.double(), self._phys64))
+        """The float64 rollout input from the float32 views (and what a task wrote into them: its resets)."""
+        self._phys64.copy_(self._phys32)
 
     def _controls(self) -> tuple[int, np.ndarray]:
         """The control spec and (N, substeps, ncontrol) controls, in mjtState order (ctrl, xfrc, mocap)."""
         spec = self._specs[1] if self._xfrc_np.any() else self._specs[0]
+        if self._pushed and not spec & _XFRC:  # rollout leaves inputs outside the spec as the thread's MjData has them
+            for data in self._datas:
+                data.xfrc_applied[:] = 0.0
+        self._pushed = bool(spec & _XFRC)
         self._fill_controls(spec)
         return spec, self._control[spec]
 
@@ -235,9 +287,12 @@ class MujocoSimulation(Simulation):
     def step(self) -> None:
         """Advance all worlds by `substeps` physics steps on the thread pool (one rollout call)."""
         self._merge_views()
+        if self._fields:
+            self._sync_fields()
         spec, control = self._controls()
         self._pool.rollout(self._models, self._datas, self._state, control, control_spec=spec, skip_checks=True,
-                           nstep=self.substeps, state=self._out_state, sensordata=self._out_sensors)
+                           nstep=self.substeps, initial_warmstart=self._warmstart, state=self._out_state,
+                           sensordata=self._out_sensors)
         if self._force.unsupported is None:  # forces of the last substep: from the state it started from
             self._forces_from(self._state_t if self.substeps == 1 else self._out_state_t[:, -2])
         self._state_t.copy_(self._out_state_t[:, -1])
@@ -253,16 +308,22 @@ class MujocoSimulation(Simulation):
         """Sensors of the current state: one step of the timestep-0 model (a forward pass)."""
         if not self.mj_model.nsensordata:
             return
+        if not self._refresh_models:  # per-world models, first forward pass: copies of them, timestep 0
+            self._refresh_models = [copy.copy(model) for model in self._models]
+            for model in self._refresh_models:
+                model.opt.timestep = 0.0
         self._fill_controls(self._specs[0])
         self._refresh_control_t.copy_(self._control_t[self._specs[0]][:, :1])  # ctrl and mocap poses
         self._pool.rollout(self._refresh_models, self._datas, self._state, self._refresh_control,
-                           control_spec=self._specs[0], skip_checks=True, nstep=1, state=self._refresh_state,
-                           sensordata=self._refresh_sensors)
+                           control_spec=self._specs[0], skip_checks=True, nstep=1, initial_warmstart=self._warmstart,
+                           state=self._refresh_state, sensordata=self._refresh_sensors)
         self.sensordata.copy_(self._refresh_sensors_t[:, 0])
 
     def forward(self) -> None:
         """Recompute the sensors (and actuator forces) of every world from its qpos/qvel."""
         self._merge_views()
+        if self._fields:
+            self._sync_fields()
         if self._force.unsupported is None:
             self._forces_from(self._state_t)
         self._refresh_sensors_now()
