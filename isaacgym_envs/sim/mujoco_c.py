@@ -171,6 +171,10 @@ class MujocoSimulation(Simulation):
         self._warmstart = np.zeros((n, m.nv))
         self._out_state = np.empty((n, substeps, self._nstate))
         self._out_state_t = torch.from_numpy(self._out_state)
+        # The state the last substep started from (for `actuator_force`): rollout's output, or a copy of the input.
+        self._force_state = self._out_state_t[:, -2] if substeps > 1 else torch.zeros_like(self._state_t)
+        self._forces_pending = False
+        self._force_ctrl = torch.zeros(n, m.nu)
         self._out_sensors = np.empty((n, substeps, m.nsensordata))
         self._out_sensors_t = torch.from_numpy(self._out_sensors)
         self._refresh_control = np.zeros((n, 1, mujoco.mj_stateSize(m, self._specs[0])))
@@ -293,8 +297,11 @@ class MujocoSimulation(Simulation):
         self._pool.rollout(self._models, self._datas, self._state, control, control_spec=spec, skip_checks=True,
                            nstep=self.substeps, initial_warmstart=self._warmstart, state=self._out_state,
                            sensordata=self._out_sensors)
-        if self._force.unsupported is None:  # forces of the last substep: from the state it started from
-            self._forces_from(self._state_t if self.substeps == 1 else self._out_state_t[:, -2])
+        # Forces of the last substep come from the state it started from, computed when a task first reads them.
+        if self.substeps == 1:
+            self._force_state.copy_(self._state_t)
+        self._force_ctrl.copy_(self.ctrl)
+        self._forces_pending = True
         self._state_t.copy_(self._out_state_t[:, -1])
         self._phys32.copy_(self._phys64)
         self.sensordata.copy_(self._out_sensors_t[:, -1])
@@ -302,7 +309,8 @@ class MujocoSimulation(Simulation):
             self._refresh_sensors_now()
 
     def _forces_from(self, state: torch.Tensor) -> None:
-        self._force(state[:, self._qpos_cols], state[:, self._qvel_cols], self.ctrl, self._actuator_force)
+        self._force(state[:, self._qpos_cols], state[:, self._qvel_cols], self._force_ctrl, self._actuator_force)
+        self._forces_pending = False
 
     def _refresh_sensors_now(self) -> None:
         """Sensors of the current state: one step of the timestep-0 model (a forward pass)."""
@@ -325,6 +333,7 @@ class MujocoSimulation(Simulation):
         if self._fields:
             self._sync_fields()
         if self._force.unsupported is None:
+            self._force_ctrl.copy_(self.ctrl)
             self._forces_from(self._state_t)
         self._refresh_sensors_now()
 
@@ -334,6 +343,8 @@ class MujocoSimulation(Simulation):
         if self._force.unsupported is not None:
             raise self._missing(f"sim.actuator_force of actuators {self._force.unsupported} (dynamics, a "
                                 f"non-affine gain or bias, or a non-joint transmission)")
+        if self._forces_pending:
+            self._forces_from(self._force_state)
         return self._actuator_force
 
     def reset_worlds(self, mask: torch.Tensor) -> None:
@@ -341,7 +352,7 @@ class MujocoSimulation(Simulation):
         rows = mask.unsqueeze(-1)
         self._state_t.copy_(torch.where(rows, self._state0, self._state_t))
         self._phys32.copy_(torch.where(rows, self._phys64.float(), self._phys32))
-        for view in (self.ctrl, self._actuator_force, self.sensordata):
+        for view in (self.ctrl, self.sensordata):  # actuator_force keeps the last step's, as on MuJoCo Warp
             view.masked_fill_(rows, 0.0)
         self.xfrc_applied.masked_fill_(rows.unsqueeze(-1), 0.0)
 
