@@ -22,6 +22,8 @@ DEFAULTS = {"results": str(RESULTS), "out": str(ROOT / "benchmarks" / "RESULTS.m
 NOT_RECORDED = "not recorded"
 
 
+PHYSICS = {"warp": "MuJoCo Warp", "mujoco": "MuJoCo C"}  # a throughput row's `physics`; older rows are warp
+
 class Page:
     """The results files, read once, and the markdown built from them."""
 
@@ -61,15 +63,18 @@ class Page:
     def throughput(self) -> list[str]:
         files = self.of_kind("throughput")
         lines = ["## Throughput against the raw simulator and MuJoCo C", "",
-                 "`python -m benchmarks throughput`: env steps/s (physics steps/s / substeps) of raw MuJoCo Warp, "
-                 "`VecTask.step` (step graphs; on CUDA also without them), rl_games PPO training (its `fps total`) "
-                 "and MuJoCo C's rollout on all host threads. GPU memory per world is the drop in free device memory "
-                 "while building the task, divided by worlds.", ""]
+                 "`python -m benchmarks throughput`: env steps/s (physics steps/s / substeps) of each physics engine "
+                 "bare (raw MuJoCo Warp: its graph-captured step; MuJoCo C: `mujoco.rollout` once per control step, "
+                 "the state fed back), `VecTask.step` on that engine (step graphs; on CUDA also without them), "
+                 "rl_games PPO training on it (its `fps total`) and MuJoCo C's one long rollout on all host threads. "
+                 "GPU memory per world is the drop in free device memory while building the task, divided by "
+                 "worlds.", ""]
         if not files:
             return [*lines, "No committed results."]
-        lines += ["| task | card | num_envs | raw MuJoCo Warp | VecTask.step | % of raw | VecTask.step, no step graph "
-                  "| PPO training (fps total) | MuJoCo C (all host threads) | GPU KiB/world | date | commit |",
-                  "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---|---|"]
+        lines += ["| task | card | num_envs | physics | raw engine | VecTask.step | % of raw | VecTask.step, no step "
+                  "graph | PPO training (fps total) | MuJoCo C rollout (all host threads) | GPU KiB/world | date "
+                  "| commit |",
+                  "|---|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---|---|"]
         for data in files.values():
             cpu = data["mujoco_c"]
             for row in data["rows"]:
@@ -78,7 +83,8 @@ class Page:
                                                                                  data["card"])) or "not run"
                 eager = row.get("vectask_no_step_graph_steps_per_s")
                 lines.append(
-                    f"| {data['task']} | {data['card']} | {row['num_envs']:,} | {row['raw_env_steps_per_s']:,.0f} "
+                    f"| {data['task']} | {data['card']} | {row['num_envs']:,} | {PHYSICS[row.get('physics', 'warp')]} "
+                    f"| {row['raw_env_steps_per_s']:,.0f} "
                     f"| {row['vectask_steps_per_s']:,.0f} | {100 * row['vectask_fraction_of_raw']:.0f}% "
                     f"| {'not run' if eager is None else f'{eager:,.0f}'} | {train_text} "
                     f"| {cpu['env_steps_per_s']:,.0f} ({cpu['threads']} threads) "

@@ -76,6 +76,32 @@ def test_one_step_from_the_same_state_agrees_between_engines(engine_pair):
     assert agreeing / total >= (0.8 if contacts else 1.0), f"{name}: {agreeing}/{total} world-steps agree"
 
 
+def test_shadow_hand_steps_alike_on_both_engines():
+    """ShadowHand (a refresh after the substeps: MuJoCo C's is a full forward pass) from the same state and controls:
+    every observation term agrees except the touch sensors, which MuJoCo Warp's kinematics refresh leaves at the
+    last substep's contact forces while MuJoCo C computes them for the current state."""
+    warp, mujoco_c = build("ShadowHand", "warp", 4), build("ShadowHand", "mujoco", 4)
+    try:
+        warp.reset(), mujoco_c.reset()
+        generator = torch.Generator().manual_seed(2)
+        for _ in range(2):
+            for attribute in ("progress_buf", "actions", "prev_targets", "goal_pos_w", "goal_quat_w", "successes"):
+                getattr(mujoco_c, attribute).copy_(getattr(warp, attribute))
+            mujoco_c.sim.qpos.copy_(warp.sim.qpos)
+            mujoco_c.sim.qvel.copy_(warp.sim.qvel)
+            actions = torch.rand(4, warp.num_actions, generator=generator) * 2 - 1
+            obs_w, rew_w, _, _ = warp.step(actions)
+            obs_c, rew_c, _, _ = mujoco_c.step(actions)
+            for name, columns in warp.obs_slices.items():
+                if name != "fingertip_touch":
+                    error = (obs_w["obs"][:, columns] - obs_c["obs"][:, columns]).abs().max()
+                    assert error < 1e-3, f"{name}: {error:.3g}"
+            assert (rew_w - rew_c).abs().max() < 1e-4
+    finally:
+        warp.close()
+        mujoco_c.close()
+
+
 def test_same_seed_runs_are_bit_identical_whatever_the_thread_count():
     runs = []
     for threads in (1, 2):
