@@ -97,9 +97,12 @@ def _step_and_measure(task, seconds: float, report: CheckReport, start: float, f
 
     device, n = task.device, task.num_envs
     generator = torch.Generator(device=device).manual_seed(0)
-    data = task.sim.data
-    nacon = wp.to_torch(data.nacon)  # (1,) contacts detected in the last physics step, all worlds together
-    nefc = wp.to_torch(data.nefc)  # (N,) constraint rows of each world in the last physics step
+    warp = task.sim.engine == "warp"  # MuJoCo C has no fixed contact/constraint buffers to check
+    report.lines.append(f"  physics: {'MuJoCo Warp' if warp else f'MuJoCo C, {task.sim.threads} threads'}")
+    data = task.sim.data if warp else None
+    # (1,) contacts detected in the last physics step, all worlds together; (N,) constraint rows of each world
+    nacon = wp.to_torch(data.nacon) if warp else torch.zeros(1, dtype=torch.int32)
+    nefc = wp.to_torch(data.nefc) if warp else torch.zeros(1, dtype=torch.int32)
     peak_contacts = torch.zeros((), dtype=nacon.dtype, device=device)
     peak_rows = torch.zeros((), dtype=nefc.dtype, device=device)
 
@@ -133,12 +136,15 @@ def _step_and_measure(task, seconds: float, report: CheckReport, start: float, f
         report.lines.append("  GPU memory: n/a (CPU device)")
 
     contacts, rows = int(peak_contacts), int(peak_rows)
-    naconmax, njmax = int(data.naconmax), int(data.njmax)
+    naconmax, njmax = (int(data.naconmax), int(data.njmax)) if warp else (contacts, rows)
     sizes = task.sim.buffer_sizes
-    report.lines.append(f"  contacts: peak {contacts:,} of {naconmax:,} ({100 * contacts / max(naconmax, 1):.1f}%) "
-                        f"across all worlds (nconmax {sizes.nconmax} per world)")
-    report.lines.append(f"  constraint rows: peak {rows:,} of {njmax:,} per world "
-                        f"({100 * rows / max(njmax, 1):.1f}%) (njmax)")
+    if warp:
+        report.lines.append(f"  contacts: peak {contacts:,} of {naconmax:,} ({100 * contacts / max(naconmax, 1):.1f}%) "
+                            f"across all worlds (nconmax {sizes.nconmax} per world)")
+        report.lines.append(f"  constraint rows: peak {rows:,} of {njmax:,} per world "
+                            f"({100 * rows / max(njmax, 1):.1f}%) (njmax)")
+    else:
+        report.lines.append("  contacts, constraint rows: MuJoCo C grows its arena (no fixed buffers to fill)")
     # The task counts worlds it reset for buffer overflow or non-finite values (read before resets clear them).
     try:
         task.pop_log_scalars()

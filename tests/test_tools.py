@@ -253,14 +253,19 @@ def test_wandb_failures_never_raise(capsys):
     assert capsys.readouterr().out.count("continuing without wandb") == 1
 
 
-def test_check_reports_ok_with_measured_throughput(capsys):
+@pytest.mark.parametrize(("physics", "engine_lines"), [
+    ("warp", ("physics: MuJoCo Warp", "contacts: peak", "constraint rows: peak")),
+    ("mujoco", ("physics: MuJoCo C, ", "MuJoCo C grows its arena")),
+])
+def test_check_reports_ok_with_measured_throughput(capsys, physics, engine_lines):
     from isaacgym_envs.check import main
 
-    code = main(["task=Cartpole", "num_envs=8", "sim_device=cpu", "rl_device=cpu", "check_seconds=0.5"])
+    code = main(["task=Cartpole", "num_envs=8", "sim_device=cpu", "rl_device=cpu", "check_seconds=0.5",
+                 f"physics={physics}"])
     out = capsys.readouterr().out
     assert code == 0, out
     assert out.rstrip().endswith("OK")
-    for text in ("dt: physics", "env steps/s measured", "GPU memory: n/a", "contacts: peak", "constraint rows: peak",
+    for text in ("dt: physics", "env steps/s measured", "GPU memory: n/a", *engine_lines,
                  "buffer overflow: 0 world resets"):
         assert text in out, out
 
@@ -278,7 +283,7 @@ def test_check_reports_buffer_overflow(capsys):
     from isaacgym_envs.check import main
 
     code = main(["task=Humanoid", "num_envs=4", "sim_device=cpu", "rl_device=cpu", "task.sim.njmax=4",
-                 "check_seconds=0.3"])
+                 "check_seconds=0.3", "physics=warp"])  # MuJoCo Warp's fixed buffers
     out = capsys.readouterr().out
     assert code == 1, out
     assert "PROBLEMS" in out and "constraint rows exceeded njmax=4" in out
