@@ -207,6 +207,17 @@ class VecTask:
             for graph in self._step_graphs:
                 graph.replay() if isinstance(graph, torch.cuda.CUDAGraph) else graph()
             obs = {key: value.clone() for key, value in self._obs_out.items()}  # a replay rewrites its outputs
+        elif self.physics == "mujoco":
+            # The physics runs on every core (MuJoCo C's pool); the step's small torch ops run on one thread, as
+            # torch's intra-op threads cost more than they save on them (docs/performance.md, "Which physics engine").
+            threads = torch.get_num_threads()
+            torch.set_num_threads(1)
+            try:
+                self._step_body()
+            finally:
+                torch.set_num_threads(threads)
+            self._eager_steps += 1
+            obs = self._obs_out
         else:
             self._step_body()
             self._eager_steps += 1
