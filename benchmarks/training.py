@@ -31,6 +31,9 @@ VARIANTS = {
     # rl_games' own rollout, with its host sync per step (dones.nonzero()): what our sync-free rollout buys.
     "rl_games_rollout": ("train.params.config.sync_free_rollout=false",),
     "fused_adam": ("+train.params.config.fused_adam=true",),  # one-kernel Adam step instead of rl_games' for-each
+    # One torch intra-op thread (rl_games' own key; its default is min(4, cores)): on a CPU the physics may want them.
+    "torch_threads_1": ("+train.params.torch_threads=1",),
+    "warp_physics": ("physics=warp",),  # on a CPU: MuJoCo Warp on Warp's CPU device instead of MuJoCo C
 }
 DEFAULTS = {"task": "Ant", "num_envs": "4096", "epochs": "10", "device": "auto",
             "variants": "default,torch_compile,mixed_precision,compile_step", "out": str(RESULTS)}

@@ -143,7 +143,9 @@ def test_count_step_ops_reports_each_task():
 
 
 def test_profile_training_reports_rollout_and_update_time(tmp_path):
-    proc = bench("profile", "task=Cartpole", "num_envs=8", "warmup=1", "epochs=2", "device=cpu", f"out={tmp_path}")
+    # On MuJoCo Warp: its rollout has few torch ops, so the policy's layers rank among the top ones.
+    proc = bench("profile", "task=Cartpole", "num_envs=8", "warmup=1", "epochs=2", "device=cpu",
+                 "overrides=physics=warp", f"out={tmp_path}")
     assert proc.returncode == 0, proc.stderr[-3000:]
     (path,) = tmp_path.glob("Cartpole_*_profile.json")
     result = json.loads(path.read_text())
