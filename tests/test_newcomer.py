@@ -77,6 +77,8 @@ def test_default_output_is_one_line_per_epoch_without_rl_games_noise(unfinished)
         assert noise not in proc.stdout, noise
     assert proc.stderr == ""
     lines = proc.stdout.strip().splitlines()
+    # physics=auto (the default) names the engine it picked on the CPU in one line first.
+    assert lines.pop(0).startswith("note: physics=auto on the CPU: MuJoCo C"), lines
     assert [line.split(" | ")[0] for line in lines[:3]] == ["epoch 1/3", "epoch 2/3", "epoch 3/3"], lines
     assert lines[0].endswith("ETA ? (first epoch compiles kernels)")  # item 8: no ETA from the compiling epoch
     assert len(lines) <= 3 + 5, lines  # the epochs, then the end-of-run summary (finished, checkpoints, link, ...)
