@@ -160,7 +160,7 @@ def _warp_bounce(restitution: float, timestep: float = 0.002, drop: float = 0.5)
     import warp as wp
 
     from isaacgym_envs.randomization import interpolate
-    from isaacgym_envs.simulation import mjw
+    from isaacgym_envs.sim.warp import mjw
 
     model = mujoco.MjModel.from_xml_string(BALL.format(timestep=timestep, start=drop + 0.08))
     restitutions, ratios = restitution_table(timestep, float(model.geom_solref[0, 0]), tuple(model.geom_solimp[0]))
