@@ -253,7 +253,7 @@ def test_every_library_prints_what_rl_games_ppo_prints(tmp_path, train):
                           text=True, timeout=600)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     assert proc.stderr == ""  # no second, coloured seed line
-    lines = proc.stdout.strip().splitlines()
+    lines = [line for line in proc.stdout.strip().splitlines() if not line.startswith("note: ")]  # the engine note
     assert [line.split(" | ")[0] for line in lines[:3]] == ["epoch 1/3", "epoch 2/3", "epoch 3/3"], lines
     assert all(re.fullmatch(r"epoch \d/3 \| [\d,]+ steps/s \| (reward|no episode).* \| ETA .*", line)
                for line in lines[:3]), lines
