@@ -26,8 +26,8 @@ N = 4
 SLOPE_DEG = 15.0
 
 
-def _with_randomization(task: str, randomization: RandomizationConfig, num_envs: int = N):
-    config = compose([f"task={task}", f"num_envs={num_envs}"])
+def _with_randomization(task: str, randomization: RandomizationConfig, num_envs: int = N, physics: str = "auto"):
+    config = compose([f"task={task}", f"num_envs={num_envs}", f"physics={physics}"])
     task_cfg = dataclasses.replace(config.task, randomize=True, randomization=randomization)
     return dataclasses.replace(config, task=task_cfg)
 
@@ -78,9 +78,10 @@ def test_tilted_gravity_is_the_physics_of_a_tilted_plane():
     # velocity is the soft contact's chatter, ~1 cm/s either way)
 
 
-@pytest.fixture(scope="module")
-def sloped_ant():
-    task = build_task(_with_randomization("Ant", _slopes_only(SLOPE_DEG, SLOPE_DEG)), "cpu", "cpu", seed=0)
+@pytest.fixture(scope="module", params=["mujoco", "warp"])
+def sloped_ant(request):
+    randomization = _slopes_only(SLOPE_DEG, SLOPE_DEG)
+    task = build_task(_with_randomization("Ant", randomization, physics=request.param), "cpu", "cpu", seed=0)
     task.reset()
     yield task
     task.close()
@@ -211,3 +212,18 @@ def test_bad_restitution_is_one_line():
         RandomizationConfig(physics={"restitution": RandomParamConfig(range=[0.2, 0.5])})
     with pytest.raises(ConfigError, match="restitution is the coefficient itself"):
         RandomizationConfig(physics={"restitution": RandomParamConfig(range=[0.2, 1.5], operation="absolute")})
+
+
+def test_worlds_fall_along_their_own_tilted_gravity(sloped_ant):
+    """On each engine the physics reads each world's gravity: after one control step from rest, the torso's
+    horizontal velocity points downhill, toward that world's own direction."""
+    task = sloped_ant
+    task.reset_envs(torch.arange(N))
+    task.root_pos_w[:, 2] += 1.0  # in the air: no contact forces yet
+    task.root_lin_vel_w[:] = 0.0
+    task.step(torch.zeros(N, task.num_actions))
+    velocity = task.root_lin_vel_w[:, :2]
+    gravity = task.gravity_dir_w()[:, :2]
+    cosine = (velocity * gravity).sum(-1) / (torch.linalg.vector_norm(velocity, dim=-1)
+                                             * torch.linalg.vector_norm(gravity, dim=-1))
+    assert bool((cosine > 0.99).all()), cosine
