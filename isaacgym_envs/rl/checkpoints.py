@@ -97,18 +97,26 @@ def expected_num_obs(task_class: type, task_cfg: Any) -> int | None:
     return getattr(task_class, "num_obs", None) if "obs_layout" in vars(task_class) else None
 
 
-def preflight_checkpoint(path: str, task_name: str, num_obs: int | None, num_actions: int | None) -> None:
-    """Before the simulator loads: one line if `checkpoint=path` is missing, unreadable, or was made for another task
-    or another observation/action size (the task identity every library's checkpoint here records: rl_games'
-    and SAC's `task_info`, skrl's `task_info` module, rsl_rl's `infos`). `num_obs` None: not checked here (the
-    built task checks it again)."""
-    check_checkpoint_path(path)
+def load_checkpoint_state(path: str) -> dict:
+    """The dict a checkpoint file holds, on the CPU; one line if it is missing, unreadable or not a dict."""
+    if not os.path.isfile(path):
+        raise ConfigError(f"checkpoint={path!r} not found")
     try:
         state = torch.load(path, map_location="cpu", weights_only=False)
     except Exception as error:  # truncated or foreign file: torch raises many kinds
         raise ConfigError(f"checkpoint={path!r} is not a readable checkpoint ({type(error).__name__})") from None
     if not isinstance(state, dict):
         raise ConfigError(f"checkpoint={path!r} is not a checkpoint of this project (no task identity)")
+    return state
+
+
+def preflight_checkpoint(path: str, task_name: str, num_obs: int | None, num_actions: int | None) -> None:
+    """Before the simulator loads: one line if `checkpoint=path` is missing, unreadable, or was made for another task
+    or another observation/action size (the task identity every library's checkpoint here records: rl_games'
+    and SAC's `task_info`, skrl's `task_info` module, rsl_rl's `infos`). `num_obs` None: not checked here (the
+    built task checks it again)."""
+    check_checkpoint_path(path)
+    state = load_checkpoint_state(path)
     info = state.get("task_info") or state.get("infos")
     if not isinstance(info, dict) or "name" not in info:
         check_weight_shapes(path, state, task_name, num_obs, num_actions)  # an rl_games checkpoint made elsewhere

@@ -124,18 +124,6 @@ class EpisodeLog:
         return row
 
 
-def load_checkpoint_state(path: str) -> dict:
-    if not os.path.isfile(path):
-        raise ConfigError(f"checkpoint={path!r} not found")
-    try:
-        state = torch.load(path, map_location="cpu", weights_only=False)
-    except Exception as error:  # truncated or foreign file: torch raises many kinds
-        raise ConfigError(f"checkpoint={path!r} is not a readable checkpoint ({type(error).__name__})") from None
-    if not isinstance(state, dict):
-        raise ConfigError(f"checkpoint={path!r} is not a checkpoint of this library")
-    return state
-
-
 @contextlib.contextmanager
 def library_output(verbose: bool):
     """The library's own console output (rsl_rl's model printout and iteration tables, skrl's seed line on stderr

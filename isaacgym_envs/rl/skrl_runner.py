@@ -21,8 +21,8 @@ from skrl.envs.wrappers.torch import wrap_env
 from skrl.utils.runner.torch import Runner
 
 from isaacgym_envs.config import annotation_type, check_value_types
-from isaacgym_envs.rl.checkpoints import check_checkpoint_matches
-from isaacgym_envs.rl.libraries import EpisodeLog, load_checkpoint_state, numbered_files
+from isaacgym_envs.rl.checkpoints import check_checkpoint_matches, load_checkpoint_state
+from isaacgym_envs.rl.libraries import EpisodeLog, numbered_files
 from isaacgym_envs.rl.playback import PlaybackResult, play_policy
 from isaacgym_envs.tasks.base.vec_task import VecTask
 from isaacgym_envs.utils.errors import ConfigError
