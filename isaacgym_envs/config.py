@@ -476,6 +476,10 @@ def merge_into_schema(schema: type, values: DictConfig | dict, prefix: str, sour
         return OmegaConf.to_object(merged)
     except (ConfigKeyError, ValidationError) as error:
         raise _schema_error(error, prefix, source) from None
+    except ConfigError as error:  # a range check of the schema: say which file the task's values came from
+        if prefix != "task" or source in str(error):
+            raise
+        raise ConfigError(f"{error} ({source})") from None
 
 
 def check_train_config(train: DictConfig, task_name: str, source: str | None = None) -> None:

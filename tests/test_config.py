@@ -44,8 +44,22 @@ def test_non_integer_num_envs():
 
 
 def test_non_positive_dt_and_substeps():
-    assert error_of("task.sim.dt=0") == "task.sim.dt=0.0 is not allowed: it must be > 0"
-    assert error_of("task.sim.substeps=-1") == "task.sim.substeps=-1 is not allowed: it must be > 0"
+    # The range checks name the task file the values came from (the default task, Cartpole).
+    assert error_of("task.sim.dt=0") == "task.sim.dt=0.0 is not allowed: it must be > 0 (cfg/task/Cartpole.yaml)"
+    assert error_of("task.sim.substeps=-1") == ("task.sim.substeps=-1 is not allowed: it must be > 0 "
+                                                "(cfg/task/Cartpole.yaml)")
+
+
+def test_range_errors_name_a_task_file_outside_the_package(tmp_path):
+    from isaacgym_envs import ASSETS_DIR, compose
+
+    (tmp_path / "task").mkdir()
+    shipped = ASSETS_DIR.parent / "cfg" / "task" / "Cartpole.yaml"
+    (tmp_path / "task" / "MyCartpole.yaml").write_text(shipped.read_text())
+    with pytest.raises(ConfigError) as info:
+        compose(["task=MyCartpole", "train=CartpolePPO", "task.sim.dt=0"], config_dirs=[tmp_path])
+    assert str(info.value).startswith("task.sim.dt=0.0 is not allowed: it must be > 0 ("), info.value
+    assert "MyCartpole.yaml" in str(info.value), info.value
 
 
 def test_misspelled_task_key_names_it_and_suggests():
