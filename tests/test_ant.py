@@ -5,8 +5,12 @@ the quaternion in a few kernels. The one deliberate difference (angle_to_target)
 from __future__ import annotations
 
 import math
+import re
 
+import pytest
 import torch
+
+from conftest import ROOT, run_train
 
 
 def euler_xyz_from_quat(q: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
@@ -128,3 +132,20 @@ def test_reward_heading_and_upright_follow_the_projections(ant):
     expected_upright = torch.where(ref["up_proj"] > 0.93, cfg.upWeight, 0.0) * alive
     torch.testing.assert_close(ant.reward_terms["upright"], expected_upright)
     assert 0.0 < alive.mean() < 1.0  # the random heights cover both standing and fallen torsos
+
+
+@pytest.mark.parametrize("physics", ["mujoco", "warp"])
+def test_shipped_policy_runs_at_isaacgymenvs_level_on_both_engines(physics):
+    """assets/policies/Ant.pth (IsaacGymEnvs' default run, 4096 envs and 500 epochs, trained on MuJoCo C on the
+    2-core CPU) still runs: over 1000 steps at 64 envs the finished episodes average well above IsaacGymEnvs'
+    ~5500 at 500 epochs and last nearly the whole 1000 steps, on the engine it was trained on and on MuJoCo Warp
+    (measured: 7863 / 978 steps on MuJoCo C, 8038 / 991 on MuJoCo Warp). Fails if the model, the observation
+    layout or the reward drift away from what the policy was trained on."""
+    played = run_train("task=Ant", "test=True", f"checkpoint={ROOT / 'assets' / 'policies' / 'Ant.pth'}",
+                       "num_envs=64", "test_steps=1000", f"physics={physics}")
+    assert played.returncode == 0, (played.stdout + played.stderr)[-4000:]
+    line = next(line for line in played.stdout.splitlines() if line.startswith("playback:"))
+    match = re.search(r"(\d+) episodes finished.*mean episode reward ([\d.]+), mean episode length ([\d.]+)", line)
+    assert match, line
+    episodes, reward, length = int(match[1]), float(match[2]), float(match[3])
+    assert episodes >= 64 and reward > 6000 and length > 900, line
