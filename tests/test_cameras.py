@@ -179,10 +179,10 @@ def test_bad_camera_configs_give_one_line_errors():
     assert cfg_error(name="back") == ("task.env.cameras[0].name='back': the CartpoleCamera model has no such "
                                       "camera; its cameras: front")
     assert cfg_error(width=0) == ("task.env.cameras[0] (front).width=0 is not allowed: it must be a positive "
-                                  "integer")
+                                  "integer (test)")  # (the file the task's values came from)
     assert cfg_error(height=-8).startswith("task.env.cameras[0] (front).height=-8 is not allowed")
     assert cfg_error(modalities=["rgb", "normals"]) == ("task.env.cameras[0] (front).modalities: 'normals' is not "
-                                                        "supported; allowed: rgb, depth, segmentation")
+                                                        "supported; allowed: rgb, depth, segmentation (test)")
     assert cfg_error(dtype="float16").startswith("task.env.cameras[0] (front).dtype='float16' is not allowed")
     cls = task_class("CartpoleCamera")
     with pytest.raises(ConfigError, match=r"'front/depth': camera 'front' renders rgb, not 'depth'"):

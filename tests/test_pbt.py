@@ -413,6 +413,8 @@ def test_cartpole_population_exchanges_weights_and_survives_a_killed_learner(tmp
             assert epochs == list(range(1, 17)), (lr.policy, epochs)
         assert epochs[-1] == 16
         assert all(b["frame"] > a["frame"] for a, b in zip(rows, rows[1:]) if b["epoch"] > a["epoch"])
+        if lr.policy != 2:  # training time goes on across in-process restarts too (it does not restart at 0)
+            assert all(b["time"] >= a["time"] for a, b in zip(rows, rows[1:])), (lr.policy, [r["time"] for r in rows])
     summary = (workspace / "summary.md").read_text()
     assert "| replace |" in summary and "| died |" in summary
     assert (workspace / "population.png").stat().st_size > 0

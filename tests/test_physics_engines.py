@@ -205,7 +205,8 @@ def test_mujoco_c_with_a_cuda_sim_device_is_a_one_line_error():
     ("physics=bullet", "error: physics='bullet' is not allowed; allowed: auto, warp, mujoco"),
     ("physics_threads=0", "error: physics_threads=0 is not allowed: it must be a positive integer, or null for "
                           "every core"),
-    ("+task.sim.physics=mjc", "error: task.sim.physics='mjc' is not allowed; allowed: auto, warp, mujoco"),
+    ("+task.sim.physics=mjc", "error: task.sim.physics='mjc' is not allowed; allowed: auto, warp, mujoco "
+                              "(cfg/task/Cartpole.yaml)"),
 ])
 def test_bad_physics_values_stop_train_py_with_one_line(override, message):
     proc = run_train("task=Cartpole", "num_envs=4", override)

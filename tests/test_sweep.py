@@ -221,9 +221,11 @@ def test_basic_launcher_runs_every_job_and_reports_the_bad_one(tmp_path):
         run_dir = Path(records[n].run_dir)
         assert run_dir.parent == sweep_dir and run_dir.name.startswith(f"{n}_")
         assert (run_dir / "nn" / "Cartpole.pth").exists() and (run_dir / "metrics.csv").exists()
-        event_files |= {p.name for p in (run_dir / "summaries").glob("events.out.tfevents.*")}
+        own = list((run_dir / "summaries").glob("events.out.tfevents.*"))
+        assert own, run_dir  # each job writes its own tensorboard file into its own dir
+        event_files |= {p.resolve() for p in own}
         assert records[n].final_reward is not None and records[n].env_steps_per_s > 0
-    assert len(event_files) >= 3  # one tensorboard file per job, none shared
+    assert len(event_files) >= 3  # one per job, none shared (names alone may repeat: they carry the second it began)
     assert not list(Path(records[1].run_dir).glob("nn/*.pth"))
 
     rows = csv_rows(sweep_dir / sweep.SUMMARY_CSV)

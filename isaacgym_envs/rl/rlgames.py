@@ -135,6 +135,7 @@ class TaskObserver(AlgoObserver):
         super().__init__()
         self.algo = None
         self.history: list[dict[str, float]] = []  # one row per epoch, for summaries and tests
+        self.time_offset = 0.0  # s added to rl_games' clock in the rows (a PBT learner's time before its restart)
         self.show_progress = progress
         self.progress: TrainingProgress | None = None
         self.wandb = wandb
@@ -149,6 +150,8 @@ class TaskObserver(AlgoObserver):
 
     def after_init(self, algo) -> None:
         self.algo = algo
+        # A PBT restart builds a new agent whose clock starts at 0: its rows carry on from the learner's last time.
+        self.time_offset = float(self.history[-1]["time"]) if self.pbt is not None and self.history else 0.0
         if self.wandb is not None and algo.writer is not None:
             algo.writer = ScalarTee(algo.writer, self.wandb)
             self.wandb.frame_counter = lambda: algo.frame  # during a rollout: the step its epoch's scalars get
@@ -190,7 +193,7 @@ class TaskObserver(AlgoObserver):
             prefix = "episode/running_" if running else "episode/"
             self.progress.update(epoch_num, self.algo.frame, self.algo.curr_frames, total_time,
                                  scalars[prefix + "reward_mean"], scalars[prefix + "length_mean"], running=running)
-        row = {"epoch": epoch_num, "frame": frame, "time": total_time, **scalars}
+        row = {"epoch": epoch_num, "frame": frame, "time": total_time + self.time_offset, **scalars}
         self.history.append(row)
         # Appended every epoch, so a killed or pre-empted run keeps its learning curve (never half a line).
         append_line(os.path.join(self.algo.experiment_dir, "metrics.jsonl"), json.dumps(row))
