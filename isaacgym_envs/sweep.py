@@ -327,12 +327,16 @@ def plot_rewards(records: list[JobRecord], path: str, title: str) -> bool:
         ax.legend(fontsize="small", loc="best")
     else:
         ax.text(0.5, 0.5, "no job logged an episode reward", ha="center", va="center", transform=ax.transAxes)
-    folder = os.path.dirname(os.path.abspath(path))
-    fd, tmp = tempfile.mkstemp(prefix=".tmp_", suffix=".png", dir=folder)
+    save_figure_atomic(fig, path)
+    return True
+
+
+def save_figure_atomic(fig, path: str) -> None:
+    """Save `fig` as PNG to a temporary file beside `path`, then rename it: a reader never sees half a plot."""
+    fd, tmp = tempfile.mkstemp(prefix=".tmp_", suffix=".png", dir=os.path.dirname(os.path.abspath(path)))
     os.close(fd)
     fig.savefig(tmp, format="png")
     os.replace(tmp, path)
-    return True
 
 
 def write_summary(sweep_dir: str, records: list[JobRecord], finished: bool = True) -> SummaryResult:

@@ -12,7 +12,6 @@ import json
 import os
 import shlex
 import sys
-import tempfile
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -20,6 +19,7 @@ import yaml
 
 from isaacgym_envs.pbt import workspace as ws
 from isaacgym_envs.run_dirs import write_text_atomic
+from isaacgym_envs.sweep import save_figure_atomic
 
 SUMMARY_MD, PLOT = "summary.md", "population.png"
 OBJECTIVE = "pbt/objective"
@@ -177,10 +177,7 @@ def plot(learners: list[LearnerSummary], path: str, title: str) -> bool:
         ax.legend(fontsize="small", loc="best")
     else:
         ax.text(0.5, 0.5, "no learner logged an objective yet", ha="center", va="center", transform=ax.transAxes)
-    fd, tmp = tempfile.mkstemp(prefix=".tmp_", suffix=".png", dir=os.path.dirname(os.path.abspath(path)))
-    os.close(fd)
-    fig.savefig(tmp, format="png")
-    os.replace(tmp, path)
+    save_figure_atomic(fig, path)
     return True
 
 
