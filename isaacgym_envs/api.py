@@ -14,6 +14,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+import isaacgym_envs.rl  # noqa: F401  (registers the shipped RL libraries' train-config checks)
+import isaacgym_envs.tasks  # noqa: F401  (registers the shipped tasks)
 from isaacgym_envs import ige_compat
 from isaacgym_envs.config import TopLevelConfig, ValidatedConfig, pick_seed, validate_config
 from isaacgym_envs.config_files import chosen_files
@@ -105,7 +107,7 @@ def _unknown_key_error(key: str, overrides: list[str]) -> ConfigError:
 
     from omegaconf import DictConfig, OmegaConf
 
-    from isaacgym_envs.config import RL_GAMES_CONFIG_KEYS, RL_GAMES_PARAMS_KEYS
+    from isaacgym_envs.rl.rlgames_config import RL_GAMES_CONFIG_KEYS, RL_GAMES_PARAMS_KEYS
 
     parent_path, _, leaf = key.rpartition(".")
     try:

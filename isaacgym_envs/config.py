@@ -3,7 +3,9 @@
 Hydra composes plain YAML; `validate_config` then merges each part into its dataclass schema, so a misspelled key,
 a wrong type or an out-of-range value stops the run before any work with one line naming the value and what is
 allowed (Hydra's own messages for schema errors span several lines and end in a stack-trace hint).
-Each task's schema lives beside the task, in `isaacgym_envs/tasks/<task>.py`.
+Each task's schema lives beside the task, in `isaacgym_envs/tasks/<task>.py`. This module imports no task and no RL
+library: it finds the task class and each library's train-config check in `isaacgym_envs.registry`, which the
+tasks and `isaacgym_envs.rl` fill (`isaacgym_envs.api` imports both).
 """
 
 from __future__ import annotations
@@ -17,7 +19,7 @@ from typing import Any, Dict, List, Optional
 from omegaconf import DictConfig, OmegaConf
 from omegaconf.errors import ConfigKeyError, OmegaConfBaseException, ValidationError
 
-from isaacgym_envs import ige_compat  # registers IsaacGymEnvs' resolvers (eq, contains, if, resolve_default)
+from isaacgym_envs import ige_compat, registry  # registers IsaacGymEnvs' resolvers (eq, contains, if, resolve_default)
 from isaacgym_envs.utils.errors import ConfigError
 
 
@@ -429,21 +431,6 @@ def pick_seed(seed: int) -> int:
 VIDEO_RENDERERS = ("auto", "gl", "batched")
 
 
-# Keys rl_games 1.6.5 reads from `train.params.config` (from its source), plus ours: `num_minibatches`,
-# `sync_free_rollout`, `fused_adam`, and IsaacGymEnvs' `seq_len` (renamed to `seq_length`: map_seq_len).
-RL_GAMES_CONFIG_KEYS = frozenset(
-    """adv_rms_momentum balance_env_rewards bound_loss_type bounds_loss_coef bptt_length central_value_config
-    clip_actions clip_value critic_coef device device_name e_clip entropy_coef env_config env_name
-    epochs_between_resets freeze_critic full_experiment_name games_to_track gamma grad_norm horizon_length
-    kl_threshold learning_rate lr_schedule max_epochs max_frames mini_epochs minibatch_size minibatch_size_per_env
-    mixed_precision multi_gpu name normalize_advantage normalize_input normalize_rms_advantage normalize_value
-    num_actors player ppo print_stats reward_shaper save_best_after save_frequency schedule_entropy schedule_type
-    score_to_win seq_length tau torch_compile train_dir truncate_grads use_diagnostics use_smooth_clamp
-    value_bootstrap weight_decay zero_rnn_on_done num_minibatches sync_free_rollout fused_adam seq_len""".split()
-)
-RL_GAMES_PARAMS_KEYS = frozenset("seed algo model network config torch_threads".split())
-
-
 def _strip_dotted(key: str) -> str:
     return key.lstrip(".")
 
@@ -482,38 +469,11 @@ def merge_into_schema(schema: type, values: DictConfig | dict, prefix: str, sour
         raise ConfigError(f"{error} ({source})") from None
 
 
-def check_train_config(train: DictConfig, task_name: str, source: str | None = None) -> None:
-    """Reject misspelled keys in `train.params` and `train.params.config` (rl_games ignores unknown ones).
-
-    `train.library: rsl_rl | skrl` configs are checked by `isaacgym_envs.rl.libraries` against that library;
-    `train.params.algo.name: sac` ones against rl_games' SAC keys. `source`: the file `train=` chose (default: the
-    task's shipped one).
-    """
-    if train.get("library", "rl_games") != "rl_games":
-        from isaacgym_envs.rl.libraries import check_library_config
-
-        check_library_config(OmegaConf.to_container(train, resolve=True), task_name, source)
-        return
-    params = train.get("params")
-    sac = params is not None and (params.get("algo") or {}).get("name") == "sac"
-    source = source or f"cfg/train/{task_name}{'SAC' if sac else 'PPO'}.yaml"
-    if params is None or params.get("config") is None:
-        raise ConfigError(f"The train config ({source}) needs a 'params.config' section")
-    if sac:
-        from isaacgym_envs.rl.sac_config import check_sac_config
-
-        check_sac_config(OmegaConf.to_container(params.config, resolve=True), source)
-    for keys, allowed, prefix in (
-        (params.keys(), RL_GAMES_PARAMS_KEYS | ige_compat.TRAIN_PARAMS_KEYS, "train.params"),
-        (() if sac else params.config.keys(), RL_GAMES_CONFIG_KEYS, "train.params.config"),
-    ):
-        for key in keys:
-            if key not in allowed:
-                hint = difflib.get_close_matches(str(key), allowed, n=1)
-                suggestion = f" Did you mean '{hint[0]}'?" if hint else ""
-                raise ConfigError(f"Unknown config key '{prefix}.{key}' ({source}).{suggestion}")
-    if not sac:
-        check_rl_games_values(OmegaConf.to_container(params.config, resolve=True), source)
+def check_train_config(train: dict, task_name: str, source: str | None = None) -> None:
+    """Reject misspelled keys and mistyped values in the resolved train config (the libraries ignore unknown keys
+    and convert values late), with the check its `train.library` (default rl_games) registered. `source`: the file
+    `train=` chose (default: the task's shipped one)."""
+    registry.train_config_check(str(train.get("library", "rl_games")))(train, task_name, source)
 
 
 def map_seq_len(config: dict) -> None:
@@ -609,8 +569,6 @@ def validate_config(cfg: DictConfig, files: Dict[str, str] | None = None) -> Val
     before the task's (and with it torch's and the simulator's) import. `files` maps each config group to the file
     Hydra took it from (`config_files.chosen_files`), so messages name that file; without it, the shipped names.
     """
-    from isaacgym_envs.tasks import TASKS, task_class  # local: resolving the class imports the task module
-
     if cfg.get("task") is None or cfg.task.get("name") is None:
         raise ConfigError("No task selected: pass task=<name>")
     files = dict(files or {})
@@ -621,12 +579,12 @@ def validate_config(cfg: DictConfig, files: Dict[str, str] | None = None) -> Val
     top_source = "command line or " + files.get("", "cfg/config.yaml")
     top = merge_into_schema(TopLevelConfig, top_values, "", top_source)
     pbt = merge_into_schema(PbtConfig, cfg.get("pbt") or {}, "pbt", files.get("pbt", "cfg/pbt or the command line"))
-    check_train_config(cfg.train, task_name, train_source)
+    train = _resolved(cfg.train, "train", train_source or f"cfg/train/{task_name}PPO.yaml")
+    check_train_config(train, task_name, train_source)
     train_source = train_source or f"cfg/train/{task_name}PPO.yaml"
     for group in cfg:
         if group not in ("task", "train") and isinstance(cfg[group], DictConfig):  # pbt, ...: a group's own file
             _resolved(cfg[group], str(group), files.get(str(group), top_source))
-    train = _resolved(cfg.train, "train", train_source)
     library = train.get("library", "rl_games")
     algo = (train.get("params") or {}).get("algo", {}).get("name") if library == "rl_games" else library
     if pbt.enabled and algo != "a2c_continuous":
@@ -638,10 +596,10 @@ def validate_config(cfg: DictConfig, files: Dict[str, str] | None = None) -> Val
         map_seq_len(train["params"]["config"])
         map_seq_len(resolved["train"]["params"]["config"])
     class_path = task_values.pop("class", None)
-    if class_path is None and task_name not in TASKS:
+    if class_path is None and task_name not in registry.TASKS:
         raise ConfigError(f"{task_source} names no task class: add class: 'pkg.module:Class' (the "
-                          f"shipped tasks are {', '.join(sorted(TASKS))})")
-    cls = task_class(task_name, class_path)
+                          f"registered tasks are {', '.join(sorted(registry.TASKS))})")
+    cls = registry.task_class(task_name, class_path)
     env_keys = set(OmegaConf.structured(cls.config_class).env.keys())
     task_values, task_notes = ige_compat.translate_task(task_values, task_name, task_source, env_keys,
                                                         set(_default_physics()))
@@ -660,28 +618,6 @@ def validate_config(cfg: DictConfig, files: Dict[str, str] | None = None) -> Val
 # -- value types of the train config: rl_games (and SAC, rsl_rl, skrl) read these values without checking them, so a
 # `learning_rate=fast` would fail as a traceback after the simulator loaded. Checked with the keys, before any work.
 NUMBER = float  # an int or a float (never a bool)
-RL_GAMES_CONFIG_TYPES: dict[str, Any] = {
-    **dict.fromkeys("""adv_rms_momentum bounds_loss_coef critic_coef e_clip entropy_coef gamma grad_norm kl_threshold
-        learning_rate score_to_win tau weight_decay""".split(), NUMBER),
-    **dict.fromkeys("""bptt_length epochs_between_resets games_to_track horizon_length max_epochs max_frames mini_epochs
-        minibatch_size_per_env num_actors num_minibatches save_best_after save_frequency seq_length seq_len""".split(),
-                    int),
-    **dict.fromkeys("""clip_actions clip_value freeze_critic mixed_precision multi_gpu normalize_advantage
-        normalize_input normalize_rms_advantage normalize_value ppo print_stats schedule_entropy sync_free_rollout
-        fused_adam torch_compile truncate_grads use_diagnostics use_smooth_clamp value_bootstrap
-        zero_rnn_on_done""".split(), bool),
-    **dict.fromkeys("name env_name device device_name train_dir full_experiment_name".split(), str),
-    **dict.fromkeys("reward_shaper env_config player central_value_config".split(), dict),
-    "minibatch_size": (int, "auto"),  # ours: auto = num_envs * horizon_length / num_minibatches
-    "lr_schedule": (None, "adaptive", "linear", "constant", "None"),  # rl_games: other than the first two: constant
-    "schedule_type": ("legacy", "standard"),
-    "bound_loss_type": ("bound", "regularisation"),
-}
-# Keys whose value must be > 0 (rl_games divides by them, or a zero never trains); and ranges.
-RL_GAMES_POSITIVE_KEYS = ("learning_rate", "horizon_length", "mini_epochs", "num_minibatches", "minibatch_size",
-                          "e_clip", "max_epochs", "games_to_track")
-RL_GAMES_UNIT_INTERVAL_KEYS = ("gamma", "tau")  # in [0, 1]
-
 _TYPE_WORDS = {NUMBER: "a number", int: "an integer", bool: "true or false", str: "a string",
                dict: "a mapping (key: value)", list: "a list"}
 
@@ -717,20 +653,6 @@ def check_value_types(values: dict, types: dict[str, Any], prefix: str, source: 
             wanted = type_problem(value, types[key])
             if wanted is not None:
                 raise ConfigError(f"{prefix}.{key}={value!r} is not allowed: it must be {wanted} ({source})")
-
-
-def check_rl_games_values(config: dict, source: str) -> None:
-    """Types and ranges of the `train.params.config` values rl_games' PPO reads (its a2c_common.py, 1.6.5)."""
-    prefix = "train.params.config"
-    check_value_types(config, RL_GAMES_CONFIG_TYPES, prefix, source)
-    for key in RL_GAMES_POSITIVE_KEYS:
-        value = config.get(key)
-        if isinstance(value, (int, float)) and value <= 0 and not (key == "max_epochs" and value == -1):
-            raise ConfigError(f"{prefix}.{key}={value} is not allowed: it must be > 0 ({source})")
-    for key in RL_GAMES_UNIT_INTERVAL_KEYS:
-        value = config.get(key)
-        if isinstance(value, (int, float)) and not 0 <= value <= 1:
-            raise ConfigError(f"{prefix}.{key}={value} is not allowed: it must be in [0, 1] ({source})")
 
 
 _ANNOTATION_TYPES = {"float": NUMBER, "int": int, "bool": bool, "str": str, "dict": dict, "list": list, "tuple": list,

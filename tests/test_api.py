@@ -57,8 +57,9 @@ def schema_drift(path: Path, default: object) -> list[str]:
 
 
 def shipped_yamls():
+    import isaacgym_envs.tasks  # noqa: F401  (registers the shipped tasks)
     from isaacgym_envs.config import TopLevelConfig
-    from isaacgym_envs.tasks import TASKS, task_class
+    from isaacgym_envs.registry import TASKS, task_class
 
     yield ROOT / "cfg" / "config.yaml", TopLevelConfig()
     for name in TASKS:

@@ -19,8 +19,9 @@ import pytest
 import torch
 from omegaconf import OmegaConf
 
-from isaacgym_envs.config import check_train_config, merge_into_schema
+from isaacgym_envs.config import merge_into_schema
 from isaacgym_envs.rl.rlgames import build_rlgames_params
+from isaacgym_envs.rl.rlgames_config import check_train_config
 from isaacgym_envs.tasks.humanoid import (
     FALL_REWARD,
     REWARD_COMPONENTS,
@@ -134,7 +135,8 @@ def test_task_config_rejects_bad_values():
 
 def test_train_yaml_sizes_at_4096_envs():
     train = OmegaConf.load(TRAIN_YAML)
-    check_train_config(train, "Humanoid")
+    composed = OmegaConf.create({"seed": 42, "train": train})  # the YAML's params.seed is ${...seed}
+    check_train_config(OmegaConf.to_container(composed, resolve=True)["train"], "Humanoid")
     train_dict = OmegaConf.to_container(train, resolve=False)
     params = build_rlgames_params(train_dict, task_name="Humanoid", num_envs=4096, rl_device="cuda:0", seed=0,
                                   run_dir="/tmp/runs/x", max_epochs=None, multi_gpu=False)["params"]

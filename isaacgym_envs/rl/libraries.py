@@ -161,11 +161,11 @@ def numbered_files(pattern: str) -> list[str]:
 
 
 def print_library_summary(result, run_dir: str, experiment: str, checkpoints: dict[str, str]) -> None:
-    """The end-of-run lines of rl_games runs (`launch.print_training_summary`) for another library's run: epochs,
+    """The end-of-run lines of rl_games runs (`results.print_training_summary`) for another library's run: epochs,
     env steps, rewards, the checkpoints it wrote, and runs/<experiment> pointed at this run."""
     from types import SimpleNamespace
 
-    from isaacgym_envs.launch import print_training_summary
+    from isaacgym_envs.rl.results import print_training_summary
     from isaacgym_envs.run_dirs import update_latest_link
 
     link = update_latest_link(run_dir, experiment) if checkpoints and experiment else None
@@ -177,7 +177,7 @@ def print_library_summary(result, run_dir: str, experiment: str, checkpoints: di
 def run_library(config: ValidatedConfig, run_dir: str, resolved: dict | None = None):
     """`launch.run` for a `train.library` other than rl_games: train, continue from or play back a checkpoint."""
     from isaacgym_envs.api import build_task, resolve_devices
-    from isaacgym_envs.launch import seed_everything, summarize_training
+    from isaacgym_envs.rl.results import seed_everything, summarize_training
     from isaacgym_envs.rl.summary_plot import plot_summary
     from isaacgym_envs.run_dirs import make_run_dir, write_text_atomic
 

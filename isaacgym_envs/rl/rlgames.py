@@ -380,6 +380,23 @@ def derive_minibatch_size(num_envs: int, horizon_length: int, minibatch_size: An
     return minibatch_size
 
 
+def build_sac_params(train: dict, *, task_name: str, num_envs: int, rl_device: str, seed: int, run_dir: str,
+                     max_epochs: int | None, multi_gpu: bool) -> dict:
+    """The dict for `Runner.load`: the SAC train YAML with the run's names, sizes and device filled in."""
+    if multi_gpu:
+        raise ConfigError("multi_gpu=True is not supported with rl_games' SAC (its agent has no multi-GPU path)")
+    train = copy.deepcopy(train)
+    params = train["params"]
+    config = params["config"]
+    params["seed"] = seed
+    config.update(name=task_name, env_name=ENV_NAME, num_actors=num_envs, device=rl_device, device_name=rl_device,
+                  train_dir=os.path.dirname(run_dir), full_experiment_name=os.path.basename(run_dir))
+    config.setdefault("torch_compile", False)
+    if max_epochs is not None:
+        config["max_epochs"] = max_epochs
+    return {"params": params}
+
+
 def build_rlgames_params(train: dict, *, task_name: str, num_envs: int, rl_device: str, seed: int,
                          run_dir: str, max_epochs: int | None, multi_gpu: bool) -> dict:
     """The dict for `Runner.load`: our train YAML with the run's names, sizes and device filled in."""

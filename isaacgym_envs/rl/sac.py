@@ -17,7 +17,6 @@ IsaacGymEnvs' `train=AntSAC` crash (its issue #208) came from an older rl_games 
 
 from __future__ import annotations
 
-import copy
 import math
 import os
 
@@ -29,25 +28,6 @@ from isaacgym_envs.rl.checkpoints import atomic_torch_save
 from isaacgym_envs.utils.errors import ConfigError
 
 ALGO_NAME = "sac"
-
-def build_sac_params(train: dict, *, task_name: str, num_envs: int, rl_device: str, seed: int, run_dir: str,
-                     max_epochs: int | None, multi_gpu: bool) -> dict:
-    """The dict for `Runner.load`: the SAC train YAML with the run's names, sizes and device filled in."""
-    from isaacgym_envs.rl.rlgames import ENV_NAME
-
-    if multi_gpu:
-        raise ConfigError("multi_gpu=True is not supported with rl_games' SAC (its agent has no multi-GPU path)")
-    train = copy.deepcopy(train)
-    params = train["params"]
-    config = params["config"]
-    params["seed"] = seed
-    config.update(name=task_name, env_name=ENV_NAME, num_actors=num_envs, device=rl_device, device_name=rl_device,
-                  train_dir=os.path.dirname(run_dir), full_experiment_name=os.path.basename(run_dir))
-    config.setdefault("torch_compile", False)
-    if max_epochs is not None:
-        config["max_epochs"] = max_epochs
-    return {"params": params}
-
 
 class _EpisodeMeter(torch_ext.AverageMeter):
     """rl_games' meter with the mean shape (1,) of PPO's reward meter (SAC's episode sums are (N,), PPO's (N, 1))."""
