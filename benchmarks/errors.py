@@ -44,7 +44,7 @@ MISTAKES = {
     "checkpoint of another task": ["task=Ant", "test=True", f"checkpoint={ROOT / 'assets/policies/Humanoid.pth'}"],
     "no best checkpoint yet": ["task=Cartpole", "test=True", "checkpoint=runs/Cartpole/nn/Cartpole.pth"],
     "more worlds than RAM holds": ["task=Ant", "num_envs=1000000000", "sim_device=cpu", "rl_device=cpu"],
-    # Needs the task module for the observation size (torch, warp): before the simulator loads, not a target.
+    # Needs the task module for the observation size (torch): before the simulator loads, not a target.
     "checkpoint of another observation size (schema)": ["task=ShadowHand", "test=True", "checkpoint=obs5.pth"],
 }
 NOT_TARGETS = ("(schema)",)  # names of mistakes that are timed but have no < TARGET_S target

@@ -44,7 +44,6 @@ import mujoco
 import numpy as np
 
 from isaacgym_envs.sim import BufferSizes
-from isaacgym_envs.sim.warp import mjw, wp  # Warp initialised quietly (its buffer-size bound runs MuJoCo Warp)
 from isaacgym_envs.utils.errors import ConfigError
 
 FINGERTIPS = ("ff", "mf", "rf", "lf", "th")  # first, middle, ring, little finger, thumb
@@ -122,6 +121,8 @@ def shadow_hand_buffer_sizes(mj_model: mujoco.MjModel) -> BufferSizes:
     broadphase candidate list, which MuJoCo Warp keeps in the same pooled buffer. Primitive model: 100 contacts
     (38 candidate pairs), 512 rows.
     """
+    from isaacgym_envs.sim.warp import mjw, wp  # here: importing the task (train.py's pre-flight) skips Warp
+
     with wp.ScopedDevice("cpu"):
         model = mjw.put_model(mj_model)
     pairs = model.nxn_geom_pair_filtered.numpy()
