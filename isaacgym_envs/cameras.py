@@ -113,14 +113,22 @@ class CameraSensors:
     """
 
     def __init__(self, sim: Simulation, cameras: list[CameraConfig], *, task_name: str,
-                 per_world_fovy: bool = False, use_graph: bool = True) -> None:
+                 per_world_fovy: bool = False, use_graph: bool = True,
+                 batch_sizes: dict[str, int] | None = None) -> None:
+        """`batch_sizes`: the render-only Model fields held per world (visual randomization: colours, lights,
+        textures; `randomization.render_batch_sizes`). On physics=warp the simulation's model must hold them."""
         mj_model = sim.mj_model
         self.sim = sim
         # On MuJoCo C the ray tracer runs on Warp's CPU device over a MuJoCo Warp copy of the worlds (never stepped:
-        # `render` copies qpos and the mocap poses into it first).
+        # `render` copies qpos and the mocap poses into it first); the render-only per-world fields live there.
         self._mirror = None if sim.engine == "warp" else WarpSimulation(
-            mj_model, sim.num_worlds, "cpu", 1, buffer_sizes=BufferSizes(nconmax=1, njmax=1), use_graph=use_graph)
+            mj_model, sim.num_worlds, "cpu", 1, buffer_sizes=BufferSizes(nconmax=1, njmax=1), use_graph=use_graph,
+            batch_sizes=batch_sizes)
         self._warp: WarpSimulation = self._mirror or sim
+        for name in batch_sizes or {}:
+            if self.model_field(name).shape[0] != sim.num_worlds:
+                raise ConfigError(f"the render model's {name} is not batched per world; allowed: a simulation "
+                                  f"built with it in batch_sizes")
         self.configs = {cam.name: cam for cam in cameras}
         self.ids = [camera_id(mj_model, cam.name, f"task.env.cameras[{i}].name", task_name)
                     for i, cam in enumerate(cameras)]
@@ -164,6 +172,16 @@ class CameraSensors:
         self.description = (f"{RENDERER_NAME} on {self._warp.wp_device} ({n} worlds; "
                             + ", ".join(f"{c.name} {c.width}x{c.height} {'+'.join(c.modalities)}" for c in cameras)
                             + ")")
+
+    @property
+    def render_model(self):
+        """The MuJoCo Warp Model the ray tracer reads (the simulation's on physics=warp, else the mirror's)."""
+        return self._warp.model
+
+    def model_field(self, name: str) -> torch.Tensor:
+        """Zero-copy torch view (batch, ...) of a field of `render_model`, e.g. the per-world geom_rgba that visual
+        randomization writes in place."""
+        return self._warp.model_field(name)
 
     # -- rendering -----------------------------------------------------------------------------------------------
     def _launch(self) -> None:

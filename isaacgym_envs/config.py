@@ -225,6 +225,71 @@ class CameraRandomizationConfig:
     fovy: RandomParamConfig = field(default_factory=lambda: _camera_param(-3.0, 3.0))  # degrees
 
 
+def _visual_param(low: float, high: float, operation: str = "additive", enabled: bool = True) -> RandomParamConfig:
+    return RandomParamConfig(enabled=enabled, range=[low, high], operation=operation)
+
+
+@dataclass
+class TextureRandomizationConfig:
+    """Per-world texture of every textured material: one of `textures` (or of the model's textures of the same kind)
+    drawn on each world's reset, through the batched `mat_texid` (the renderer's texture of each material)."""
+
+    enabled: bool = False
+    textures: List[str] = field(default_factory=list)  # MJCF <texture name=...> to draw from; empty: all of that kind
+
+
+@dataclass
+class VisualRandomizationConfig:
+    """Per-world appearance for camera tasks, in the batched renderer's model (isaacgym_envs/cameras.py): each geom's
+    colour, each MJCF <light>'s intensity, direction and position, and textures. Drawn like the physics parameters
+    (`resample_interval` 0: on each world's reset). MuJoCo's headlight (`<visual><headlight>`) is compiled into the
+    render kernel, shared by all worlds: it does not vary."""
+
+    enabled: bool = False
+    geoms: List[str] = field(default_factory=list)  # geoms whose colour varies; empty: every geom
+    # each RGB channel of each geom (alpha stays), clamped to [0, 1]: additive offset, scaling factor, or absolute
+    color: RandomParamConfig = field(default_factory=lambda: _visual_param(-0.2, 0.2))
+    # one factor per light on its diffuse, ambient and specular colour (scaling) or those values themselves (absolute)
+    light_intensity: RandomParamConfig = field(default_factory=lambda: _visual_param(0.5, 1.5, "scaling"))
+    # degrees, each axis of a rotation vector (parent frame) applied to each light's direction; additive
+    light_direction: RandomParamConfig = field(default_factory=lambda: _visual_param(-20.0, 20.0))
+    # m, each axis of each light's position (parent frame); additive
+    light_position: RandomParamConfig = field(default_factory=lambda: _visual_param(-0.5, 0.5))
+    textures: TextureRandomizationConfig = field(default_factory=TextureRandomizationConfig)
+
+    def __post_init__(self) -> None:
+        key = "task.randomization.visual"
+        allowed = {"color": ("additive", "scaling", "absolute"), "light_intensity": ("scaling", "absolute"),
+                   "light_direction": ("additive",), "light_position": ("additive",)}
+        for name, operations in allowed.items():
+            param = getattr(self, name)
+            where = f"{key}.{name}"
+            if len(param.range) != 2 or param.range[0] > param.range[1]:
+                raise ConfigError(f"{where}.range={param.range} is not allowed: it must be [low, high], low <= high")
+            if param.operation not in operations:
+                raise ConfigError(f"{where}.operation={param.operation!r} is not allowed; allowed: "
+                                  f"{', '.join(operations)}")
+            if param.distribution not in DISTRIBUTIONS:
+                raise ConfigError(f"{where}.distribution={param.distribution!r} is not allowed; allowed: "
+                                  f"{', '.join(DISTRIBUTIONS)}")
+            low, high = param.range
+            if param.distribution == "loguniform" and low <= 0:
+                raise ConfigError(f"{where}.range={param.range} is not allowed with distribution loguniform: "
+                                  f"low must be > 0")
+            if param.resample_interval < 0 or param.schedule_steps < 0:
+                raise ConfigError(f"{where}: resample_interval={param.resample_interval} and schedule_steps="
+                                  f"{param.schedule_steps} must be >= 0")
+            if name == "color" and param.operation == "absolute" and not 0.0 <= low <= high <= 1.0:
+                raise ConfigError(f"{where}.range={param.range} is not allowed with operation absolute: a colour "
+                                  f"channel must be in [0, 1]")
+            if name in ("color", "light_intensity") and param.operation == "scaling" and low < 0:
+                raise ConfigError(f"{where}.range={param.range} is not allowed: a scaling factor must be >= 0")
+            if name == "light_intensity" and low < 0:
+                raise ConfigError(f"{where}.range={param.range} is not allowed: a light intensity must be >= 0")
+            if name == "light_direction" and not -180.0 <= low <= high <= 180.0:
+                raise ConfigError(f"{where}.range={param.range} is not allowed: degrees in [-180, 180]")
+
+
 @dataclass
 class TerrainRandomizationConfig:
     """Ground slopes, one per world, drawn on each world's reset. The slope is a tilt of that world's gravity by the
@@ -251,6 +316,7 @@ class RandomizationConfig:
     action_latency: int = 1  # control steps between the policy's action and its application (0: none)
     camera: CameraRandomizationConfig = field(default_factory=CameraRandomizationConfig)
     terrain: TerrainRandomizationConfig = field(default_factory=TerrainRandomizationConfig)
+    visual: VisualRandomizationConfig = field(default_factory=VisualRandomizationConfig)  # camera tasks' appearance
 
     def __post_init__(self) -> None:
         key = "task.randomization"

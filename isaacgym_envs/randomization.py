@@ -11,6 +11,10 @@ place (`torch.where(mask, sample, current)`) at fixed points of `VecTask`:
 
 Everything in the step is tensor work on the task's seeded generator (no host sync, CUDA-graph safe).
 
+Visual randomization (`task.randomization.visual`, camera tasks) writes into the batched renderer's model instead:
+`render_batch_sizes` names its fields, batched in the MuJoCo Warp model the ray tracer reads (the simulation's own
+on physics=warp; on physics=mujoco the render mirror's, so MuJoCo C's per-world MjModels are never copied for it).
+
 `mjw.set_const` is not called: mass and inertia are scaled by the same factor (inertia is sum m r^2), and MuJoCo
 Warp's kernels read body_mass, body_inertia, body_ipos and dof_armature directly each step. The derived
 `body_invweight0` / `dof_invweight0` (used only to scale constraint softness) stay at their nominal values, as in
@@ -28,7 +32,7 @@ from typing import TYPE_CHECKING
 import mujoco
 import torch
 
-from isaacgym_envs.config import RandomizationConfig, RandomParamConfig, TaskConfig
+from isaacgym_envs.config import RandomizationConfig, RandomParamConfig, TaskConfig, VisualRandomizationConfig
 from isaacgym_envs.utils.errors import ConfigError
 
 if TYPE_CHECKING:
@@ -301,6 +305,222 @@ class _CameraJitter:
         return out
 
 
+# Visual entry -> the render-model fields it batches: what MuJoCo Warp's ray tracer (`mjw.render`, colours and light
+# colours) and `mjw.camlight` (light poses: fixed lights read light_pos/dir, tracking ones light_pos0/poscom0/dir0)
+# read per world as field[world % batch].
+VISUAL_FIELDS: dict[str, tuple[str, ...]] = {
+    "color": ("geom_rgba",),
+    "light_intensity": ("light_diffuse", "light_ambient", "light_specular"),
+    "light_direction": ("light_dir", "light_dir0"),
+    "light_position": ("light_pos", "light_pos0", "light_poscom0"),
+    "textures": ("mat_texid",),
+}
+_LIGHT_ENTRIES = ("light_intensity", "light_direction", "light_position")
+_TEXROLE_RGB = int(mujoco.mjtTextureRole.mjTEXROLE_RGB)  # the role the ray tracer samples (mat_texid[:, mat, 1])
+
+
+def randomizes_visuals(cfg: TaskConfig) -> bool:
+    return bool(cfg.randomize and cfg.randomization.visual.enabled)
+
+
+def _visual_entries(cfg: VisualRandomizationConfig) -> list[str]:
+    """The enabled entries of `task.randomization.visual`, in VISUAL_FIELDS order."""
+    return [name for name in VISUAL_FIELDS if getattr(cfg, name).enabled]
+
+
+def visual_geoms(cfg: TaskConfig, mj_model: mujoco.MjModel) -> list[int]:
+    """Model ids of the geoms whose colour varies (`visual.geoms`, empty: all); a one-line error for a bad name."""
+    names = cfg.randomization.visual.geoms
+    if not names:
+        return list(range(mj_model.ngeom))
+    ids = []
+    for name in names:
+        geom = mujoco.mj_name2id(mj_model, mujoco.mjtObj.mjOBJ_GEOM, name)
+        if geom < 0:
+            known = [mujoco.mj_id2name(mj_model, mujoco.mjtObj.mjOBJ_GEOM, i) for i in range(mj_model.ngeom)]
+            listed = ", ".join(n for n in known if n) or "none (name them in the MJCF)"
+            raise ConfigError(f"task.randomization.visual.geoms: {name!r} is not a geom of the {cfg.name} model; "
+                              f"its named geoms: {listed}")
+        ids.append(geom)
+    return ids
+
+
+def texture_choices(cfg: TaskConfig, mj_model: mujoco.MjModel) -> dict[int, list[int]]:
+    """Textured material id -> the texture ids it may draw (its own kind: 2D or cube); one-line errors."""
+    names = cfg.randomization.visual.textures.textures
+    where = "task.randomization.visual.textures"
+    allowed = None
+    if names:
+        allowed = []
+        for name in names:
+            tex = mujoco.mj_name2id(mj_model, mujoco.mjtObj.mjOBJ_TEXTURE, name)
+            if tex < 0:
+                known = [mujoco.mj_id2name(mj_model, mujoco.mjtObj.mjOBJ_TEXTURE, i) or f"#{i}"
+                         for i in range(mj_model.ntex)]
+                raise ConfigError(f"{where}.textures: {name!r} is not a texture of the {cfg.name} model; its "
+                                  f"textures: {', '.join(known) or 'none'}")
+            allowed.append(tex)
+    choices = {}
+    for mat in range(mj_model.nmat):
+        own = int(mj_model.mat_texid[mat, _TEXROLE_RGB])
+        if own < 0:
+            continue
+        kind = mj_model.tex_type[own]
+        pool = [t for t in (allowed if allowed is not None else range(mj_model.ntex)) if mj_model.tex_type[t] == kind]
+        if pool:
+            choices[mat] = pool
+    if not choices:
+        raise ConfigError(f"{where}.enabled=true but the {cfg.name} model has no material with a texture"
+                          + (f" of the kind of {', '.join(names)}" if names else "")
+                          + "; allowed: a model with <material texture=...>, or textures.enabled=false")
+    return choices
+
+
+def render_batch_sizes(cfg: TaskConfig, mj_model: mujoco.MjModel, num_worlds: int) -> dict[str, int]:
+    """The render-model fields `task.randomization.visual` batches per world (empty when it is off); validates the
+    config against the model with one-line ConfigErrors."""
+    if not randomizes_visuals(cfg):
+        return {}
+    if not cfg.env.cameras:
+        raise ConfigError("task.randomization.visual.enabled=true but task.env.cameras is empty: visual "
+                          "randomization varies what cameras see; allowed: a camera task (e.g. CartpoleCamera)")
+    visual = cfg.randomization.visual
+    entries = _visual_entries(visual)
+    if not entries:
+        raise ConfigError("task.randomization.visual.enabled=true but every entry (color, light_intensity, "
+                          "light_direction, light_position, textures) is disabled")
+    lights = [name for name in entries if name in _LIGHT_ENTRIES]
+    if lights and mj_model.nlight == 0:
+        raise ConfigError(f"task.randomization.visual.{lights[0]}: the {cfg.name} model has no <light> (its headlight "
+                          f"is shared by all worlds); allowed: add a <light> to its MJCF, or "
+                          f"{', '.join(f'{name}.enabled=false' for name in lights)}")
+    if "color" in entries:
+        visual_geoms(cfg, mj_model)
+    if "textures" in entries:
+        texture_choices(cfg, mj_model)
+    return {field: num_worlds for name in entries for field in VISUAL_FIELDS[name]}
+
+
+class _VisualJitter:
+    """Per-world appearance written into the render model's batched fields (`VISUAL_FIELDS`): geom colours (N, G, 3)
+    and light intensity factors (N, L), direction rotations (N, L, 3) degrees and position offsets (N, L, 3) m,
+    and the texture index each textured material draws (N, T)."""
+
+    _PARAMS = ("color", "light_intensity", "light_direction", "light_position")
+
+    def __init__(self, randomizer: Randomizer, task: VecTask) -> None:
+        self.r = randomizer
+        self.cfg: VisualRandomizationConfig = task.cfg.randomization.visual
+        m, n, dev = task.mj_model, task.num_envs, task.device
+        self.targets: dict[str, torch.Tensor] = {}
+        self.nominal: dict[str, torch.Tensor] = {}
+        for name in (f for entry in _visual_entries(self.cfg) for f in VISUAL_FIELDS[entry]):
+            target = task.cameras.model_field(name)
+            if target.shape[0] != n:
+                raise ConfigError(f"task.randomization.visual: the render model's {name} was not batched per world")
+            self.targets[name] = target
+            self.nominal[name] = target[0].clone()
+        self.geoms = torch.as_tensor(visual_geoms(task.cfg, m), device=dev, dtype=torch.long)
+        if "geom_rgba" in self.targets:
+            # The colour a geom renders with: its material's when it has one and keeps MuJoCo's default geom rgba
+            # (the ray tracer's rule); the drawn colour is written to geom_rgba, which then takes precedence.
+            rgba = torch.as_tensor(m.geom_rgba, dtype=torch.float32)
+            mat = torch.as_tensor(m.geom_matid, dtype=torch.long)
+            uses_mat = (mat >= 0) & (rgba == torch.tensor([0.5, 0.5, 0.5, 1.0])).all(-1)
+            mat_rgba = torch.as_tensor(m.mat_rgba, dtype=torch.float32).reshape(-1, 4)
+            if uses_mat.any():
+                rgba[uses_mat] = mat_rgba[mat[uses_mat]]
+            self.nominal["geom_rgba"] = rgba.to(dev)
+        k, lights = len(self.geoms), m.nlight
+        self.color = torch.zeros(n, k, 3, device=dev)  # drawn values, for logging and the writes
+        self.light_intensity = torch.ones(n, lights, device=dev)
+        self.light_direction = torch.zeros(n, lights, 3, device=dev)
+        self.light_position = torch.zeros(n, lights, 3, device=dev)
+        self.texture_mats = torch.zeros(0, dtype=torch.long, device=dev)
+        if "mat_texid" in self.targets:
+            choices = texture_choices(task.cfg, m)
+            self.texture_mats = torch.as_tensor(list(choices), dtype=torch.long, device=dev)
+            width = max(len(pool) for pool in choices.values())
+            self.texture_table = torch.as_tensor([pool + pool[:1] * (width - len(pool)) for pool in choices.values()],
+                                                 dtype=torch.int32, device=dev)  # (T, width) padded
+            self.texture_count = torch.as_tensor([len(pool) for pool in choices.values()], device=dev)
+        self.texture = torch.zeros(n, len(self.texture_mats), dtype=torch.long, device=dev)  # index into the pool
+
+    def resample(self, mask: torch.Tensor, which: str) -> None:
+        """Draw the `which` ("reset" or "interval") entries anew in the worlds where `mask` (N,) is True."""
+        changed = False
+        for name in self._PARAMS:
+            param = getattr(self.cfg, name)
+            if not param.enabled or (param.resample_interval > 0) != (which == "interval"):
+                continue
+            drawn = getattr(self, name)
+            sample = self.r._draw(param, tuple(drawn.shape))
+            torch.where(mask.view(-1, *([1] * (drawn.dim() - 1))), sample, drawn, out=drawn)
+            changed = True
+        if which == "reset" and len(self.texture_mats):
+            u = torch.rand(self.texture.shape, device=self.texture.device, generator=self.r.generator)
+            index = (u * self.texture_count).long().clamp(max=self.texture_count - 1)
+            torch.where(mask.unsqueeze(-1), index, self.texture, out=self.texture)
+            changed = True
+        if changed:
+            self._write(mask)
+
+    def due(self) -> torch.Tensor | None:
+        """(N,) worlds whose interval-resampled entries are due this step, or None if none resample so."""
+        intervals = [getattr(self.cfg, name).resample_interval for name in self._PARAMS
+                     if getattr(self.cfg, name).enabled and getattr(self.cfg, name).resample_interval > 0]
+        if not intervals:
+            return None
+        due = torch.zeros((), dtype=torch.bool, device=self.color.device)
+        for interval in intervals:
+            due = due | (self.r.step_count % interval == 0)
+        return due.expand(self.color.shape[0])
+
+    def _put(self, name: str, value: torch.Tensor, mask: torch.Tensor, index: torch.Tensor | None = None) -> None:
+        target = self.targets[name]
+        world = mask.view(-1, *([1] * (value.dim() - 1)))
+        if index is None:
+            torch.where(world, value, target, out=target)
+        else:
+            target[:, index] = torch.where(world, value, target[:, index])
+
+    def _write(self, mask: torch.Tensor) -> None:
+        if "geom_rgba" in self.targets:
+            nominal = self.nominal["geom_rgba"][self.geoms]  # (G, 4)
+            op, drawn = self.cfg.color.operation, self.color
+            rgb = drawn if op == "absolute" else nominal[:, :3] * drawn if op == "scaling" else nominal[:, :3] + drawn
+            rgba = torch.cat([rgb.clamp(0.0, 1.0), nominal[:, 3:].expand(*rgb.shape[:2], 1)], -1)
+            self._put("geom_rgba", rgba, mask, self.geoms)
+        if "light_diffuse" in self.targets:
+            factor = self.light_intensity  # (N, L); absolute: the brightest diffuse channel, the light's hue kept
+            if self.cfg.light_intensity.operation == "absolute":
+                factor = factor / self.nominal["light_diffuse"].amax(-1).clamp(min=1e-6)
+            for name in VISUAL_FIELDS["light_intensity"]:
+                self._put(name, self.nominal[name] * factor.unsqueeze(-1), mask)
+        if "light_dir" in self.targets:
+            rot = _quat_to_mat(_quat_from_rotvec(torch.deg2rad(self.light_direction)))  # (N, L, 3, 3)
+            for name in VISUAL_FIELDS["light_direction"]:
+                self._put(name, (rot @ self.nominal[name].unsqueeze(-1)).squeeze(-1), mask)
+        if "light_pos" in self.targets:
+            for name in VISUAL_FIELDS["light_position"]:
+                self._put(name, self.nominal[name] + self.light_position, mask)
+        if "mat_texid" in self.targets:
+            texid = torch.gather(self.texture_table.expand(self.texture.shape[0], -1, -1), 2,
+                                 self.texture.unsqueeze(-1)).squeeze(-1)  # (N, T)
+            target = self.targets["mat_texid"]
+            rows = target[:, self.texture_mats, _TEXROLE_RGB]
+            target[:, self.texture_mats, _TEXROLE_RGB] = torch.where(mask.unsqueeze(-1), texid, rows)
+
+    def log_stats(self) -> list[tuple[str, torch.Tensor]]:
+        out = []
+        for name in self._PARAMS:
+            if getattr(self.cfg, name).enabled:
+                values = getattr(self, name)
+                if values.numel():
+                    out.append((f"visual_{name}", torch.stack([values.mean(), values.min(), values.max()])))
+        return out
+
+
 def active_physics(cfg: RandomizationConfig) -> dict[str, RandomParamConfig]:
     """The physics parameters with `enabled: true`, in config order."""
     return {name: param for name, param in cfg.physics.items() if param.enabled}
@@ -408,6 +628,7 @@ class Randomizer:
         self.obs_std = self._observation_std(task)  # (num_obs,) or None when there is no noise
         ids = jittered_cameras(task.cfg, m)
         self.camera = _CameraJitter(self, task, ids) if ids and camera_fields(task.cfg, m) else None
+        self.visual = _VisualJitter(self, task) if randomizes_visuals(task.cfg) else None
 
     # -- construction ------------------------------------------------------------------------------------------------
     def _physics_param(self, name: str, param: RandomParamConfig, sim, m: mujoco.MjModel, n: int,
@@ -526,6 +747,8 @@ class Randomizer:
                 self._resample(p, mask)
         if self.camera is not None:
             self.camera.resample(mask, "reset")
+        if self.visual is not None:
+            self.visual.resample(mask, "reset")
         self.push_left.masked_fill_(mask, 0)
         self.push_since.masked_fill_(mask, 0)
         self.action_history.masked_fill_(mask.view(1, -1, 1), 0.0)
@@ -560,6 +783,10 @@ class Randomizer:
             due = self.camera.due()
             if due is not None:
                 self.camera.resample(due, "interval")
+        if self.visual is not None:
+            due = self.visual.due()
+            if due is not None:
+                self.visual.resample(due, "interval")
         if self.push_body >= 0:
             self._push()
         if self.cfg.action_latency > 0:
@@ -607,6 +834,8 @@ class Randomizer:
             named.append((p.name, torch.stack([values.mean(), values.min(), values.max()])))
         if self.camera is not None:
             named += self.camera.log_stats()
+        if self.visual is not None:
+            named += self.visual.log_stats()
         if self.slope is not None:
             slope_deg = torch.rad2deg(self.slope)
             named.append(("slope_deg", torch.stack([slope_deg.mean(), slope_deg.min(), slope_deg.max()])))

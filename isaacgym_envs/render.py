@@ -244,8 +244,13 @@ class BatchedFrameRenderer:
         self.wp, self.mjw, self._unpack = wp, mjw, _unpack_rgb_uint8
         self._needs_com = _needs_subtree_com(model)
         self.wp_device = sim.wp_device if sim.engine == "warp" else wp.get_device("cpu")
+        # The task's render model, whose per-world fields (camera jitter, visual randomization) MuJoCo Warp reads as
+        # field[world % batch]: clip world k < K gets world k's colours, lights and camera. On MuJoCo C a camera
+        # task's is its cameras' Warp mirror; a task without cameras gets a shared copy of the model.
+        cameras = getattr(task, "cameras", None)
         with wp.ScopedDevice(self.wp_device):
-            self.model = sim.model if sim.engine == "warp" else mjw.put_model(model)
+            self.model = sim.model if sim.engine == "warp" else cameras.render_model if cameras is not None else \
+                mjw.put_model(model)
             self.data = mjw.make_data(model, nworld=self.worlds, nconmax=1, njmax=1)  # poses only, no contacts
             self.rc = mjw.create_render_context(model, nworld=self.worlds, cam_res=(self.tile_w, self.tile_h),
                                                 render_rgb=True, render_depth=False, cam_active=[cam],

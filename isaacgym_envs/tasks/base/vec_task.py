@@ -112,6 +112,12 @@ class VecTask:
         warp_only = "randomized cameras (task.randomization.camera)" if randomization.camera_fields(
             cfg, self.mj_model) else None
         self.physics = resolve_physics(cfg.sim.physics, sim_device, warp_only)  # "warp" or "mujoco"
+        sim_sizes = randomization.batch_sizes(cfg, self.mj_model, self.num_envs)
+        # Render-only per-world fields (visual randomization): in the Warp model the ray tracer reads, never in MuJoCo
+        # C's per-world MjModels (physics=mujoco renders from its own Warp mirror, built by CameraSensors).
+        render_sizes = randomization.render_batch_sizes(cfg, self.mj_model, self.num_envs)
+        if self.physics == "warp":
+            sim_sizes.update(render_sizes)
         self.sim: Simulation = make_simulation(
             self.physics,
             self.mj_model,
@@ -121,7 +127,7 @@ class VecTask:
             buffer_sizes=sizes,
             use_graph=cfg.sim.use_graph,
             refresh=self.refresh_after_physics,
-            batch_sizes=randomization.batch_sizes(cfg, self.mj_model, self.num_envs),
+            batch_sizes=sim_sizes,
             deterministic=cfg.sim.deterministic,
             threads=cfg.sim.physics_threads,
         )
@@ -164,7 +170,8 @@ class VecTask:
             from isaacgym_envs.cameras import CameraSensors  # only camera tasks load the renderer's kernels
 
             self.cameras = CameraSensors(self.sim, cfg.env.cameras, task_name=cfg.name,
-                                         per_world_fovy=randomization.randomizes_fovy(cfg), use_graph=cfg.sim.use_graph)
+                                         per_world_fovy=randomization.randomizes_fovy(cfg), use_graph=cfg.sim.use_graph,
+                                         batch_sizes=render_sizes)
             print(f"cameras: {self.cameras.description}")
             if cfg.sim.compile_step:
                 self.cameras.render = torch.compiler.disable(self.cameras.render)
