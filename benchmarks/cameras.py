@@ -9,7 +9,8 @@ part=render (default), for each task and world count:
 - render rgb / depth: one `CameraSensors.render()` of a size x size camera in every world (poses, BVH refit, ray
   tracing, unpack into (N, C, H, W) tensors; one Warp graph); frames/s = worlds / seconds;
 - CartpoleCamera's `VecTask.step` with and without its camera (the cost of rendering inside the captured step, and
-  which graph mode the step got), and one 640x480 video frame of CartpoleCamera's scene through the batched
+  which graph mode the step got), and with its camera plus visual randomization (`randomize=True`: its YAML's
+  appearance-only section, per-world colours and light redrawn on reset), and one 640x480 video frame of CartpoleCamera's scene through the batched
   renderer (1 world and a grid of 16), plus OpenGL's where a GL context works here.
 Cartpole renders assets/cartpole_camera.xml (Cartpole's physics plus visual geoms and camera "front"); Ant renders
 assets/ant.xml with a tracking camera added here through MjSpec (the asset has none).
@@ -106,12 +107,14 @@ def render_rows(args: dict) -> list[dict]:
 
 
 def step_rows(args: dict) -> list[dict]:
-    """CartpoleCamera's env step with its camera and without (observations: state), random actions."""
+    """CartpoleCamera's env step with its camera, with its camera and visual randomization (the YAML's
+    `randomize=True` section: appearance only), and without a camera (observations: state), random actions."""
     device, size, steps = args["device"], int(args["size"]), int(args["steps"])
     rows = []
     for n in [int(v) for v in args["num_envs"].split(",")]:
         row = {"task": "CartpoleCamera", "num_envs": n}
-        for label, overrides in (("camera", (f"task.env.cameras.0.width={size}", f"task.env.cameras.0.height={size}")),
+        camera = (f"task.env.cameras.0.width={size}", f"task.env.cameras.0.height={size}")
+        for label, overrides in (("camera", camera), ("camera_visual", (*camera, "randomize=True")),
                                  ("no_camera", ("task.env.cameras=[]", "task.env.observations=[state]"))):
             task = build_task("CartpoleCamera", n, device, *overrides)
             task.reset()
@@ -122,8 +125,10 @@ def step_rows(args: dict) -> list[dict]:
             row[f"graph_mode_{label}"] = task.step_graph_mode
             task.close()
         row["camera_cost_ms"] = row["step_ms_camera"] - row["step_ms_no_camera"]
+        row["visual_randomization_cost_ms"] = row["step_ms_camera_visual"] - row["step_ms_camera"]
         rows.append(row)
         print(f"CartpoleCamera {n:6d} envs | step {row['step_ms_camera']:.3f} ms with the camera, "
+              f"{row['step_ms_camera_visual']:.3f} ms with visual randomization too, "
               f"{row['step_ms_no_camera']:.3f} ms without ({row['graph_mode_camera']})", flush=True)
     return rows
 
