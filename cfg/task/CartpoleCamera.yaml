@@ -37,23 +37,23 @@ sim:
   max_unstable_fraction: 0.01
 randomize: false             # true (or top-level randomize=True): apply `randomization` below: appearance only
 randomization:               # schema: isaacgym_envs/config.py RandomizationConfig (docs/randomization.md)
-  physics:                   # Cartpole's physics stays nominal here: each default entry switched off
-    friction: {enabled: false}
-    mass: {enabled: false}
-    com: {enabled: false}
-    damping: {enabled: false}
-    armature: {enabled: false}
-    actuator_gain: {enabled: false}
-    gravity: {enabled: false}
+  physics:                   # Cartpole's physics stays nominal: each default entry switched off
+    friction: {enabled: false}       # override
+    mass: {enabled: false}           # override
+    com: {enabled: false}            # override
+    damping: {enabled: false}        # override
+    armature: {enabled: false}       # override
+    actuator_gain: {enabled: false}  # override
+    gravity: {enabled: false}        # override
     restitution: {enabled: false}
-  push: {enabled: false}
-  action_noise_std: 0.0
-  action_latency: 0
+  push: {enabled: false}     # override
+  action_noise_std: 0.0      # override
+  action_latency: 0          # override
   visual:                    # per world, drawn on reset, in the batched renderer's model (docs/randomization.md)
-    enabled: true
+    enabled: true            # override
     geoms: []                # empty: every geom
-    color: {enabled: true, range: [-0.2, 0.2], operation: additive}            # each RGB channel, clamped to [0, 1]
-    light_intensity: {enabled: true, range: [0.5, 1.5], operation: scaling}    # the <light>'s colours x factor
+    color: {enabled: true, range: [-0.2, 0.2], operation: additive}              # each RGB channel, clamped to [0, 1]
+    light_intensity: {enabled: true, range: [0.5, 1.5], operation: scaling}      # the <light>'s colours x factor
     light_direction: {enabled: true, range: [-20.0, 20.0], operation: additive}  # degrees, rotation vector per axis
     light_position: {enabled: true, range: [-0.5, 0.5], operation: additive}     # m, each axis
     textures: {enabled: false}  # the model has no textured material
