@@ -10,8 +10,9 @@ part=render (default), for each task and world count:
   tracing, unpack into (N, C, H, W) tensors; one Warp graph); frames/s = worlds / seconds;
 - CartpoleCamera's `VecTask.step` with and without its camera (the cost of rendering inside the captured step, and
   which graph mode the step got), and with its camera plus visual randomization (`randomize=True`: its YAML's
-  appearance-only section, per-world colours and light redrawn on reset), and one 640x480 video frame of CartpoleCamera's scene through the batched
-  renderer (1 world and a grid of 16), plus OpenGL's where a GL context works here.
+  appearance-only section, per-world colours and light redrawn on reset), and one 640x480 video frame of
+  CartpoleCamera's scene through the batched renderer (1 world and a grid of 16), plus OpenGL's where a GL context
+  works here.
 Cartpole renders assets/cartpole_camera.xml (Cartpole's physics plus visual geoms and camera "front"); Ant renders
 assets/ant.xml with a tracking camera added here through MjSpec (the asset has none).
 

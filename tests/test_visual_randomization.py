@@ -152,8 +152,8 @@ def test_light_direction_and_position_move_the_light():
         images = pose(moved)
         assert all_differ(images["rgb"]) and all_equal(images["segmentation"])
         direction = moved.cameras.model_field("light_dir")[:, 0]  # (N, 3)
-        nominal = torch.nn.functional.normalize(torch.as_tensor(moved.mj_model.light_dir[0], dtype=torch.float32), dim=0)
-        cos = torch.nn.functional.normalize(direction, dim=-1) @ nominal
+        nominal = torch.as_tensor(moved.mj_model.light_dir[0], dtype=torch.float32)
+        cos = torch.nn.functional.normalize(direction, dim=-1) @ torch.nn.functional.normalize(nominal, dim=0)
         assert (cos < 1 - 1e-4).all() and (cos > 0.5).all()  # turned, by less than sqrt(3) x 30 degrees
         offset = moved.cameras.model_field("light_pos")[:, 0] - torch.as_tensor(moved.mj_model.light_pos[0])
         assert (offset.abs() <= 1.0 + 1e-6).all() and (offset.abs() > 0).any()
