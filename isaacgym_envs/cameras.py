@@ -11,6 +11,12 @@ describe. `render()` is a fixed sequence of Warp launches on the simulation's de
 No OpenGL, EGL or display is involved, and the output never leaves the device. The sequence is captured: inside
 torch's CUDA graph of the step when that is being captured (`VecTask`), else in its own Warp graph (CUDA and CPU).
 
+Per-world appearance (`task.randomization.visual`, randomization.py) is held in the Model the ray tracer reads
+(`render_model`: the simulation's on MuJoCo Warp, the mirror's on MuJoCo C), which it reads as field[world % batch]:
+`geom_rgba` (colours), `light_diffuse` / `light_ambient` / `light_specular` (intensity), `light_dir` / `light_dir0`
+and `light_pos` / `light_pos0` / `light_poscom0` (poses, through camlight) and `mat_texid` (textures). The headlight
+and the background colour are compiled into the render kernel: shared by every world.
+
 The batched renderer runs on Warp's CPU device too (checked with mujoco_warp 4.0.0 / warp 1.20.1 on a 2-core CPU:
 8 worlds x 32x32 RGB+depth of Cartpole in ~0.8 ms, the render kernel's first compile ~4 s, cached afterwards), so
 CPU-only machines and CI use the same path as GPUs: there is no separate CPU renderer.
