@@ -11,6 +11,12 @@ describe. `render()` is a fixed sequence of Warp launches on the simulation's de
 No OpenGL, EGL or display is involved, and the output never leaves the device. The sequence is captured: inside
 torch's CUDA graph of the step when that is being captured (`VecTask`), else in its own Warp graph (CUDA and CPU).
 
+Per-world appearance (`task.randomization.visual`, randomization.py) is held in the Model the ray tracer reads
+(`render_model`: the simulation's on MuJoCo Warp, the mirror's on MuJoCo C), which it reads as field[world % batch]:
+`geom_rgba` (colours), `light_diffuse` / `light_ambient` / `light_specular` (intensity), `light_dir` / `light_dir0`
+and `light_pos` / `light_pos0` / `light_poscom0` (poses, through camlight) and `mat_texid` (textures). The headlight
+and the background colour are compiled into the render kernel: shared by every world.
+
 The batched renderer runs on Warp's CPU device too (checked with mujoco_warp 4.0.0 / warp 1.20.1 on a 2-core CPU:
 8 worlds x 32x32 RGB+depth of Cartpole in ~0.8 ms, the render kernel's first compile ~4 s, cached afterwards), so
 CPU-only machines and CI use the same path as GPUs: there is no separate CPU renderer.
@@ -113,14 +119,22 @@ class CameraSensors:
     """
 
     def __init__(self, sim: Simulation, cameras: list[CameraConfig], *, task_name: str,
-                 per_world_fovy: bool = False, use_graph: bool = True) -> None:
+                 per_world_fovy: bool = False, use_graph: bool = True,
+                 batch_sizes: dict[str, int] | None = None) -> None:
+        """`batch_sizes`: the render-only Model fields held per world (visual randomization: colours, lights,
+        textures; `randomization.render_batch_sizes`). On physics=warp the simulation's model must hold them."""
         mj_model = sim.mj_model
         self.sim = sim
         # On MuJoCo C the ray tracer runs on Warp's CPU device over a MuJoCo Warp copy of the worlds (never stepped:
-        # `render` copies qpos and the mocap poses into it first).
+        # `render` copies qpos and the mocap poses into it first); the render-only per-world fields live there.
         self._mirror = None if sim.engine == "warp" else WarpSimulation(
-            mj_model, sim.num_worlds, "cpu", 1, buffer_sizes=BufferSizes(nconmax=1, njmax=1), use_graph=use_graph)
+            mj_model, sim.num_worlds, "cpu", 1, buffer_sizes=BufferSizes(nconmax=1, njmax=1), use_graph=use_graph,
+            batch_sizes=batch_sizes)
         self._warp: WarpSimulation = self._mirror or sim
+        for name in batch_sizes or {}:
+            if self.model_field(name).shape[0] != sim.num_worlds:
+                raise ConfigError(f"the render model's {name} is not batched per world; allowed: a simulation "
+                                  f"built with it in batch_sizes")
         self.configs = {cam.name: cam for cam in cameras}
         self.ids = [camera_id(mj_model, cam.name, f"task.env.cameras[{i}].name", task_name)
                     for i, cam in enumerate(cameras)]
@@ -164,6 +178,16 @@ class CameraSensors:
         self.description = (f"{RENDERER_NAME} on {self._warp.wp_device} ({n} worlds; "
                             + ", ".join(f"{c.name} {c.width}x{c.height} {'+'.join(c.modalities)}" for c in cameras)
                             + ")")
+
+    @property
+    def render_model(self):
+        """The MuJoCo Warp Model the ray tracer reads (the simulation's on physics=warp, else the mirror's)."""
+        return self._warp.model
+
+    def model_field(self, name: str) -> torch.Tensor:
+        """Zero-copy torch view (batch, ...) of a field of `render_model`, e.g. the per-world geom_rgba that visual
+        randomization writes in place."""
+        return self._warp.model_field(name)
 
     # -- rendering -----------------------------------------------------------------------------------------------
     def _launch(self) -> None:
