@@ -316,6 +316,58 @@ class RandomizationConfig:
                               f"{self.action_latency} must be >= 0")
 
 
+TERRAIN_TYPES = ("flat", "rough")
+
+
+@dataclass
+class TerrainConfig:
+    """The ground (isaacgym_envs/terrain.py builds it; docs/terrain.md documents it). rough: one heightfield of
+    `levels` x `tiles` tiles replaces the task's floor plane; a level's bumps are `max_height` x its difficulty high.
+    Each world spawns at the centre of its own tile, and its episode ends (as a time-out) before its root comes within
+    `border` of that tile's edge, so it never leaves its tile. Ground slopes are `randomization.terrain.slope_deg`."""
+
+    type: str = "flat"  # flat: the task's floor plane; rough: the tiled heightfield
+    levels: int = 10  # rows of tiles (along y), difficulty rising linearly from difficulty[0] to difficulty[1]
+    tiles: int = 4  # tiles per level (along x), each with its own random ground
+    tile_size: List[float] = field(default_factory=lambda: [8.0, 8.0])  # m, [x, y]
+    difficulty: List[float] = field(default_factory=lambda: [0.0, 1.0])  # of the first and the last level, in [0, 1]
+    max_height: float = 0.1  # m, the bumps' height at difficulty 1 (heights are U(0, difficulty x max_height))
+    bump_size: float = 0.4  # m between the random heights (bilinear in between)
+    resolution: float = 0.1  # m per heightfield cell
+    border: float = 1.0  # m: an episode ends (time-out) when the root comes this close to its tile's edge
+    # true: a world moves up a level after an episode whose root got `promote_distance` from its spawn point, down
+    # after one that ended in a fall short of it (legged_gym's terrain curriculum); past the last level it goes to a
+    # random one. false: every reset draws a level at random.
+    curriculum: bool = True
+    start_level: int = 0  # curriculum: each world starts at a level drawn from 0..start_level
+    promote_distance: float = 3.0  # m
+    seed: int = 0  # the heightfield's random heights (the same ground for every run of one config)
+
+    def __post_init__(self) -> None:
+        key = "task.terrain"
+        if self.type not in TERRAIN_TYPES:
+            raise ConfigError(f"{key}.type={self.type!r} is not allowed; allowed: {', '.join(TERRAIN_TYPES)} (slopes: "
+                              f"task.randomization.terrain.slope_deg)")
+        _positive(key, levels=self.levels, tiles=self.tiles, bump_size=self.bump_size, resolution=self.resolution,
+                  promote_distance=self.promote_distance)
+        if len(self.tile_size) != 2 or min(self.tile_size) <= 2 * self.border:
+            raise ConfigError(f"{key}.tile_size={self.tile_size} is not allowed: it must be [x, y] m, each more than "
+                              f"2 x border={self.border}")
+        low_high = self.difficulty
+        if len(low_high) != 2 or not 0.0 <= low_high[0] <= low_high[1] <= 1.0:
+            raise ConfigError(f"{key}.difficulty={low_high} is not allowed: it must be [first, last] with "
+                              f"0 <= first <= last <= 1")
+        if self.max_height < 0 or self.border < 0:
+            raise ConfigError(f"{key}: max_height={self.max_height} and border={self.border} must be >= 0 (m)")
+        if not 0 <= self.start_level < self.levels:
+            raise ConfigError(f"{key}.start_level={self.start_level} is not allowed: it must be in 0..{self.levels - 1}"
+                              f" (levels={self.levels})")
+        if self.promote_distance > min(self.tile_size) / 2 - self.border:
+            raise ConfigError(f"{key}.promote_distance={self.promote_distance} is not allowed: it must be at most "
+                              f"half the tile minus the border, {min(self.tile_size) / 2 - self.border:g} m, or no "
+                              f"world could reach it")
+
+
 @dataclass
 class TaskConfig:
     name: str = ""
@@ -323,6 +375,7 @@ class TaskConfig:
     sim: SimConfig = field(default_factory=SimConfig)
     randomize: bool = False  # domain randomization on/off; what it varies is `randomization`
     randomization: RandomizationConfig = field(default_factory=RandomizationConfig)
+    terrain: TerrainConfig = field(default_factory=TerrainConfig)  # the ground: flat (default) or rough
 
 
 DEVICE_HELP = "auto, cpu, cuda, cuda:N"

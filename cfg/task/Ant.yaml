@@ -59,3 +59,17 @@ randomization:                  # schema: isaacgym_envs/config.py RandomizationC
   action_latency: 1             # control steps
   terrain:                      # ground slopes: gravity tilted per world, drawn on reset (docs/randomization.md)
     slope_deg: [0.0, 0.0]       # [low, high] degrees; [0, 0]: flat
+terrain:                        # the ground (schema: isaacgym_envs/config.py TerrainConfig; docs/terrain.md)
+  type: flat                    # flat: the floor plane; rough: a heightfield of levels x tiles tiles
+  levels: 10                    # rows of tiles, difficulty rising linearly from difficulty[0] to difficulty[1]
+  tiles: 4                      # tiles per level, each its own random ground
+  tile_size: [8.0, 8.0]         # m, [x, y]
+  difficulty: [0.0, 1.0]        # of the first and the last level
+  max_height: 0.1               # m, bump height at difficulty 1
+  bump_size: 0.4                # m between random heights
+  resolution: 0.1               # m per heightfield cell
+  border: 1.0                   # m: the episode ends (time-out) when the root gets this close to its tile's edge
+  curriculum: true              # up a level after getting promote_distance from the spawn point, down after a fall
+  start_level: 0                # worlds start at levels 0..start_level
+  promote_distance: 3.0         # m
+  seed: 0                       # the heightfield's random heights

@@ -127,7 +127,7 @@ class Ant(VecTask):
     config_class = AntTaskConfig
     # (name, size) in observation order (VecTask.obs_layout): per-term noise and export names use these names.
     obs_layout: tuple[tuple[str, int], ...] = (
-        ("torso_height", 1),  # m, world z of the torso
+        ("torso_height", 1),  # m, world z of the torso (on rough ground: above the ground under it)
         ("root_lin_vel_b", 3),  # m/s, torso frame
         ("root_ang_vel_b", 3),  # rad/s, torso frame
         ("yaw", 1),  # rad in [0, 2 pi) (IsaacGym's get_euler_xyz)
@@ -159,7 +159,7 @@ class Ant(VecTask):
         self._z_axis = torch.tensor([0.0, 0.0, 1.0], device=dev).expand(self.num_envs, 3)
 
     def create_model(self) -> mujoco.MjModel:
-        return mujoco.MjModel.from_xml_path(str(ASSETS_DIR / "ant.xml"))
+        return self.load_model(ASSETS_DIR / "ant.xml")  # with task.terrain's ground
 
     # -- named quantities (few kernels: each small torch op is a launch, the cost that dominates at 4096 worlds) --
     def _to_target_xy(self) -> tuple[torch.Tensor, torch.Tensor]:
@@ -208,7 +208,7 @@ class Ant(VecTask):
         roll_yaw = torch.atan2(axes[:, :2], axes[:, 2:4]).remainder_(2.0 * math.pi)
         cfg = self.env_cfg
         return {
-            "torso_height": self.root_pos_w[:, 2:3],
+            "torso_height": self.root_height().unsqueeze(-1),
             "root_lin_vel_b": quat_rotate_inverse(self.root_quat_w, self.root_lin_vel_w),
             "root_ang_vel_b": self.root_ang_vel_b,
             "yaw": roll_yaw[:, 1:2],
@@ -238,7 +238,7 @@ class Ant(VecTask):
             self._dof_pos_scaled(),
             self.dof_vel * self.env_cfg.dofVelocityScale,
             self.actions,
-            self.root_pos_w[:, 2],
+            self.root_height(),
             self.env_cfg,
         )
         self.reset_buf.copy_(terminated)

@@ -163,7 +163,7 @@ class Humanoid(VecTask):
         self._vx_error_steps = torch.zeros((), device=dev)
 
     def create_model(self) -> mujoco.MjModel:
-        return mujoco.MjModel.from_xml_path(str(ASSETS_DIR / "humanoid.xml"))
+        return self.load_model(ASSETS_DIR / "humanoid.xml")  # with task.terrain's ground
 
     def joint_torques(self) -> torch.Tensor:
         """(N, 21) N m: the torques the motors applied this control step (ctrl is held over the substeps)."""
@@ -186,7 +186,7 @@ class Humanoid(VecTask):
         self.write_observations(self.observation_terms())
 
     def compute_reward(self) -> None:
-        out = compute_locomotion_reward(self.root_lin_vel_w, self.root_ang_vel_b, self.root_pos_w[:, 2],
+        out = compute_locomotion_reward(self.root_lin_vel_w, self.root_ang_vel_b, self.root_height(),
                                         self.joint_torques(), **self._reward_kwargs)
         self.reward_terms = {name: out[name] for name in REWARD_COMPONENTS}
         self.reward_terms["fall"] = torch.where(out["fallen"], FALL_REWARD, 0.0)  # so the terms sum to rew_buf

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import warnings
 from collections.abc import Mapping
+from pathlib import Path
 from types import MappingProxyType
 from typing import Any
 
@@ -29,7 +30,7 @@ import mujoco
 import numpy as np
 import torch
 
-from isaacgym_envs import randomization
+from isaacgym_envs import randomization, terrain
 from isaacgym_envs.config import TaskConfig
 from isaacgym_envs.sim import BufferSizes, Simulation, estimate_buffer_sizes, make_simulation, resolve_physics
 from isaacgym_envs.utils.errors import ConfigError
@@ -99,6 +100,10 @@ class VecTask:
 
         self.mj_model = self.create_model()
         self.mj_model.opt.timestep = cfg.sim.dt / cfg.sim.substeps
+        rough = cfg.terrain.type == "rough"
+        if rough and mujoco.mj_name2id(self.mj_model, mujoco.mjtObj.mjOBJ_HFIELD, terrain.HFIELD_NAME) < 0:
+            raise ConfigError(f"task.terrain.type='rough' is not allowed for {cfg.name}: its create_model does not "
+                              f"load its MJCF with VecTask.load_model, which adds the heightfield; allowed: flat")
         if cfg.env.numActions != self.mj_model.nu:
             raise ConfigError(
                 f"task.env.numActions={cfg.env.numActions} does not match the {self.mj_model.nu} actuators of the "
@@ -168,6 +173,9 @@ class VecTask:
             print(f"cameras: {self.cameras.description}")
             if cfg.sim.compile_step:
                 self.cameras.render = torch.compiler.disable(self.cameras.render)
+        # Rough ground (`task.terrain`): each world's tile and level; None on flat ground (no extra work).
+        self.terrain = terrain.Terrain(cfg.terrain, self.mj_model, self.sim.qpos, self.generator,
+                                       cfg.name) if rough else None
         # Domain randomization (`task.randomize`): None when off, so the plain step does no extra work.
         self.randomizer = randomization.Randomizer(self) if cfg.randomize else None
         self._gravity_w = self.sim.model_field("gravity").reshape(-1, 3)  # (1 or N, 3) m/s^2 view, see gravity_dir_w
@@ -180,6 +188,15 @@ class VecTask:
     # -- hooks a task implements ---------------------------------------------------------------------------------
     def create_model(self) -> mujoco.MjModel:
         raise NotImplementedError
+
+    def load_model(self, path: str | Path) -> mujoco.MjModel:
+        """The MJCF at `path` compiled, with the rough ground of `task.terrain` in place of its floor plane when
+        that is on (`terrain.add_to_spec`); tasks with a floor call this from `create_model`."""
+        if self.cfg.terrain.type == "flat":
+            return mujoco.MjModel.from_xml_path(str(path))
+        spec = mujoco.MjSpec.from_file(str(path))
+        terrain.add_to_spec(spec, self.cfg.terrain, self.cfg.name)
+        return spec.compile()
 
     def compute_observations(self) -> None:
         raise NotImplementedError
@@ -341,6 +358,8 @@ class VecTask:
         self.rew_buf.masked_fill_(unstable, 0.0)
         self.reset_buf &= ~unstable
         torch.logical_and(self.progress_buf >= self.max_episode_length, ~self.reset_buf, out=self.timeout_buf)
+        if self.terrain is not None:  # a root at its tile's border ends the episode, so it never leaves the tile
+            self.timeout_buf |= self.terrain.off_tile() & ~self.reset_buf
         self.timeout_buf |= unstable
         self.reset_buf |= self.timeout_buf
         self._accumulate_reward_terms(unstable)
@@ -359,6 +378,8 @@ class VecTask:
     def reset_envs(self, env_ids: torch.Tensor) -> None:
         """Start new episodes in the given worlds (bool mask (N,) or indices) without touching the others."""
         mask = self._as_mask(env_ids)
+        if self.terrain is not None:  # the curriculum reads where the episode ended, before the state is reset
+            self.terrain.reset(mask, self.progress_buf > 0, self.reset_buf & ~self.timeout_buf)
         self.sim.reset_worlds(mask)
         if self.randomizer is not None:  # physics drawn on reset, push timers, action history
             self.randomizer.reset(mask)
@@ -457,6 +478,8 @@ class VecTask:
         scalars = self._pop_health()
         if self.randomizer is not None:
             scalars.update(self.randomizer.log_scalars())
+        if self.terrain is not None:
+            scalars.update(self.terrain.log_scalars())
         if not self._term_names:
             return scalars
         values = (self._term_sums / self._term_steps.clamp(min=1)).tolist()
@@ -502,6 +525,14 @@ class VecTask:
         it, so they mean the same on a slope; heights stay along the ground's normal (world z)."""
         return torch.nn.functional.normalize(self._gravity_w, dim=-1).expand(self.num_envs, 3)
 
+    def root_height(self) -> torch.Tensor:
+        """(N,) m, the root's height above the ground under it: world z on flat ground, z minus the heightfield's
+        height at the root's x, y on rough ground (`task.terrain`), so torso-height rewards and fall terminations
+        mean the same on a hill. (Along world z; on a slope the ground is the plane z = 0.)"""
+        if self.terrain is None:
+            return self.root_pos_w[:, 2]
+        return self.root_pos_w[:, 2] - self.terrain.ground_height()
+
     def joint_qpos_slice(self, joint_names: list[str]) -> slice:
         """The contiguous qpos columns of 1-DoF joints `joint_names`, in that order."""
         adr = [self.mj_model.jnt_qposadr[self._joint_id(name)] for name in joint_names]
@@ -534,6 +565,9 @@ class VecTask:
         self.dof_lower, self.dof_upper = limits[:, 0], limits[:, 1]
         self.default_dof_pos = torch.zeros(len(joint_names), device=dev).clamp(self.dof_lower, self.dof_upper)
         self.start_pos_w = torch.tensor([0.0, 0.0, start_height], device=dev).expand(n, 3)
+        if self.terrain is not None:  # each world's tile centre, `start_height` above its ground (updated on reset)
+            self.terrain.set_start_height(start_height)
+            self.start_pos_w = self.terrain.start_pos_w
         self.start_quat_w = torch.tensor([1.0, 0.0, 0.0, 0.0], device=dev).expand(n, 4)
 
     def reset_floating_base(self, env_mask: torch.Tensor, position_noise: float, velocity_noise: float) -> None:
