@@ -55,7 +55,8 @@ def map_heights(cfg: TerrainConfig) -> np.ndarray:
 
 def add_to_spec(spec: mujoco.MjSpec, cfg: TerrainConfig, task_name: str) -> None:
     """Add the heightfield geom to `spec`'s worldbody with the contact properties of its floor plane, whose own
-    contacts are switched off (it stays as the drawn ground around the map)."""
+    contacts are switched off (it stays as the drawn ground around the map), and zero the margins of the geoms
+    that touch it (see below)."""
     planes = [g for g in spec.worldbody.geoms if g.type == mujoco.mjtGeom.mjGEOM_PLANE]
     if not planes:
         raise ConfigError(f"task.terrain.type={cfg.type!r} is not allowed for {task_name}: its model has no floor "
@@ -68,11 +69,22 @@ def add_to_spec(spec: mujoco.MjSpec, cfg: TerrainConfig, task_name: str) -> None
     spec.add_hfield(name=HFIELD_NAME, size=[half_x, half_y, top, 0.1], nrow=heights.shape[0], ncol=heights.shape[1],
                     userdata=(heights / top).ravel().tolist())
     geom = spec.worldbody.add_geom(name=HFIELD_NAME, type=mujoco.mjtGeom.mjGEOM_HFIELD, hfieldname=HFIELD_NAME)
-    for attr in ("contype", "conaffinity", "condim", "friction", "solref", "solimp", "margin", "gap",
-                 "priority", "rgba", "material", "group"):
+    for attr in ("contype", "conaffinity", "condim", "friction", "solref", "solimp", "priority", "rgba", "material",
+                 "group"):
         setattr(geom, attr, getattr(plane, attr))
     plane.contype = 0
     plane.conaffinity = 0
+    # MuJoCo Warp 4.1.0 adds the margin both to the heightfield's prisms and to the other geom, so with a margin
+    # the engines rest a body at different heights (a ball with margin 0.01 m: 11 mm above the ground on MuJoCo C,
+    # 16 mm and still jittering on Warp); without one they find the same contacts. So every geom that touches the
+    # heightfield gets margin and gap 0, as does the heightfield (MuJoCo takes the larger margin of a pair).
+    geom.margin = geom.gap = 0.0
+    for other in spec.geoms:
+        if other.parent == spec.worldbody:
+            continue
+        if (other.contype & geom.conaffinity) or (other.conaffinity & geom.contype):
+            other.margin = 0.0
+            other.gap = 0.0
     plane.pos = [plane.pos[0], plane.pos[1], plane.pos[2] - 1e-3]  # just below the lowest ground: no z-fighting
 
 

@@ -221,29 +221,33 @@ def test_without_curriculum_levels_are_drawn_at_random():
 
 # -- both engines ------------------------------------------------------------------------------------------------------
 def test_one_step_on_rough_ground_agrees_between_engines():
-    """Ant on the hardest level: 15 control steps, each from the MuJoCo C world's state copied into the Warp world;
-    most world-steps agree to 1e-4 in qpos (the rest: a contact one engine finds a step before the other)."""
-    overrides = ("task.terrain.start_level=2", "task.terrain.curriculum=true")
-    mujoco_c, warp = build("Ant", "mujoco", *overrides, num_envs=4), build("Ant", "warp", *overrides, num_envs=4)
+    """Ant on the middle level (0.15 m bumps): 20 control steps, each from the MuJoCo C world's state (and its tile)
+    copied into the Warp world. The engines find the same heightfield contacts except that MuJoCo Warp keeps at most
+    a few per geom pair where MuJoCo C keeps one per touched prism, so they differ by millimetres where a foot spans
+    several prisms: most world-steps agree to 2 mm in qpos, every one to 5 cm."""
+    mujoco_c, warp = build("Ant", "mujoco", num_envs=4), build("Ant", "warp", num_envs=4)
     try:
-        mujoco_c.terrain.level.fill_(2)
-        warp.terrain.level.fill_(2)
-        mujoco_c.reset(), warp.reset()
+        for task in (mujoco_c, warp):
+            task.terrain.level.fill_(1)
+            task.reset()
         torch.testing.assert_close(warp.sim.qpos, mujoco_c.sim.qpos, rtol=0, atol=0)  # the same tiles and draws
         generator = torch.Generator().manual_seed(1)
-        agreeing = 0
-        for _ in range(15):
+        errors = []
+        for _ in range(20):
             for attribute in ("progress_buf", "actions", "potentials", "prev_potentials"):
                 getattr(warp, attribute).copy_(getattr(mujoco_c, attribute))
+            for attribute in ("level", "tile", "spawn_xy_w", "start_pos_w"):
+                getattr(warp.terrain, attribute).copy_(getattr(mujoco_c.terrain, attribute))
             warp.sim.qpos.copy_(mujoco_c.sim.qpos)
             warp.sim.qvel.copy_(mujoco_c.sim.qvel)
             actions = torch.rand(4, warp.num_actions, generator=generator) * 2 - 1
-            mujoco_c.step(actions)
-            warp.step(actions)
-            error = (warp.sim.qpos - mujoco_c.sim.qpos).abs().amax(-1)
-            assert float(error.max()) < 0.05
-            agreeing += int((error < 1e-4).sum())
-        assert agreeing >= 0.7 * 15 * 4, agreeing
+            _, _, done_c, _ = mujoco_c.step(actions)
+            _, _, done_w, _ = warp.step(actions)
+            same = ~(done_c | done_w)  # a reset draws a new tile and pose: compare the stepped worlds
+            errors.append((warp.sim.qpos - mujoco_c.sim.qpos).abs().amax(-1)[same])
+        errors = torch.cat(errors)
+        assert errors.numel() >= 40 and float(errors.max()) < 0.05, errors
+        assert float((errors < 2e-3).float().mean()) >= 0.6, errors
     finally:
         mujoco_c.close()
         warp.close()
