@@ -58,13 +58,16 @@ def timed(fn, repeats: int, device: str) -> float:
     return (time.perf_counter() - start) / repeats
 
 
-def make_task(name: str, num_envs: int, device: str, randomize: bool = False, physics: str = "warp", **sim: bool):
+def make_task(name: str, num_envs: int, device: str, randomize: bool = False, physics: str = "warp",
+              terrain: str = "flat", **sim: bool):
     """The task as `cfg/task/<name>.yaml` configures it, with `num_envs` worlds and `task.sim` overrides `sim`, on
-    `physics` (MuJoCo Warp unless asked: most benchmarks measure its step variants)."""
+    `physics` (MuJoCo Warp unless asked: most benchmarks measure its step variants) and `terrain` ground."""
     import isaacgym_envs
 
     overrides = [f"randomize={randomize}", f"physics={physics}",
                  *(f"task.sim.{key}={value}" for key, value in sim.items())]
+    if terrain != "flat":  # tasks without a floor have no task.terrain entry
+        overrides.append(f"task.terrain.type={terrain}")
     return isaacgym_envs.make(task=name, num_envs=num_envs, sim_device=device, rl_device=device, seed=0,
                               overrides=overrides)
 

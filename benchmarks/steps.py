@@ -4,7 +4,8 @@
         [steps=300] [repeat_steps=100] [check_steps=0] [device=auto] [out=benchmarks/results]
 
 Variants: default (the shipped config), eager (no step graphs), whole (task.sim.whole_step_graph), compile
-(task.sim.compile_step), compile_whole (both), randomize (the task YAML's randomization), deterministic
+(task.sim.compile_step), compile_whole (both), randomize (the task YAML's randomization), rough
+(task.terrain.type=rough: the heightfield ground of docs/terrain.md), deterministic
 (task.sim.deterministic), deterministic_eager (the same without the step's torch graphs). Each row also says
 whether two rollouts of the same seed and actions came out bit-identical (`repeatable`), which is what
 `deterministic` buys on a GPU. With check_steps=N each row also gives the largest |eager - variant| of the
@@ -29,6 +30,7 @@ VARIANTS = {
     "compile": {"compile_step": True},
     "compile_whole": {"compile_step": True, "whole_step_graph": True},
     "randomize": {"randomize": True},
+    "rough": {"terrain": "rough"},  # task.terrain.type=rough: the tiled heightfield ground (Ant, Humanoid)
     "deterministic": {"deterministic": True},
     # Without the step's torch CUDA graphs: tells whether a non-repeatable rollout comes from the physics or the graphs.
     "deterministic_eager": {"deterministic": True, "capture_step": False},
@@ -41,7 +43,8 @@ WARMUP_STEPS = 5  # eager steps, capture, compile
 def build(task_name: str, num_envs: int, device: str, variant: str):
     options = dict(VARIANTS[variant])
     randomize = options.pop("randomize", False)
-    return make_task(task_name, num_envs, device, randomize=randomize, **options)
+    terrain = options.pop("terrain", "flat")
+    return make_task(task_name, num_envs, device, randomize=randomize, terrain=terrain, **options)
 
 
 def step_rate(task, steps: int) -> float:
