@@ -175,6 +175,25 @@ class RandomParamConfig:
     resample_interval: int = 0  # 0: draw on that world's reset; N > 0: redraw every world every N control steps
     schedule_steps: int = 0  # > 0: widen linearly from the nominal value (zero width) to `range` over N steps
 
+    def check(self, where: str, operations: tuple[str, ...] = OPERATIONS,
+              distributions: tuple[str, ...] = DISTRIBUTIONS) -> tuple[float, float]:
+        """One line for an entry at `where` whose range, distribution, operation or intervals are malformed (what
+        every randomized quantity shares; its owner checks its own bounds); returns (low, high)."""
+        if len(self.range) != 2 or self.range[0] > self.range[1]:
+            raise ConfigError(f"{where}.range={self.range} is not allowed: it must be [low, high], low <= high")
+        for name, value, allowed in (("distribution", self.distribution, distributions),
+                                     ("operation", self.operation, operations)):
+            if value not in allowed:
+                raise ConfigError(f"{where}.{name}={value!r} is not allowed; allowed: {', '.join(allowed)}")
+        low, high = self.range
+        if self.distribution == "loguniform" and low <= 0:
+            raise ConfigError(f"{where}.range={self.range} is not allowed with distribution loguniform: "
+                              f"low must be > 0")
+        if self.resample_interval < 0 or self.schedule_steps < 0:
+            raise ConfigError(f"{where}: resample_interval={self.resample_interval} and schedule_steps="
+                              f"{self.schedule_steps} must be >= 0")
+        return low, high
+
 
 @dataclass
 class PushConfig:
@@ -266,21 +285,7 @@ class VisualRandomizationConfig:
         for name, operations in allowed.items():
             param = getattr(self, name)
             where = f"{key}.{name}"
-            if len(param.range) != 2 or param.range[0] > param.range[1]:
-                raise ConfigError(f"{where}.range={param.range} is not allowed: it must be [low, high], low <= high")
-            if param.operation not in operations:
-                raise ConfigError(f"{where}.operation={param.operation!r} is not allowed; allowed: "
-                                  f"{', '.join(operations)}")
-            if param.distribution not in DISTRIBUTIONS:
-                raise ConfigError(f"{where}.distribution={param.distribution!r} is not allowed; allowed: "
-                                  f"{', '.join(DISTRIBUTIONS)}")
-            low, high = param.range
-            if param.distribution == "loguniform" and low <= 0:
-                raise ConfigError(f"{where}.range={param.range} is not allowed with distribution loguniform: "
-                                  f"low must be > 0")
-            if param.resample_interval < 0 or param.schedule_steps < 0:
-                raise ConfigError(f"{where}: resample_interval={param.resample_interval} and schedule_steps="
-                                  f"{param.schedule_steps} must be >= 0")
+            low, high = param.check(where, operations)
             if name == "color" and param.operation == "absolute" and not 0.0 <= low <= high <= 1.0:
                 raise ConfigError(f"{where}.range={param.range} is not allowed with operation absolute: a colour "
                                   f"channel must be in [0, 1]")
@@ -329,29 +334,10 @@ class RandomizationConfig:
         for name in ("position", "rotation", "fovy"):
             param = getattr(self.camera, name)
             where = f"{key}.camera.{name}"
-            if len(param.range) != 2 or param.range[0] > param.range[1]:
-                raise ConfigError(f"{where}.range={param.range} is not allowed: it must be [low, high], low <= high")
-            if param.operation != "additive":
-                raise ConfigError(f"{where}.operation={param.operation!r} is not allowed: camera jitter is an "
-                                  f"offset, use additive")
-            if param.distribution not in DISTRIBUTIONS or param.distribution == "loguniform":
-                raise ConfigError(f"{where}.distribution={param.distribution!r} is not allowed; allowed: uniform, "
-                                  f"gaussian")
-            if param.resample_interval < 0 or param.schedule_steps < 0:
-                raise ConfigError(f"{where}: resample_interval and schedule_steps must be >= 0")
+            param.check(where, ("additive",), ("uniform", "gaussian"))  # a camera jitter is an offset
         for name, param in self.physics.items():
             where = f"{key}.physics.{name}"
-            if len(param.range) != 2:
-                raise ConfigError(f"{where}.range={param.range} is not allowed: it must be [low, high]")
-            low, high = param.range
-            if low > high:
-                raise ConfigError(f"{where}.range={param.range} is not allowed: low must be <= high")
-            if param.distribution not in DISTRIBUTIONS:
-                raise ConfigError(f"{where}.distribution={param.distribution!r} is not allowed; allowed: "
-                                  f"{', '.join(DISTRIBUTIONS)}")
-            if param.operation not in OPERATIONS:
-                raise ConfigError(f"{where}.operation={param.operation!r} is not allowed; allowed: "
-                                  f"{', '.join(OPERATIONS)}")
+            low, high = param.check(where)
             if name == "restitution" and param.enabled and (param.operation != "absolute"
                                                             or not 0.0 <= low <= high < 1.0):
                 raise ConfigError(f"{where}: range={param.range}, operation={param.operation!r} is not allowed: "
@@ -359,12 +345,6 @@ class RandomizationConfig:
             if name in ("friction", "mass") and param.operation == "scaling" and low <= 0:
                 raise ConfigError(f"{where}.range={param.range} is not allowed: a scaling range for {name} must "
                                   f"have low > 0 ({name} must stay positive)")
-            if param.distribution == "loguniform" and low <= 0:
-                raise ConfigError(f"{where}.range={param.range} is not allowed with distribution loguniform: "
-                                  f"low must be > 0")
-            if param.resample_interval < 0 or param.schedule_steps < 0:
-                raise ConfigError(f"{where}: resample_interval={param.resample_interval} and schedule_steps="
-                                  f"{param.schedule_steps} must be >= 0")
         push = self.push
         if len(push.force_range) != 2 or not 0 <= push.force_range[0] <= push.force_range[1]:
             raise ConfigError(f"{key}.push.force_range={push.force_range} is not allowed: it must be [low, high] "

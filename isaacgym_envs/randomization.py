@@ -108,6 +108,18 @@ def interpolate(x: torch.Tensor, xs: torch.Tensor, ys: torch.Tensor) -> torch.Te
     return y0 + t * (y1 - y0)
 
 
+def due_worlds(params: list[RandomParamConfig], step_count: torch.Tensor, like: torch.Tensor) -> torch.Tensor | None:
+    """(N,) worlds (N = len(like)) whose interval-resampled `params` are due at `step_count`, or None if none of
+    them resample on an interval."""
+    intervals = [p.resample_interval for p in params if p.enabled and p.resample_interval > 0]
+    if not intervals:
+        return None
+    due = torch.zeros((), dtype=torch.bool, device=like.device)
+    for interval in intervals:
+        due = due | (step_count % interval == 0)
+    return due.expand(like.shape[0])
+
+
 def slope_gravity(gravity: torch.Tensor, slope: torch.Tensor, azimuth: torch.Tensor) -> torch.Tensor:
     """(N, 3) gravity of worlds on a slope of `slope` (N,) rad falling toward `azimuth` (N,) rad in the ground plane:
     the nominal `gravity` (3,) magnitude, tilted from -z by the slope angle toward the downhill direction."""
@@ -267,14 +279,8 @@ class _CameraJitter:
 
     def due(self) -> torch.Tensor | None:
         """(N,) worlds whose interval-resampled parameters are due this step, or None if none resample so."""
-        intervals = [getattr(self.cfg, name).resample_interval for name in ("position", "rotation", "fovy")
-                     if getattr(self.cfg, name).enabled and getattr(self.cfg, name).resample_interval > 0]
-        if not intervals:
-            return None
-        due = torch.zeros((), dtype=torch.bool, device=self.position.device)
-        for interval in intervals:
-            due = due | (self.r.step_count % interval == 0)
-        return due.expand(self.position.shape[0])
+        return due_worlds([getattr(self.cfg, name) for name in ("position", "rotation", "fovy")],
+                          self.r.step_count, self.position)
 
     def _write(self, mask: torch.Tensor) -> None:
         world = mask.view(-1, 1, 1)
@@ -467,14 +473,7 @@ class _VisualJitter:
 
     def due(self) -> torch.Tensor | None:
         """(N,) worlds whose interval-resampled entries are due this step, or None if none resample so."""
-        intervals = [getattr(self.cfg, name).resample_interval for name in self._PARAMS
-                     if getattr(self.cfg, name).enabled and getattr(self.cfg, name).resample_interval > 0]
-        if not intervals:
-            return None
-        due = torch.zeros((), dtype=torch.bool, device=self.color.device)
-        for interval in intervals:
-            due = due | (self.r.step_count % interval == 0)
-        return due.expand(self.color.shape[0])
+        return due_worlds([getattr(self.cfg, name) for name in self._PARAMS], self.r.step_count, self.color)
 
     def _put(self, name: str, value: torch.Tensor, mask: torch.Tensor, index: torch.Tensor | None = None) -> None:
         target = self.targets[name]

@@ -189,6 +189,8 @@ def test_action_latency_delays_by_exactly_k_steps(rant):
 
 def test_interval_resampling_and_schedule(rant):
     nominal = torch.tensor(rant.mj_model.opt.gravity, dtype=torch.float32)
+    if int(rant.randomizer.step_count) % 2 == 0:  # start after an odd step (whatever tests ran before): 2 redraws
+        rant.step(torch.zeros(N, rant.num_actions))
     seen = set()
     for _ in range(4):
         rant.step(torch.zeros(N, rant.num_actions))
@@ -253,7 +255,7 @@ def ant_model() -> mujoco.MjModel:
     ({"fricton": {"range": [0.5, 1.5]}}, ("task.randomization.physics.fricton: unknown parameter. Did you mean "
                                          "'friction'?")),
     ({"friction": {"range": [1.5, 0.5]}}, ("task.randomization.physics.friction.range=[1.5, 0.5] is not allowed: "
-                                          "low must be <= high")),
+                                          "it must be [low, high], low <= high")),
     ({"mass": {"range": [-0.2, 1.2]}}, ("task.randomization.physics.mass.range=[-0.2, 1.2] is not allowed: a "
                                        "scaling range for mass must have low > 0")),
     ({"mass": {"range": [-0.05, 0.0], "operation": "additive"}}, ("task.randomization.physics.mass.range=[-0.05, "
