@@ -59,13 +59,14 @@ def timed(fn, repeats: int, device: str) -> float:
 
 
 def make_task(name: str, num_envs: int, device: str, randomize: bool = False, physics: str = "warp",
-              terrain: str = "flat", **sim: bool):
+              terrain: str = "flat", extra: tuple[str, ...] = (), **sim: bool):
     """The task as `cfg/task/<name>.yaml` configures it, with `num_envs` worlds and `task.sim` overrides `sim`, on
-    `physics` (MuJoCo Warp unless asked: most benchmarks measure its step variants) and `terrain` ground."""
+    `physics` (MuJoCo Warp unless asked: most benchmarks measure its step variants), `terrain` ground and `extra`
+    command-line overrides."""
     import isaacgym_envs
 
     overrides = [f"randomize={randomize}", f"physics={physics}",
-                 *(f"task.sim.{key}={value}" for key, value in sim.items())]
+                 *(f"task.sim.{key}={value}" for key, value in sim.items()), *extra]
     if terrain != "flat":  # tasks without a floor have no task.terrain entry
         overrides.append(f"task.terrain.type={terrain}")
     return isaacgym_envs.make(task=name, num_envs=num_envs, sim_device=device, rl_device=device, seed=0,

@@ -5,7 +5,8 @@
 
 Variants: default (the shipped config), eager (no step graphs), whole (task.sim.whole_step_graph), compile
 (task.sim.compile_step), compile_whole (both), randomize (the task YAML's randomization), rough
-(task.terrain.type=rough: the heightfield ground of docs/terrain.md), deterministic
+(task.terrain.type=rough: the heightfield ground of docs/terrain.md), slopes and restitution (randomize with
+ground slopes of 0-15 degrees, or a restitution of 0.1-0.3, added: compare with randomize), deterministic
 (task.sim.deterministic), deterministic_eager (the same without the step's torch graphs). Each row also says
 whether two rollouts of the same seed and actions came out bit-identical (`repeatable`), which is what
 `deterministic` buys on a GPU. With check_steps=N each row also gives the largest |eager - variant| of the
@@ -31,6 +32,10 @@ VARIANTS = {
     "compile_whole": {"compile_step": True, "whole_step_graph": True},
     "randomize": {"randomize": True},
     "rough": {"terrain": "rough"},  # task.terrain.type=rough: the tiled heightfield ground (Ant, Humanoid)
+    # The task YAML's randomization plus one entry of docs/randomization.md: compare with the randomize row.
+    "slopes": {"randomize": True, "extra": ("task.randomization.terrain.slope_deg=[0,15]",)},
+    "restitution": {"randomize": True, "extra": ("task.randomization.physics.restitution.enabled=true",
+                                                 "task.randomization.physics.restitution.range=[0.1,0.3]")},
     "deterministic": {"deterministic": True},
     # Without the step's torch CUDA graphs: tells whether a non-repeatable rollout comes from the physics or the graphs.
     "deterministic_eager": {"deterministic": True, "capture_step": False},
