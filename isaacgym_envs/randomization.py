@@ -120,6 +120,22 @@ def due_worlds(params: list[RandomParamConfig], step_count: torch.Tensor, like: 
     return due.expand(like.shape[0])
 
 
+def redraw(randomizer: Randomizer, owner: object, cfg: object, names: tuple[str, ...], mask: torch.Tensor,
+           which: str) -> bool:
+    """Draw the `which` ("reset" or "interval") entries `names` of `cfg` anew into `owner`'s tensors of the same
+    names, (N, ...), in the worlds where `mask` (N,) is True; whether any entry was drawn."""
+    changed = False
+    for name in names:
+        param = getattr(cfg, name)
+        if not param.enabled or (param.resample_interval > 0) != (which == "interval"):
+            continue
+        drawn = getattr(owner, name)
+        sample = randomizer._draw(param, tuple(drawn.shape))
+        torch.where(mask.view(-1, *([1] * (drawn.dim() - 1))), sample, drawn, out=drawn)
+        changed = True
+    return changed
+
+
 def slope_gravity(gravity: torch.Tensor, slope: torch.Tensor, azimuth: torch.Tensor) -> torch.Tensor:
     """(N, 3) gravity of worlds on a slope of `slope` (N,) rad falling toward `azimuth` (N,) rad in the ground plane:
     the nominal `gravity` (3,) magnitude, tilted from -z by the slope angle toward the downhill direction."""
@@ -264,17 +280,7 @@ class _CameraJitter:
 
     def resample(self, mask: torch.Tensor, which: str) -> None:
         """Draw the `which` ("reset" or "interval") parameters anew in the worlds where `mask` (N,) is True."""
-        n, k = self.position.shape[:2]
-        changed = False
-        for name, shape in (("position", (n, k, 3)), ("rotation", (n, k, 3)), ("fovy", (n, k))):
-            param = getattr(self.cfg, name)
-            if not param.enabled or (param.resample_interval > 0) != (which == "interval"):
-                continue
-            sample = self.r._draw(param, shape)
-            drawn = getattr(self, name)
-            torch.where(mask.view(-1, *([1] * (drawn.dim() - 1))), sample, drawn, out=drawn)
-            changed = True
-        if changed:
+        if redraw(self.r, self, self.cfg, ("position", "rotation", "fovy"), mask, which):
             self._write(mask)
 
     def due(self) -> torch.Tensor | None:
@@ -454,15 +460,7 @@ class _VisualJitter:
 
     def resample(self, mask: torch.Tensor, which: str) -> None:
         """Draw the `which` ("reset" or "interval") entries anew in the worlds where `mask` (N,) is True."""
-        changed = False
-        for name in self._PARAMS:
-            param = getattr(self.cfg, name)
-            if not param.enabled or (param.resample_interval > 0) != (which == "interval"):
-                continue
-            drawn = getattr(self, name)
-            sample = self.r._draw(param, tuple(drawn.shape))
-            torch.where(mask.view(-1, *([1] * (drawn.dim() - 1))), sample, drawn, out=drawn)
-            changed = True
+        changed = redraw(self.r, self, self.cfg, self._PARAMS, mask, which)
         if which == "reset" and len(self.texture_mats):
             u = torch.rand(self.texture.shape, device=self.texture.device, generator=self.r.generator)
             index = (u * self.texture_count).long().clamp(max=self.texture_count - 1)

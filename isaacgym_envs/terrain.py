@@ -119,12 +119,12 @@ class TerrainGrid:
         self.difficulty = torch.tensor(level_difficulty(cfg), dtype=torch.float32, device=device)  # (levels,)
 
     def _spawn_heights(self, heights: np.ndarray, cfg: TerrainConfig, device: torch.device) -> torch.Tensor:
-        spacing = self.spacing.cpu().numpy()
+        spacing, centres = self.spacing.cpu().numpy(), self.tile_centre.cpu().numpy()
         rows, cols = np.meshgrid(np.arange(heights.shape[0]), np.arange(heights.shape[1]), indexing="ij")
         xy = np.stack([cols * spacing[0], rows * spacing[1]], -1) + self.origin.cpu().numpy()
         out = np.zeros((cfg.levels, cfg.tiles))
-        for (level, tile), centre in np.ndenumerate(self.tile_centre.cpu().numpy()[..., 0]):
-            near = np.linalg.norm(xy - self.tile_centre[level, tile].cpu().numpy(), axis=-1) <= self.SPAWN_RADIUS
+        for level, tile in np.ndindex(cfg.levels, cfg.tiles):
+            near = np.linalg.norm(xy - centres[level, tile], axis=-1) <= self.SPAWN_RADIUS
             out[level, tile] = heights[near].max()
         return torch.tensor(out, dtype=torch.float32, device=device)
 
