@@ -427,9 +427,7 @@ class _VisualJitter:
         self.targets: dict[str, torch.Tensor] = {}
         self.nominal: dict[str, torch.Tensor] = {}
         for name in (f for entry in _visual_entries(self.cfg) for f in VISUAL_FIELDS[entry]):
-            target = task.cameras.model_field(name)
-            if target.shape[0] != n:
-                raise ConfigError(f"task.randomization.visual: the render model's {name} was not batched per world")
+            target = task.cameras.model_field(name)  # (N, ...): CameraSensors checked it is batched per world
             self.targets[name] = target
             self.nominal[name] = target[0].clone()
         self.geoms = torch.as_tensor(visual_geoms(task.cfg, m), device=dev, dtype=torch.long)
