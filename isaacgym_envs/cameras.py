@@ -36,6 +36,7 @@ from isaacgym_envs.config import CameraConfig
 from isaacgym_envs.sim import BufferSizes, Simulation
 from isaacgym_envs.sim.warp import GraphedLaunches, WarpSimulation, mjw
 from isaacgym_envs.utils.errors import ConfigError
+from isaacgym_envs.utils.model_names import object_id
 
 CHANNELS = {"rgb": 3, "depth": 1, "segmentation": 1}
 RENDERER_NAME = "MuJoCo Warp batched ray tracer"
@@ -76,20 +77,6 @@ def _unpack_segmentation(seg: wp.array2d[wp.vec2i], adr: int, width: int, out: w
     world, pixel = wp.tid()
     y = pixel // width
     out[world, 0, y, pixel - y * width] = seg[world, adr + pixel][0]
-
-
-def model_camera_names(mj_model: mujoco.MjModel) -> list[str]:
-    return [mujoco.mj_id2name(mj_model, mujoco.mjtObj.mjOBJ_CAMERA, i) or f"#{i}" for i in range(mj_model.ncam)]
-
-
-def camera_id(mj_model: mujoco.MjModel, name: str, where: str, task_name: str) -> int:
-    """The model's id of camera `name`; a one-line ConfigError listing the model's cameras if there is none."""
-    cam = mujoco.mj_name2id(mj_model, mujoco.mjtObj.mjOBJ_CAMERA, name)
-    if cam < 0:
-        names = model_camera_names(mj_model)
-        listed = ", ".join(names) if names else "none (add a <camera name=...> to its MJCF)"
-        raise ConfigError(f"{where}={name!r}: the {task_name} model has no such camera; its cameras: {listed}")
-    return cam
 
 
 def _needs_subtree_com(mj_model: mujoco.MjModel) -> bool:
@@ -136,7 +123,7 @@ class CameraSensors:
                 raise ConfigError(f"the render model's {name} is not batched per world; allowed: a simulation "
                                   f"built with it in batch_sizes")
         self.configs = {cam.name: cam for cam in cameras}
-        self.ids = [camera_id(mj_model, cam.name, f"task.env.cameras[{i}].name", task_name)
+        self.ids = [object_id(mj_model, "camera", cam.name, f"task.env.cameras[{i}].name", task_name)
                     for i, cam in enumerate(cameras)]
         self._render = GraphedLaunches(self._warp, self._launch, use_graph)
         self._needs_com = _needs_subtree_com(mj_model)

@@ -34,6 +34,7 @@ import torch
 
 from isaacgym_envs.config import RandomizationConfig, RandomParamConfig, TaskConfig, VisualRandomizationConfig
 from isaacgym_envs.utils.errors import ConfigError
+from isaacgym_envs.utils.model_names import object_id
 
 if TYPE_CHECKING:
     from isaacgym_envs.tasks.base.vec_task import VecTask
@@ -206,10 +207,8 @@ def jittered_cameras(cfg: TaskConfig, mj_model: mujoco.MjModel) -> list[int]:
         if name not in configured:
             raise ConfigError(f"task.randomization.camera.cameras: {name!r} is not in task.env.cameras; allowed: "
                               f"{', '.join(configured)}")
-    from isaacgym_envs.cameras import camera_id
-
     names = list(camera_cfg.cameras) or configured
-    return [camera_id(mj_model, name, "task.randomization.camera.cameras", cfg.name) for name in names]
+    return [object_id(mj_model, "camera", name, "task.randomization.camera.cameras", cfg.name) for name in names]
 
 
 def camera_fields(cfg: TaskConfig, mj_model: mujoco.MjModel) -> tuple[str, ...]:
@@ -345,33 +344,15 @@ def visual_geoms(cfg: TaskConfig, mj_model: mujoco.MjModel) -> list[int]:
     names = cfg.randomization.visual.geoms
     if not names:
         return list(range(mj_model.ngeom))
-    ids = []
-    for name in names:
-        geom = mujoco.mj_name2id(mj_model, mujoco.mjtObj.mjOBJ_GEOM, name)
-        if geom < 0:
-            known = [mujoco.mj_id2name(mj_model, mujoco.mjtObj.mjOBJ_GEOM, i) for i in range(mj_model.ngeom)]
-            listed = ", ".join(n for n in known if n) or "none (name them in the MJCF)"
-            raise ConfigError(f"task.randomization.visual.geoms: {name!r} is not a geom of the {cfg.name} model; "
-                              f"its named geoms: {listed}")
-        ids.append(geom)
-    return ids
+    return [object_id(mj_model, "geom", name, "task.randomization.visual.geoms", cfg.name) for name in names]
 
 
 def texture_choices(cfg: TaskConfig, mj_model: mujoco.MjModel) -> dict[int, list[int]]:
     """Textured material id -> the texture ids it may draw (its own kind: 2D or cube); one-line errors."""
     names = cfg.randomization.visual.textures.textures
     where = "task.randomization.visual.textures"
-    allowed = None
-    if names:
-        allowed = []
-        for name in names:
-            tex = mujoco.mj_name2id(mj_model, mujoco.mjtObj.mjOBJ_TEXTURE, name)
-            if tex < 0:
-                known = [mujoco.mj_id2name(mj_model, mujoco.mjtObj.mjOBJ_TEXTURE, i) or f"#{i}"
-                         for i in range(mj_model.ntex)]
-                raise ConfigError(f"{where}.textures: {name!r} is not a texture of the {cfg.name} model; its "
-                                  f"textures: {', '.join(known) or 'none'}")
-            allowed.append(tex)
+    allowed = [object_id(mj_model, "texture", name, f"{where}.textures", cfg.name) for name in names] if names \
+        else None
     choices = {}
     for mat in range(mj_model.nmat):
         own = int(mj_model.mat_texid[mat, _TEXROLE_RGB])

@@ -30,6 +30,8 @@ import mujoco
 import numpy as np
 import torch
 
+from isaacgym_envs.utils.model_names import object_id
+
 # Frame size: MuJoCo's default offscreen buffer (640x480); both sides are multiples of 16, so ffmpeg needn't resize.
 VIDEO_WIDTH = 640
 VIDEO_HEIGHT = 480
@@ -196,7 +198,7 @@ class FrameRenderer:
         tile_h = min(tile_h, model.vis.global_.offheight)
         self.renderer = mujoco.Renderer(model, height=tile_h, width=tile_w)
         if camera:
-            _camera_id(model, camera)
+            object_id(model, "camera", camera, "capture_video_camera", task.cfg.name, RenderError)
         self.camera: Any = camera or default_camera(model)
         self.description = f"OpenGL ({backend}), {'camera ' + camera if camera else 'the free camera'}"
 
@@ -209,15 +211,6 @@ class FrameRenderer:
 
     def close(self) -> None:
         self.renderer.close()
-
-
-def _camera_id(mj_model: mujoco.MjModel, name: str) -> int:
-    cam = mujoco.mj_name2id(mj_model, mujoco.mjtObj.mjOBJ_CAMERA, name)
-    if cam < 0:
-        names = [mujoco.mj_id2name(mj_model, mujoco.mjtObj.mjOBJ_CAMERA, i) for i in range(mj_model.ncam)]
-        raise RenderError(f"capture_video_camera={name!r}: the model has no such camera; its cameras: "
-                          f"{', '.join(names) if names else 'none'}")
-    return cam
 
 
 class BatchedFrameRenderer:
@@ -236,7 +229,7 @@ class BatchedFrameRenderer:
         if model.ncam == 0:
             raise RenderError(f"the batched renderer draws through an MJCF camera and the {task.cfg.name} model "
                               f"has none; add a <camera name=...> to its MJCF, or use capture_video_renderer=gl")
-        cam = _camera_id(model, camera) if camera else 0
+        cam = object_id(model, "camera", camera, "capture_video_camera", task.cfg.name, RenderError) if camera else 0
         name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_CAMERA, cam) or f"#{cam}"
         self.worlds = max(1, min(grid, task.num_envs))
         self.rows, self.cols, self.tile_h, self.tile_w = grid_shape(self.worlds, width, height) \

@@ -176,8 +176,8 @@ def cfg_error(**camera) -> str:
 
 
 def test_bad_camera_configs_give_one_line_errors():
-    assert cfg_error(name="back") == ("task.env.cameras[0].name='back': the CartpoleCamera model has no such "
-                                      "camera; its cameras: front")
+    assert cfg_error(name="back") == ("task.env.cameras[0].name: the CartpoleCamera model has no camera named "
+                                      "'back'; its cameras: front")
     assert cfg_error(width=0) == ("task.env.cameras[0] (front).width=0 is not allowed: it must be a positive "
                                   "integer (test)")  # (the file the task's values came from)
     assert cfg_error(height=-8).startswith("task.env.cameras[0] (front).height=-8 is not allowed")

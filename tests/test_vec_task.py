@@ -124,3 +124,16 @@ def test_compiled_step_matches_eager_step_through_resets():
     assert resets >= 8  # every world timed out at least once
     for task in tasks:
         task.close()
+
+
+def test_unknown_body_or_joint_name_lists_the_models_names(cartpole):
+    import pytest
+
+    with pytest.raises(ValueError) as info:
+        cartpole.body_id("pole_tip")
+    assert str(info.value) == ("Cartpole.body_id: the Cartpole model has no body named 'pole_tip'; its bodies: "
+                               "world, cart, pole")
+    with pytest.raises(ValueError) as info:
+        cartpole._joint_id("hinge2")
+    assert str(info.value) == ("Cartpole joint: the Cartpole model has no joint named 'hinge2'; its joints: "
+                               "slider, hinge")

@@ -264,7 +264,7 @@ def test_bad_visual_configs_are_one_line_errors():
     assert visual_error(visual(color={"range": [0.0, 0.1], "distribution": "normal"})).startswith(
         f"{key}.color.distribution='normal' is not allowed; allowed: uniform, loguniform, gaussian")
     assert visual_error(dict(visual(color={"range": [0.0, 0.1]}), geoms=["mast"])).startswith(
-        f"{key}.geoms: 'mast' is not a geom of the CartpoleCamera model; its named geoms: rail, rail_view")
+        f"{key}.geoms: the CartpoleCamera model has no geom named 'mast'; its geoms: rail, rail_view")
     assert visual_error(visual(textures={"enabled": True})) == (
         f"{key}.textures.enabled=true but the CartpoleCamera model has no material with a texture; allowed: a "
         f"model with <material texture=...>, or textures.enabled=false")

@@ -34,6 +34,7 @@ from isaacgym_envs import randomization, terrain
 from isaacgym_envs.config import TaskConfig
 from isaacgym_envs.sim import BufferSizes, Simulation, estimate_buffer_sizes, make_simulation, resolve_physics
 from isaacgym_envs.utils.errors import ConfigError
+from isaacgym_envs.utils.model_names import object_id
 
 
 class SimulationUnstable(ConfigError):
@@ -602,16 +603,10 @@ class VecTask:
         return names
 
     def body_id(self, name: str) -> int:
-        body = mujoco.mj_name2id(self.mj_model, mujoco.mjtObj.mjOBJ_BODY, name)
-        if body < 0:
-            raise ValueError(f"{type(self).__name__}: no body named {name!r} in the model")
-        return body
+        return object_id(self.mj_model, "body", name, f"{type(self).__name__}.body_id", self.cfg.name, ValueError)
 
     def _joint_id(self, name: str) -> int:
-        joint = mujoco.mj_name2id(self.mj_model, mujoco.mjtObj.mjOBJ_JOINT, name)
-        if joint < 0:
-            raise ValueError(f"{type(self).__name__}: no joint named {name!r} in the model")
-        return joint
+        return object_id(self.mj_model, "joint", name, f"{type(self).__name__} joint", self.cfg.name, ValueError)
 
     @staticmethod
     def _contiguous(adr: list[int], what: str, names: list[str]) -> slice:
