@@ -113,19 +113,23 @@ def default_file_mode() -> int:
 
 
 def write_text_atomic(path: str, text: str) -> None:
-    """Write `text` via a temporary file in the same folder and a rename: a full disk leaves the old file or none."""
+    """Write `text` via a temporary file in the same folder (made if missing) and a rename: a full disk or a kill
+    leaves the old file or none, never half of one, and no temporary file."""
     folder = os.path.dirname(os.path.abspath(path))
     tmp = None
     try:
+        os.makedirs(folder, exist_ok=True)
         fd, tmp = tempfile.mkstemp(prefix=".tmp_", suffix="_" + os.path.basename(path), dir=folder)
         os.fchmod(fd, default_file_mode())
         with os.fdopen(fd, "w", newline="") as f:
             f.write(text)
         os.replace(tmp, path)
-    except OSError as error:
+    except BaseException as error:
         if tmp is not None and os.path.exists(tmp):
             os.unlink(tmp)
-        raise storage_error(path, error) from None
+        if isinstance(error, OSError):
+            raise storage_error(path, error) from None
+        raise
 
 
 def append_line(path: str, line: str) -> None:

@@ -33,6 +33,7 @@ from hydra.experimental.callback import Callback
 from hydra.types import RunMode
 from omegaconf import DictConfig, OmegaConf
 
+from isaacgym_envs.run_dirs import write_text_atomic
 from isaacgym_envs.utils.errors import ConfigError
 
 JOB_RESULT = "job_result.json"  # per job, in its output dir
@@ -167,7 +168,10 @@ def run_job(cfg: DictConfig, run: Callable[[DictConfig], Any], job: JobInfo | No
         release_memory()
     if record.wall_time_s is None:
         record.wall_time_s = time.perf_counter() - start
-    write_record(job.output_dir, record)
+    try:
+        write_record(job.output_dir, record)
+    except ConfigError as error:  # a full disk loses this job's record, not the sweep's other jobs
+        print(f"warning: job {job.num}: its record was not written: {error}", file=sys.stderr, flush=True)
     return record.final_reward if record.ok else None
 
 
@@ -190,25 +194,14 @@ def _record_failure(record: JobRecord, error: Exception, output_dir: str) -> Non
         return
     record.error = f"{type(error).__name__}: {_first_line(error)}"
     record.traceback_file = os.path.join(output_dir, TRACEBACK)
-    _atomic_write_text(record.traceback_file, traceback.format_exc())
-
-
-def _atomic_write_text(path: str, text: str) -> None:
-    folder = os.path.dirname(os.path.abspath(path))
-    os.makedirs(folder, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=".tmp_", dir=folder)
     try:
-        with os.fdopen(fd, "w") as f:
-            f.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+        write_text_atomic(record.traceback_file, traceback.format_exc())
+    except ConfigError:  # could not be written (disk full): the record says so instead
+        record.traceback_file = None
 
 
 def write_record(output_dir: str, record: JobRecord) -> None:
-    _atomic_write_text(os.path.join(output_dir, JOB_RESULT), json.dumps(asdict(record), indent=2) + "\n")
+    write_text_atomic(os.path.join(output_dir, JOB_RESULT), json.dumps(asdict(record), indent=2) + "\n")
 
 
 def _read_sweep_id(sweep_dir: str) -> str | None:
@@ -344,7 +337,7 @@ def write_summary(sweep_dir: str, records: list[JobRecord], finished: bool = Tru
     os.makedirs(sweep_dir, exist_ok=True)
     markdown = markdown_table(records, sweep_dir, finished)
     md_path, csv_path, png_path = (os.path.join(sweep_dir, n) for n in (SUMMARY_MD, SUMMARY_CSV, REWARD_PLOT))
-    _atomic_write_text(md_path, markdown)
+    write_text_atomic(md_path, markdown)
     write_csv(records, csv_path)
     files = [md_path, csv_path]
     if plot_rewards(records, png_path, title=os.path.basename(os.path.normpath(sweep_dir))):
@@ -380,7 +373,7 @@ class SweepSummary(Callback):
         global _failed_jobs, _open_sweep
         sweep_dir = str(config.hydra.sweep.dir)
         self.sweep_id = uuid.uuid4().hex
-        _atomic_write_text(os.path.join(sweep_dir, SWEEP_ID), self.sweep_id + "\n")
+        write_text_atomic(os.path.join(sweep_dir, SWEEP_ID), self.sweep_id + "\n")
         _failed_jobs, _open_sweep = None, (sweep_dir, self.sweep_id)
 
     def on_multirun_end(self, config: DictConfig, **kwargs: Any) -> None:

@@ -89,6 +89,21 @@ def test_config_error_job_has_one_line_and_no_traceback(tmp_path, capsys):
     assert len(capsys.readouterr().err.strip().splitlines()) == 1
 
 
+def test_job_whose_dir_cannot_be_written_warns_and_does_not_raise(tmp_path, capsys):
+    def crash(cfg):
+        raise RuntimeError("simulation exploded")
+
+    (tmp_path / "blocker").write_text("a file where the job dir should go")
+    job = sweep.JobInfo(num=1, overrides=["seed=1"], output_dir=str(tmp_path / "blocker" / "1"),
+                        sweep_dir=str(tmp_path))
+    assert sweep.run_job(OmegaConf.create({}), crash, job) is None  # the sweep's next job still runs
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err[0].startswith("error: job 1 failed: RuntimeError: simulation exploded (job dir: ")
+    assert err[1].startswith("warning: job 1: its record was not written: cannot write ")
+    assert "is a file, not a directory" in err[1] and len(err) == 2
+    assert not list(tmp_path.rglob(".tmp_*"))
+
+
 def test_finished_job_returns_its_final_reward(tmp_path):
     result = SimpleNamespace(final_reward=12.5, best_reward=20.0, env_steps_per_s=1000.0, wall_time_s=3.0)
     job = sweep.JobInfo(num=0, overrides=[], output_dir=str(tmp_path / "0"), sweep_dir=str(tmp_path))
