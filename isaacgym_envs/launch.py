@@ -140,10 +140,19 @@ def run_pbt_learner(config: ValidatedConfig, run_dir: str, save_config: bool,
             continue
         except Exception as error:
             learner.failed(error)
+            _finish_wandb(learner)
             raise
         learner.finished(result)
+        _finish_wandb(learner)
         wall = time.perf_counter() - start  # of all segments, restarts included
         return replace(result, wall_time_s=wall, env_steps_per_s=observer_box[0].frames / wall)
+
+
+def _finish_wandb(learner) -> None:
+    """A learner's one wandb run spans all its restarts: it ends with the learner, not with a segment."""
+    if learner.wandb is not None:
+        learner.wandb.finish()
+        learner.wandb = None
 
 
 def aborted_line(observer: TaskObserver | None) -> str:
@@ -201,7 +210,12 @@ def _run(config: ValidatedConfig, run_dir: str, save_config: bool,
     if learner is not None:  # PBT: its step at each epoch's end; the epochs' rows continue across its restarts
         observer.pbt, observer.history = learner, learner.history
     try:
-        wandb_run = start_wandb(top, run_dir, resolved)  # None unless wandb_activate (offline without a key)
+        if learner is not None and learner.wandb is not None:  # PBT restart: the learner's run goes on
+            wandb_run = learner.wandb
+        else:
+            wandb_run = start_wandb(top, run_dir, resolved)  # None unless wandb_activate (offline without a key)
+            if learner is not None:
+                learner.wandb = wandb_run
         observer.wandb = wandb_run
         displays = RunDisplays.open(task, top, run_dir, wandb_run)  # capture_video clips, headless=False viewer
         if checkpoint:
@@ -235,7 +249,7 @@ def _run(config: ValidatedConfig, run_dir: str, save_config: bool,
         if displays is not None:
             displays.close()  # saves a clip still recording (and sends it to wandb)
         observer.close()
-        if wandb_run is not None:
+        if wandb_run is not None and learner is None:  # a PBT learner's run ends with the learner
             wandb_run.finish()
         release_rlgames(observer)
         task.close()

@@ -419,3 +419,19 @@ def test_cartpole_population_exchanges_weights_and_survives_a_killed_learner(tmp
     assert "| replace |" in summary and "| died |" in summary
     assert (workspace / "population.png").stat().st_size > 0
     assert math.isfinite(records[0]["final_reward"])
+
+
+def test_a_learner_keeps_one_wandb_run_across_its_restarts(tmp_path):
+    """dbg_mode: a single learner mutates at every PBT iteration and restarts in-process; its wandb run (offline
+    here) goes on across the restarts instead of a new run per segment."""
+    run_dir = tmp_path / "run"
+    args = [sys.executable, "train.py", "pbt=pbt_default", "pbt.num_policies=1", "pbt.policy_idx=0",
+            "pbt.dbg_mode=True", "task=Cartpole", "num_envs=16", "max_iterations=12", "sim_device=cpu",
+            "rl_device=cpu", "headless=True", "pbt.interval_steps=512", "pbt.start_after=0", "pbt.initial_delay=0",
+            f"pbt.workspace={tmp_path / 'ws'}", "wandb_activate=True", "experiment=pbt_wandb",
+            f"hydra.run.dir={run_dir}", "+train.params.config.games_to_track=16"]
+    env = dict(os.environ, WANDB_MODE="offline", OMP_NUM_THREADS="1", PYTHONUNBUFFERED="1")
+    done = subprocess.run(args, cwd=ROOT, env=env, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
+    assert done.stdout.count("pbt: learner 0 restarts from") >= 2, done.stdout[-3000:]
+    assert len(list((run_dir / "wandb").glob("offline-run-*"))) == 1

@@ -141,6 +141,7 @@ class Learner:
             print(f"pbt: not mutated, absent from this config: {', '.join(missing)}")
         self.history: list[dict[str, float]] = []  # every epoch's row across restarts (for metrics.csv)
         self.restarts = 0
+        self.wandb = None  # the learner's wandb logger (wandb_activate): one wandb run across all its restarts
         self._begin_segment()
 
     def _begin_segment(self) -> None:
