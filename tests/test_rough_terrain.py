@@ -271,3 +271,25 @@ def test_rough_ground_on_a_task_without_a_floor_is_one_line_through_train_py():
                        "+task.terrain.type=rough")
     assert result.returncode == 2
     assert "task.terrain.type='rough' is not allowed for Cartpole" in result.stderr.strip().splitlines()[-1]
+
+
+@pytest.mark.parametrize("physics", ["mujoco", "warp"])
+def test_a_step_on_rough_ground_makes_no_host_sync(physics):
+    """The CPU stand-in for CUDA-graph capture of the rough-ground step: height lookups, tile-border time-outs and
+    the curriculum's moves at reset read nothing back to the host (with randomization on too)."""
+    from test_no_host_sync import host_syncs_forbidden
+
+    task = build("Ant", physics, "randomize=True", num_envs=4)
+    try:
+        task.reset()
+        actions = torch.rand(task.num_envs, task.num_actions) * 2 - 1
+        task.progress_buf[0] = task.max_episode_length - 1  # world 0 times out in the guarded steps
+        task.terrain.level[1] = 0
+        task.root_pos_w[1, 0] += 3.0  # world 1 past its tile border: a time-out there, and a promotion
+        with host_syncs_forbidden():
+            for _ in range(3):
+                task.step(actions)
+        assert int(task.progress_buf[0]) == 2 and int(task.progress_buf[1]) == 2
+        assert int(task.terrain.level[1]) == 1
+    finally:
+        task.close()
