@@ -312,24 +312,29 @@ def plot_rewards(records: list[JobRecord], path: str, title: str) -> bool:
             label = f"{r.job}: {' '.join(varying[r.job])}"
             ax.plot(frames, rewards, marker="." if len(frames) < 20 else None,
                     label=label if len(label) <= 80 else label[:77] + "...")
+    save_curves(fig, ax, path, "mean episode reward", title, "no job logged an episode reward")
+    return True
+
+
+def save_curves(fig, ax, path: str, ylabel: str, title: str, empty: str) -> None:
+    """Label a plot of curves against env steps (a legend, or `empty` when it has none) and save it as a PNG
+    through a temporary file beside `path` and a rename: a reader never sees half a plot."""
     ax.set_xlabel("env steps")
-    ax.set_ylabel("mean episode reward")
+    ax.set_ylabel(ylabel)
     ax.set_title(title)
     ax.grid(alpha=0.3)
     if ax.lines:
         ax.legend(fontsize="small", loc="best")
     else:
-        ax.text(0.5, 0.5, "no job logged an episode reward", ha="center", va="center", transform=ax.transAxes)
-    save_figure_atomic(fig, path)
-    return True
-
-
-def save_figure_atomic(fig, path: str) -> None:
-    """Save `fig` as PNG to a temporary file beside `path`, then rename it: a reader never sees half a plot."""
+        ax.text(0.5, 0.5, empty, ha="center", va="center", transform=ax.transAxes)
     fd, tmp = tempfile.mkstemp(prefix=".tmp_", suffix=".png", dir=os.path.dirname(os.path.abspath(path)))
     os.close(fd)
-    fig.savefig(tmp, format="png")
-    os.replace(tmp, path)
+    try:
+        fig.savefig(tmp, format="png")
+        os.replace(tmp, path)
+    except BaseException:
+        os.unlink(tmp)
+        raise
 
 
 def write_summary(sweep_dir: str, records: list[JobRecord], finished: bool = True) -> SummaryResult:

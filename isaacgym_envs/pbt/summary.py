@@ -19,7 +19,7 @@ import yaml
 
 from isaacgym_envs.pbt import workspace as ws
 from isaacgym_envs.run_dirs import write_text_atomic
-from isaacgym_envs.sweep import save_figure_atomic
+from isaacgym_envs.sweep import save_curves
 
 SUMMARY_MD, PLOT = "summary.md", "population.png"
 OBJECTIVE = "pbt/objective"
@@ -169,15 +169,8 @@ def plot(learners: list[LearnerSummary], path: str, title: str) -> bool:
             ax.plot([x], [y], marker=marker, color=line.get_color(), markersize=11 if marker == "*" else 8,
                     markeredgecolor="black", linestyle="none", label=None if label in labelled else label)
             labelled.add(label)
-    ax.set_xlabel("env steps")
-    ax.set_ylabel("objective (true_objective, else mean episode reward)")
-    ax.set_title(title)
-    ax.grid(alpha=0.3)
-    if ax.lines:
-        ax.legend(fontsize="small", loc="best")
-    else:
-        ax.text(0.5, 0.5, "no learner logged an objective yet", ha="center", va="center", transform=ax.transAxes)
-    save_figure_atomic(fig, path)
+    save_curves(fig, ax, path, "objective (true_objective, else mean episode reward)", title,
+                "no learner logged an objective yet")
     return True
 
 
