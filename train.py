@@ -17,6 +17,7 @@ from omegaconf import DictConfig
 from isaacgym_envs import sweep
 from isaacgym_envs.api import compose_with_run_dir
 from isaacgym_envs.config import ValidatedConfig
+from isaacgym_envs.run_dirs import remove_unused_run_dir
 from isaacgym_envs.utils.errors import ConfigError
 
 
@@ -71,14 +72,15 @@ def play_back(config: ValidatedConfig, run_dir: str) -> int:
 
 @hydra.main(version_base="1.3", config_path="cfg", config_name="config")
 def main(cfg: DictConfig) -> float | None:
-    from isaacgym_envs.launch import run_from_config  # here: torch, the simulator and rl_games load after preflight
+    from isaacgym_envs.launch import run_dir_of_job, run_from_config  # torch, the simulator, rl_games: after preflight
 
     if sweep.is_multirun():
         # One job of a sweep: never raises, records its outcome in its run dir; returns Optuna's objective.
         return sweep.run_job(cfg, run_from_config)
     try:
         run_from_config(cfg)
-    except ConfigError as error:
+    except ConfigError as error:  # found once the job began (too many worlds for the model, ...): no run dir left
+        remove_unused_run_dir(run_dir_of_job())  # where it holds only Hydra's files and config.yaml
         print(f"error: {error}", file=sys.stderr)
         sys.exit(2)
     return None

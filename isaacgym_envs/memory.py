@@ -1,11 +1,17 @@
 """Will `num_envs` worlds fit? An estimate before anything is allocated, so that too many worlds is one line
 (with the estimate and the largest `num_envs` that fits) instead of the kernel's OOM killer or a CUDA error.
 
-Memory per world: the device bytes per world that `python -m benchmarks throughput` measured and recorded in
-benchmarks/results/<Task>_<card>.json (`gpu_bytes_per_world`: the simulation, its graphs and the task's buffers),
-plus a margin for the policy's rollout buffers and the allocator. Warp's CPU device allocates the same arrays in RAM.
-Available: MemAvailable of /proc/meminfo on the CPU, the device's free memory on a GPU. A task with no recorded
-figure is not checked. Only the standard library here: it runs in train.py's pre-flight, before torch loads.
+Two checks share the message (`check_fits`):
+- train.py's pre-flight (`check_worlds_fit`), before torch loads: the device bytes per world that
+  `python -m benchmarks throughput` measured and recorded in benchmarks/results/<Task>_<card>.json
+  (`gpu_bytes_per_world`: the simulation, its graphs and the task's buffers), plus a margin for the policy's rollout
+  buffers and the allocator. Warp's CPU device allocates the same arrays in RAM. Tasks without a recorded figure are
+  left to the second check.
+- the simulation layer (isaacgym_envs/sim), right before an engine allocates its worlds: the bytes per world of that
+  engine's own arrays for this model, plus the same margin. It covers every task, one's own included, and both
+  engines (MuJoCo C's worlds are much smaller than MuJoCo Warp's).
+Available: MemAvailable of /proc/meminfo on the CPU, the device's free memory on a GPU. Only the standard library
+here: it runs in train.py's pre-flight, before torch loads, and the simulation layer imports it.
 """
 
 from __future__ import annotations
@@ -56,20 +62,34 @@ def _gib(n: float) -> str:
     return f"{n / 2**30:.1f} GiB"
 
 
-def check_worlds_fit(task_name: str, num_envs: int, available: int | None, where: str) -> None:
-    """One line if `num_envs` worlds of `task_name` need more than `available` bytes (`where`: 'of RAM', ...)."""
-    per_world = recorded_bytes_per_world().get(task_name)
-    if per_world is None or available is None or num_envs <= 0:
+def _kib(n: float) -> str:
+    kib = n / 1024
+    return f"{kib:.0f} KiB" if kib >= 10 else f"{kib:.1f} KiB"
+
+
+def check_fits(num_envs: int, per_world: float, available: int | None, where: str, whose: str, basis: str) -> None:
+    """The one line for `num_envs` worlds of `per_world` bytes each (margin included) that need more than
+    `available` bytes: `whose` needs it ("Ant", "the cartpole model on MuJoCo C"), `basis` says where the figure
+    comes from, `where` what is available ("of RAM", "free on cuda:0"). None available: not checked."""
+    if available is None or num_envs <= 0 or per_world <= 0:
         return
-    per_world *= MARGIN
     need = num_envs * per_world
     if need <= available:
         return
     fits = int(available // per_world)
     raise ConfigError(
-        f"num_envs={num_envs} will not fit: {task_name} needs about {per_world / 1024:.0f} KiB per world "
-        f"({_gib(need)} in all; benchmarks/results' measured size + {MARGIN - 1:.0%} for the policy's buffers), "
-        f"and {_gib(available)} {where} is available; the largest num_envs that fits is about {fits}")
+        f"num_envs={num_envs} will not fit: {whose} needs about {_kib(per_world)} per world ({_gib(need)} in all; "
+        f"{basis}), and {_gib(available)} {where} is available; the largest num_envs that fits is about {fits}")
+
+
+def check_worlds_fit(task_name: str, num_envs: int, available: int | None, where: str) -> None:
+    """One line if `num_envs` worlds of `task_name` need more than `available` bytes (`where`: 'of RAM', ...), by
+    the size benchmarks/results recorded for it (none recorded: left to the simulation layer's check)."""
+    per_world = recorded_bytes_per_world().get(task_name)
+    if per_world is None:
+        return
+    check_fits(num_envs, per_world * MARGIN, available, where, task_name,
+               f"benchmarks/results' measured size + {MARGIN - 1:.0%} for the policy's buffers")
 
 
 def check_cpu_worlds_fit(task_name: str, num_envs: int, sim_device: str) -> None:

@@ -103,6 +103,31 @@ def make_run_dir(path: str) -> str:
     return path
 
 
+HYDRA_FILES = (os.path.join(".hydra", "config.yaml"), os.path.join(".hydra", "hydra.yaml"),
+               os.path.join(".hydra", "overrides.yaml"), "config.yaml")
+
+
+def remove_unused_run_dir(path: str) -> bool:
+    """Remove a run dir that holds only what a job writes before training starts (Hydra's .hydra/, config.yaml,
+    empty folders), so that a mistake found while the task is built (too many worlds, ...) leaves no run dir; its
+    parents below the working directory (`runs/`) go too where that leaves them empty. Any other file keeps the
+    whole dir. True if removed."""
+    if not os.path.isdir(path) or os.path.islink(path):
+        return False
+    files = [os.path.relpath(os.path.join(root, name), path) for root, _, names in os.walk(path) for name in names]
+    if any(name not in HYDRA_FILES for name in files):
+        return False
+    for name in files:
+        os.remove(os.path.join(path, name))
+    for root, _, _ in sorted(os.walk(path), key=lambda entry: -len(entry[0])):  # deepest first
+        os.rmdir(root)
+    cwd, parent = os.getcwd(), os.path.dirname(os.path.abspath(path))
+    while parent.startswith(cwd + os.sep) and not os.listdir(parent):
+        os.rmdir(parent)
+        parent = os.path.dirname(parent)
+    return True
+
+
 @functools.cache
 def default_file_mode() -> int:
     """The mode `open()` would give a new file (0o666 less the umask); mkstemp's own is 0o600. Read once (reading

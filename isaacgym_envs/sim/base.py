@@ -14,6 +14,7 @@ import mujoco
 import numpy as np
 import torch
 
+from isaacgym_envs import memory
 from isaacgym_envs.utils.errors import ConfigError
 
 # `physics=`: which engine steps the worlds. auto: MuJoCo Warp when the simulation device is CUDA, MuJoCo C on the CPU.
@@ -152,6 +153,25 @@ class Simulation:
     def close(self) -> None:
         """Release the engine's memory and threads now instead of at garbage collection."""
         raise NotImplementedError
+
+
+def model_name(mj_model: mujoco.MjModel) -> str:
+    """The MJCF's `<mujoco model=...>` name (the first entry of `names`), for messages."""
+    return bytes(mj_model.names[:mj_model.names.index(b"\0")]).decode() or "unnamed"
+
+
+def check_worlds_fit(num_worlds: int, bytes_per_world: float, device: torch.device, engine: str,
+                     mj_model: mujoco.MjModel) -> None:
+    """Right before an engine allocates its worlds: one line if `num_worlds` of `bytes_per_world` (the engine's own
+    arrays for this model) plus memory.MARGIN for the task's and the policy's buffers need more than the device
+    has available (its free memory on a GPU, available RAM on the CPU). Covers every task, one's own included."""
+    if device.type == "cuda":
+        available, where = torch.cuda.mem_get_info(device)[0], f"free on {device}"
+    else:
+        available, where = memory.available_ram_bytes(), "of RAM"
+    memory.check_fits(num_worlds, bytes_per_world * memory.MARGIN, available, where,
+                      f"the {model_name(mj_model)} model on {engine}",
+                      f"its simulation arrays + {memory.MARGIN - 1:.0%} for the task's and the policy's buffers")
 
 
 def check_engine_params(physics: str, num_worlds: int, substeps: int, refresh: str) -> None:

@@ -21,7 +21,13 @@ import numpy as np
 import torch
 from mujoco import rollout
 
-from isaacgym_envs.sim.base import BufferSizes, Simulation, check_engine_params, estimate_buffer_sizes
+from isaacgym_envs.sim.base import (
+    BufferSizes,
+    Simulation,
+    check_engine_params,
+    check_worlds_fit,
+    estimate_buffer_sizes,
+)
 from isaacgym_envs.utils.errors import ConfigError
 
 _FULL = int(mujoco.mjtState.mjSTATE_FULLPHYSICS)
@@ -40,6 +46,26 @@ def state_offsets(mj_model: mujoco.MjModel, spec: int = _FULL) -> dict[str, tupl
         offsets[name] = (start, size)
         start += size
     return offsets
+
+
+def bytes_per_world(m: mujoco.MjModel, substeps: int, batch_sizes: dict[str, int] | None = None) -> int:
+    """RAM one more world costs on MuJoCo C: the per-world buffers `MujocoSimulation` allocates (the thread pool's
+    MjData are per thread, not per world), and with randomized fields each world's own MjModel and its timestep-0
+    copy (`mj_sizeModel` each) and the fields' float32 rows (twice: the values and the last synced copy)."""
+    nstate = mujoco.mj_stateSize(m, _FULL)
+    base = _CTRL | (_MOCAP if m.nmocap else 0)
+    controls = [mujoco.mj_stateSize(m, spec) for spec in (base, base | _XFRC)]
+    float64 = (nstate + m.nv  # the rollout's input state and warm start
+               + substeps * (sum(controls) + nstate + m.nsensordata)  # controls and outputs of every substep
+               + (nstate if substeps == 1 else 0)  # the state the last substep started from
+               + controls[0] + nstate + m.nsensordata)  # the refresh's control, state and sensors
+    float32 = m.nq + m.nv + m.na + 3 * m.nu + m.nsensordata + 6 * m.nbody + 7 * m.nmocap  # the views
+    per_world = 8 * float64 + 4 * float32 + 1 + 2 * 8  # + the overflow flag and two model lists' pointers
+    if batch_sizes:
+        fields = sum(np.asarray(m.opt.gravity if name == "gravity" else getattr(m, name, 0)).size
+                     for name in batch_sizes)
+        per_world += 2 * mujoco.mj_sizeModel(m) + 2 * 4 * fields
+    return per_world
 
 
 class _ActuatorForce:
@@ -127,6 +153,8 @@ class MujocoSimulation(Simulation):
         self.threads = threads
         self.torch_device = torch.device("cpu")
         self.buffer_sizes = buffer_sizes or estimate_buffer_sizes(mj_model)  # reported only: C grows its arena
+        check_worlds_fit(num_worlds, bytes_per_world(mj_model, substeps, batch_sizes), self.torch_device, "MuJoCo C",
+                         mj_model)
         # The engine's own copy: a non-finite world stays non-finite (the health guard resets and counts it) instead
         # of MuJoCo resetting it silently.
         m = copy.copy(mj_model)

@@ -6,6 +6,7 @@ test suite) live side by side in one process and are released by `close()`.
 
 from __future__ import annotations
 
+import dataclasses
 import gc
 import os
 from collections.abc import Callable
@@ -41,6 +42,7 @@ from isaacgym_envs.sim.base import (  # noqa: E402
     BufferSizes,
     Simulation,
     check_engine_params,
+    check_worlds_fit,
     estimate_buffer_sizes,
 )
 from isaacgym_envs.utils.errors import ConfigError  # noqa: E402
@@ -97,6 +99,36 @@ class GraphedLaunches:
 
     def release(self) -> None:
         self.graph = None
+
+
+def _array_bytes(obj: object, seen: set[int]) -> int:
+    """Bytes of the Warp arrays in `obj` (a Data and its Contact/Constraint dataclasses), each array counted once."""
+    if isinstance(obj, wp.array):
+        if id(obj) in seen:
+            return 0
+        seen.add(id(obj))
+        return obj.capacity or obj.size * wp.types.type_size_in_bytes(obj.dtype)
+    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+        return sum(_array_bytes(getattr(obj, field.name), seen) for field in dataclasses.fields(obj))
+    if isinstance(obj, (list, tuple)):
+        return sum(_array_bytes(item, seen) for item in obj)
+    return 0
+
+
+def bytes_per_world(mj_model: mujoco.MjModel, buffer_sizes: BufferSizes, num_worlds: int,
+                    batch_sizes: dict[str, int] | None = None) -> int:
+    """Device bytes one more world costs: the difference between `mjw.make_data` at 1 and 2 worlds (made on Warp's
+    CPU device, a few ms: the sizes do not depend on the device), the Model fields held per world (float32 rows)
+    and the reset mask. Every Data array grows linearly with nworld (contacts too: nconmax per world, pooled)."""
+    with wp.ScopedDevice("cpu"):
+        one, two = (_array_bytes(mjw.make_data(mj_model, nworld=n, nconmax=buffer_sizes.nconmax,
+                                               njmax=buffer_sizes.njmax), set()) for n in (1, 2))
+    batched = 0
+    for name, size in (batch_sizes or {}).items():
+        if size == num_worlds:
+            values = mj_model.opt.gravity if name == "gravity" else getattr(mj_model, name, None)
+            batched += np.asarray(values).size * 4 if values is not None else 0
+    return two - one + batched + 1
 
 
 @wp.kernel(enable_backward=False)
@@ -178,6 +210,8 @@ class WarpSimulation(Simulation):
         self.wp_device = wp.get_device(device)
         self.torch_device = torch.device(device)
         self.buffer_sizes = buffer_sizes or estimate_buffer_sizes(mj_model)
+        check_worlds_fit(num_worlds, bytes_per_world(mj_model, self.buffer_sizes, num_worlds, batch_sizes),
+                         self.torch_device, "MuJoCo Warp", mj_model)
         self._substep_graph = GraphedLaunches(self, self._substeps, use_graph, warm_up=self._warm_up)
         # The Warp Stream registered with `wp.capture_begin(external=True)` while torch captures a whole step.
         self.capture_stream: wp.Stream | None = None
