@@ -34,7 +34,8 @@ import warp as wp
 
 from isaacgym_envs.config import CameraConfig
 from isaacgym_envs.sim import BufferSizes, Simulation
-from isaacgym_envs.sim.warp import GraphedLaunches, WarpSimulation, mjw
+from isaacgym_envs.sim.base import check_worlds_fit, model_name
+from isaacgym_envs.sim.warp import GraphedLaunches, WarpSimulation, array_bytes, mjw
 from isaacgym_envs.utils.errors import ConfigError
 
 CHANNELS = {"rgb": 3, "depth": 1, "segmentation": 1}
@@ -111,6 +112,20 @@ class _Output:
     view: wp.array  # Warp view of `tensor`
 
 
+def images_bytes_per_world(mj_model: mujoco.MjModel, cameras: list[CameraConfig], context: dict) -> int:
+    """Bytes one more world's images cost: the ray tracer's buffers (`mjw.create_render_context` at 1 and 2 worlds on
+    Warp's CPU device, a few ms) and the torch images and frame stacks `CameraSensors` keeps."""
+    with wp.ScopedDevice("cpu"):
+        one, two = (array_bytes(mjw.create_render_context(mj_model, nworld=n, **context), set()) for n in (1, 2))
+    tensors = 0
+    for cam in cameras:
+        for modality in cam.modalities:
+            size = 1 if modality == "rgb" and cam.dtype == "uint8" else 4
+            frames = 1 + (cam.frames if cam.frames > 1 and modality != "segmentation" else 0)
+            tensors += frames * CHANNELS[modality] * cam.height * cam.width * size
+    return two - one + tensors
+
+
 class CameraSensors:
     """The images of `cameras` for every world of `sim`: `images[camera][modality]`, (N, C, H, W) device tensors.
 
@@ -141,15 +156,18 @@ class CameraSensors:
         self._render = GraphedLaunches(self._warp, self._launch, use_graph)
         self._needs_com = _needs_subtree_com(mj_model)
         n = sim.num_worlds
+        # Rays are precomputed from the model's field of view unless it varies per world (randomized cameras).
+        context = dict(cam_res=[(cam.width, cam.height) for cam in cameras],
+                       render_rgb=["rgb" in cam.modalities for cam in cameras],
+                       render_depth=["depth" in cam.modalities for cam in cameras],
+                       render_seg=["segmentation" in cam.modalities for cam in cameras],
+                       cam_active=self.ids, use_precomputed_rays=not per_world_fovy, use_shadows=False)
+        simulated = sim.bytes_per_world + (self._mirror.bytes_per_world if self._mirror else 0)
+        check_worlds_fit(n, simulated + images_bytes_per_world(mj_model, cameras, context), sim.torch_device,
+                         f"the {model_name(mj_model)} model with its cameras", "its simulation arrays and images",
+                         held=n * simulated)
         with wp.ScopedDevice(self._warp.wp_device):
-            # Rays are precomputed from the model's field of view unless it varies per world (randomized cameras).
-            self.rc = mjw.create_render_context(
-                mj_model, nworld=n, cam_res=[(cam.width, cam.height) for cam in cameras],
-                render_rgb=["rgb" in cam.modalities for cam in cameras],
-                render_depth=["depth" in cam.modalities for cam in cameras],
-                render_seg=["segmentation" in cam.modalities for cam in cameras],
-                cam_active=self.ids, use_precomputed_rays=not per_world_fovy, use_shadows=False,
-            )
+            self.rc = mjw.create_render_context(mj_model, nworld=n, **context)
         rc = self.rc
         adr = {"rgb": rc.rgb_adr.numpy(), "depth": rc.depth_adr.numpy(), "segmentation": rc.seg_adr.numpy()}
         source = {"rgb": self.rc.rgb_data, "depth": self.rc.depth_data, "segmentation": self.rc.seg_data}

@@ -121,6 +121,7 @@ class Simulation:
     refresh: str
     torch_device: torch.device
     buffer_sizes: BufferSizes
+    bytes_per_world: int  # the engine's own arrays for one world (estimated from the model, checked before allocating)
     qpos: torch.Tensor
     qvel: torch.Tensor
     ctrl: torch.Tensor
@@ -160,18 +161,21 @@ def model_name(mj_model: mujoco.MjModel) -> str:
     return bytes(mj_model.names[:mj_model.names.index(b"\0")]).decode() or "unnamed"
 
 
-def check_worlds_fit(num_worlds: int, bytes_per_world: float, device: torch.device, engine: str,
-                     mj_model: mujoco.MjModel) -> None:
-    """Right before an engine allocates its worlds: one line if `num_worlds` of `bytes_per_world` (the engine's own
-    arrays for this model) plus memory.MARGIN for the task's and the policy's buffers need more than the device
-    has available (its free memory on a GPU, available RAM on the CPU). Covers every task, one's own included."""
+def check_worlds_fit(num_worlds: int, bytes_per_world: float, device: torch.device, whose: str,
+                     what: str = "its simulation arrays", held: float = 0) -> None:
+    """Right before `num_worlds` worlds are allocated: one line if `bytes_per_world` each (`what`: the engine's own
+    arrays for this model, from the model) plus memory.MARGIN for the task's buffers need more than the device has
+    available (its free memory on a GPU, available RAM on the CPU), plus the `held` bytes these worlds hold already
+    (fewer worlds would free them). Covers every task, one's own included. A lower bound for training: the
+    policy's rollout buffers and activations come on top (PPO on the CPU: about 12 KiB per world for Cartpole,
+    54 KiB for Ant), which the recorded sizes of memory.check_worlds_fit include."""
     if device.type == "cuda":
         available, where = torch.cuda.mem_get_info(device)[0], f"free on {device}"
     else:
         available, where = memory.available_ram_bytes(), "of RAM"
-    memory.check_fits(num_worlds, bytes_per_world * memory.MARGIN, available, where,
-                      f"the {model_name(mj_model)} model on {engine}",
-                      f"its simulation arrays + {memory.MARGIN - 1:.0%} for the task's and the policy's buffers")
+    memory.check_fits(num_worlds, bytes_per_world * memory.MARGIN, None if available is None else available + held,
+                      where, whose, f"{what} + {memory.MARGIN - 1:.0%} for the task's buffers; training adds the "
+                      f"policy's")
 
 
 def check_engine_params(physics: str, num_worlds: int, substeps: int, refresh: str) -> None:

@@ -27,6 +27,7 @@ from isaacgym_envs.sim.base import (
     check_engine_params,
     check_worlds_fit,
     estimate_buffer_sizes,
+    model_name,
 )
 from isaacgym_envs.utils.errors import ConfigError
 
@@ -153,8 +154,9 @@ class MujocoSimulation(Simulation):
         self.threads = threads
         self.torch_device = torch.device("cpu")
         self.buffer_sizes = buffer_sizes or estimate_buffer_sizes(mj_model)  # reported only: C grows its arena
-        check_worlds_fit(num_worlds, bytes_per_world(mj_model, substeps, batch_sizes), self.torch_device, "MuJoCo C",
-                         mj_model)
+        self.bytes_per_world = bytes_per_world(mj_model, substeps, batch_sizes)
+        check_worlds_fit(num_worlds, self.bytes_per_world, self.torch_device, f"the {model_name(mj_model)} model on "
+                         "MuJoCo C")
         # The engine's own copy: a non-finite world stays non-finite (the health guard resets and counts it) instead
         # of MuJoCo resetting it silently.
         m = copy.copy(mj_model)

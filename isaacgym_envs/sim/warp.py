@@ -44,6 +44,7 @@ from isaacgym_envs.sim.base import (  # noqa: E402
     check_engine_params,
     check_worlds_fit,
     estimate_buffer_sizes,
+    model_name,
 )
 from isaacgym_envs.utils.errors import ConfigError  # noqa: E402
 
@@ -101,7 +102,7 @@ class GraphedLaunches:
         self.graph = None
 
 
-def _array_bytes(obj: object, seen: set[int]) -> int:
+def array_bytes(obj: object, seen: set[int]) -> int:
     """Bytes of the Warp arrays in `obj` (a Data and its Contact/Constraint dataclasses), each array counted once."""
     if isinstance(obj, wp.array):
         if id(obj) in seen:
@@ -109,9 +110,9 @@ def _array_bytes(obj: object, seen: set[int]) -> int:
         seen.add(id(obj))
         return obj.capacity or obj.size * wp.types.type_size_in_bytes(obj.dtype)
     if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
-        return sum(_array_bytes(getattr(obj, field.name), seen) for field in dataclasses.fields(obj))
+        return sum(array_bytes(getattr(obj, field.name), seen) for field in dataclasses.fields(obj))
     if isinstance(obj, (list, tuple)):
-        return sum(_array_bytes(item, seen) for item in obj)
+        return sum(array_bytes(item, seen) for item in obj)
     return 0
 
 
@@ -121,7 +122,7 @@ def bytes_per_world(mj_model: mujoco.MjModel, buffer_sizes: BufferSizes, num_wor
     CPU device, a few ms: the sizes do not depend on the device), the Model fields held per world (float32 rows)
     and the reset mask. Every Data array grows linearly with nworld (contacts too: nconmax per world, pooled)."""
     with wp.ScopedDevice("cpu"):
-        one, two = (_array_bytes(mjw.make_data(mj_model, nworld=n, nconmax=buffer_sizes.nconmax,
+        one, two = (array_bytes(mjw.make_data(mj_model, nworld=n, nconmax=buffer_sizes.nconmax,
                                                njmax=buffer_sizes.njmax), set()) for n in (1, 2))
     batched = 0
     for name, size in (batch_sizes or {}).items():
@@ -210,8 +211,9 @@ class WarpSimulation(Simulation):
         self.wp_device = wp.get_device(device)
         self.torch_device = torch.device(device)
         self.buffer_sizes = buffer_sizes or estimate_buffer_sizes(mj_model)
-        check_worlds_fit(num_worlds, bytes_per_world(mj_model, self.buffer_sizes, num_worlds, batch_sizes),
-                         self.torch_device, "MuJoCo Warp", mj_model)
+        self.bytes_per_world = bytes_per_world(mj_model, self.buffer_sizes, num_worlds, batch_sizes)
+        check_worlds_fit(num_worlds, self.bytes_per_world, self.torch_device, f"the {model_name(mj_model)} model on "
+                         "MuJoCo Warp")
         self._substep_graph = GraphedLaunches(self, self._substeps, use_graph, warm_up=self._warm_up)
         # The Warp Stream registered with `wp.capture_begin(external=True)` while torch captures a whole step.
         self.capture_stream: wp.Stream | None = None
