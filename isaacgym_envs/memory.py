@@ -5,11 +5,12 @@ Two checks share the message (`check_fits`):
 - train.py's pre-flight (`check_worlds_fit`), before torch loads: the device bytes per world that
   `python -m benchmarks throughput` measured and recorded in benchmarks/results/<Task>_<card>.json
   (`gpu_bytes_per_world`: the simulation, its graphs and the task's buffers), plus a margin for the policy's rollout
-  buffers and the allocator. Warp's CPU device allocates the same arrays in RAM. Tasks without a recorded figure are
-  left to the second check.
+  buffers and the allocator. Warp's CPU device allocates the same arrays in RAM. On MuJoCo C too: its worlds are
+  smaller, but a PPO run's peak is close to this figure (Ant on the CPU: 58 KiB per world measured, 3.9 of them the
+  simulation; docs/validation.md). Tasks without a recorded figure are left to the second check.
 - the simulation layer (isaacgym_envs/sim), right before an engine allocates its worlds: the bytes per world of that
   engine's own arrays for this model, plus the same margin. It covers every task, one's own included, and both
-  engines (MuJoCo C's worlds are much smaller than MuJoCo Warp's).
+  engines, but not the policy's training buffers: a lower bound for a training run.
 Available: MemAvailable of /proc/meminfo on the CPU, the device's free memory on a GPU. Only the standard library
 here: it runs in train.py's pre-flight, before torch loads, and the simulation layer imports it.
 """

@@ -117,14 +117,17 @@ def remove_unused_run_dir(path: str) -> bool:
     files = [os.path.relpath(os.path.join(root, name), path) for root, _, names in os.walk(path) for name in names]
     if any(name not in HYDRA_FILES for name in files):
         return False
-    for name in files:
-        os.remove(os.path.join(path, name))
-    for root, _, _ in sorted(os.walk(path), key=lambda entry: -len(entry[0])):  # deepest first
-        os.rmdir(root)
-    cwd, parent = os.getcwd(), os.path.dirname(os.path.abspath(path))
-    while parent.startswith(cwd + os.sep) and not os.listdir(parent):
-        os.rmdir(parent)
-        parent = os.path.dirname(parent)
+    try:  # another rank of a torchrun job may be removing it too: what is gone already is fine
+        for name in files:
+            os.remove(os.path.join(path, name))
+        for root, _, _ in sorted(os.walk(path), key=lambda entry: -len(entry[0])):  # deepest first
+            os.rmdir(root)
+        cwd, parent = os.getcwd(), os.path.dirname(os.path.abspath(path))
+        while parent.startswith(cwd + os.sep) and not os.listdir(parent):
+            os.rmdir(parent)
+            parent = os.path.dirname(parent)
+    except OSError:
+        return False
     return True
 
 
