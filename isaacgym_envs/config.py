@@ -371,8 +371,9 @@ TERRAIN_TYPES = ("flat", "rough")
 class TerrainConfig:
     """The ground (isaacgym_envs/terrain.py builds it; docs/terrain.md documents it). rough: one heightfield of
     `levels` x `tiles` tiles replaces the task's floor plane; a level's bumps are `max_height` x its difficulty high.
-    Each world spawns at the centre of its own tile, and its episode ends (as a time-out) before its root comes within
-    `border` of that tile's edge, so it never leaves its tile. Ground slopes are `randomization.terrain.slope_deg`."""
+    Each world spawns at the centre of a tile of its level and may walk across that level's row of tiles; its episode
+    ends (as a time-out) when its root comes within `border` of the row's edge, so it never leaves its level or the
+    map. Ground slopes are `randomization.terrain.slope_deg`."""
 
     type: str = "flat"  # flat: the task's floor plane; rough: the tiled heightfield
     levels: int = 10  # rows of tiles (along y), difficulty rising linearly from difficulty[0] to difficulty[1]
@@ -382,7 +383,7 @@ class TerrainConfig:
     max_height: float = 0.1  # m, the bumps' height at difficulty 1 (heights are U(0, difficulty x max_height))
     bump_size: float = 0.4  # m between the random heights (bilinear in between)
     resolution: float = 0.1  # m per heightfield cell
-    border: float = 1.0  # m: an episode ends (time-out) when the root comes this close to its tile's edge
+    border: float = 1.0  # m: an episode ends (time-out) when the root comes this close to its level row's edge
     # true: a world moves up a level after an episode whose root got `promote_distance` from its spawn point, down
     # after one that ended in a fall short of it (legged_gym's terrain curriculum); past the last level it goes to a
     # random one. false: every reset draws a level at random.
@@ -410,10 +411,11 @@ class TerrainConfig:
         if not 0 <= self.start_level < self.levels:
             raise ConfigError(f"{key}.start_level={self.start_level} is not allowed: it must be in 0..{self.levels - 1}"
                               f" (levels={self.levels})")
-        if self.promote_distance > min(self.tile_size) / 2 - self.border:
+        reach = (self.tiles - 0.5) * self.tile_size[0] - self.border  # from the first tile's centre along the row
+        if self.promote_distance > reach:
             raise ConfigError(f"{key}.promote_distance={self.promote_distance} is not allowed: it must be at most "
-                              f"half the tile minus the border, {min(self.tile_size) / 2 - self.border:g} m, or no "
-                              f"world could reach it")
+                              f"{reach:g} m (from the centre of a level's first tile to the border at the row's "
+                              f"end), or no world could reach it")
 
 
 @dataclass

@@ -4,11 +4,12 @@ The map is `levels` rows (along y) of `tiles` tiles (along x), centred on the or
 tiles of level k have bumps U(0, d_k x max_height) m high on a `bump_size` grid (bilinear in between), d_k rising
 linearly from `difficulty[0]` (level 0) to `difficulty[1]` (the last level). The heightfield replaces the task's
 floor plane (the plane stays, drawn but without contacts). All worlds share the one heightfield (MuJoCo Warp worlds
-share the model's geometry); what differs per world is the tile it stands on, chosen on each reset.
+share the model's geometry); what differs per world is the tile it starts on, chosen on each reset.
 
-Why a world never leaves its tile: it spawns at the tile's centre, and `off_tile` ends its episode (as a time-out,
-so the value is bootstrapped) in the step its root comes within `border` m of the tile's edge. Worlds are separate
-simulations, so any number of them share a tile without touching.
+A world's patch is its level's row: it spawns at the centre of one of the row's tiles and may walk on across the
+row's other tiles (the same difficulty), and `off_patch` ends its episode (as a time-out, so the value is
+bootstrapped) in the step its root comes within `border` m of the row's edge, so it never falls off the map or
+strays onto another level. Worlds are separate simulations, so any number of them share a tile without touching.
 
 The curriculum (`curriculum: true`) is legged_gym's: on a reset, a world whose episode took its root at least
 `promote_distance` m from its spawn point moves up a level; one whose episode ended in a fall (a termination, not a
@@ -150,7 +151,7 @@ class TerrainGrid:
 class Terrain:
     """Each world's tile and level on the rough ground, updated on its resets (N = num_envs).
 
-    level, tile: (N,) long; spawn_xy_w: (N, 2) m, the centre of the world's tile (where its episode began);
+    level, tile: (N,) long; spawn_xy_w: (N, 2) m, the centre of the tile its episode began on;
     start_pos_w: (N, 3) m, the root's start position there (`start_height` above the highest ground near the
     centre), read by `VecTask.reset_floating_base`. `root_xy_w` is the view of the root's x, y in qpos.
     """
@@ -173,7 +174,9 @@ class Terrain:
         self.spawn_xy_w = self.grid.tile_centre[self.level, self.tile].clone()
         self.start_pos_w = torch.zeros(n, 3, device=device)
         self.start_height = 0.0
-        self._half_inner = self.grid.tile_size / 2 - cfg.border  # (2,) m, how far the root may go from the centre
+        # (levels, 2) m, the corners of each level's row of tiles less the border: where a root may go
+        self._row_low = self.grid.tile_centre[:, 0] - self.grid.tile_size / 2 + cfg.border
+        self._row_high = self.grid.tile_centre[:, -1] + self.grid.tile_size / 2 - cfg.border
         self.promotions = torch.zeros(2, dtype=torch.long, device=device)  # [up, down] moves since the last log
         self._write_start(torch.ones(n, dtype=torch.bool, device=device))
 
@@ -191,9 +194,11 @@ class Terrain:
         """(N,) m, the ground height under each world's root."""
         return self.grid.height_at(self.root_xy_w)
 
-    def off_tile(self) -> torch.Tensor:
-        """(N,) bool: the root is within `border` of its tile's edge (its episode must end now)."""
-        return ((self.root_xy_w - self.spawn_xy_w).abs() >= self._half_inner).any(-1)
+    def off_patch(self) -> torch.Tensor:
+        """(N,) bool: the root is within `border` of the edge of its level's row of tiles (its episode must end
+        now)."""
+        xy = self.root_xy_w
+        return ((xy <= self._row_low[self.level]) | (xy >= self._row_high[self.level])).any(-1)
 
     def reset(self, mask: torch.Tensor, finished: torch.Tensor, fell: torch.Tensor) -> None:
         """New episodes in the worlds where `mask` (N,) is True, before their state is reset: move the levels of

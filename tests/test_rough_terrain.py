@@ -136,21 +136,28 @@ def test_worlds_spawn_on_their_tile_above_its_ground(ant):
     torch.testing.assert_close(clearance, torch.full((N,), ant.env_cfg.startHeight))
 
 
-def test_worlds_never_leave_their_tile(ant):
+def test_worlds_never_leave_their_levels_row(ant):
     """Every root is driven at 4 m/s in its own direction for 300 control steps (MuJoCo C): an episode ends (as a
-    time-out) at its tile's border, so after every step each root is inside its own tile, and the border was hit."""
+    time-out) at the border of its level's row of tiles, so after every step each root is on its own level's row,
+    the border was hit, and a root going along x crossed onto the row's next tile (the same difficulty)."""
     ant.reset()
     angle = torch.arange(N) * (2 * torch.pi / N)
     velocity = 4.0 * torch.stack([torch.cos(angle), torch.sin(angle)], -1)
-    half = ant.terrain.grid.tile_size / 2
-    border_ends = 0
+    grid = ant.terrain.grid
+    border_ends, crossed = 0, 0
     for _ in range(300):
         ant.root_lin_vel_w[:, :2] = velocity
         _, _, dones, extras = ant.step(torch.zeros(N, ant.num_actions))
-        centre = ant.terrain.grid.tile_centre[ant.terrain.level, ant.terrain.tile]
-        assert bool(((ant.root_pos_w[:, :2] - centre).abs() < half).all())
+        level = ant.terrain.level
+        low = grid.tile_centre[level, 0] - grid.tile_size / 2  # the corners of each world's row
+        high = grid.tile_centre[level, -1] + grid.tile_size / 2
+        xy = ant.root_pos_w[:, :2]
+        assert bool(((xy > low) & (xy < high)).all())
+        off_spawn_tile = (xy - ant.terrain.spawn_xy_w).abs() > grid.tile_size / 2
+        crossed += int((off_spawn_tile[:, 0] & ~off_spawn_tile[:, 1]).sum())
         border_ends += int((extras["time_outs"] & (ant.progress_buf == 0)).sum())
     assert border_ends >= N  # each world reached its border at least once
+    assert crossed > 0
 
 
 # -- difficulty 0 and the curriculum -----------------------------------------------------------------------------------
@@ -259,7 +266,7 @@ def test_one_step_on_rough_ground_agrees_between_engines():
     ({"difficulty": [0.5, 1.5]}, "task.terrain.difficulty=[0.5, 1.5] is not allowed"),
     ({"tile_size": [1.5, 8.0]}, "task.terrain.tile_size=[1.5, 8.0] is not allowed"),
     ({"start_level": 10}, "task.terrain.start_level=10 is not allowed: it must be in 0..9"),
-    ({"promote_distance": 3.5}, "task.terrain.promote_distance=3.5 is not allowed"),
+    ({"promote_distance": 28}, "task.terrain.promote_distance=28 is not allowed: it must be at most 27 m"),
 ])
 def test_bad_terrain_values_are_one_line_errors(values, message):
     with pytest.raises(ConfigError, match=message.replace("[", r"\[").replace("]", r"\]").replace(".", r"\.")):
@@ -285,7 +292,7 @@ def test_a_step_on_rough_ground_makes_no_host_sync(physics):
         actions = torch.rand(task.num_envs, task.num_actions) * 2 - 1
         task.progress_buf[0] = task.max_episode_length - 1  # world 0 times out in the guarded steps
         task.terrain.level[1] = 0
-        task.root_pos_w[1, 0] += 3.0  # world 1 past its tile border: a time-out there, and a promotion
+        task.root_pos_w[1, 0] += 6.0  # world 1 past its row's border: a time-out there, and a promotion
         with host_syncs_forbidden():
             for _ in range(3):
                 task.step(actions)

@@ -366,8 +366,8 @@ class VecTask:
         self.rew_buf.masked_fill_(unstable, 0.0)
         self.reset_buf &= ~unstable
         torch.logical_and(self.progress_buf >= self.max_episode_length, ~self.reset_buf, out=self.timeout_buf)
-        if self.terrain is not None:  # a root at its tile's border ends the episode, so it never leaves the tile
-            self.timeout_buf |= self.terrain.off_tile() & ~self.reset_buf
+        if self.terrain is not None:  # a root at its level row's border ends the episode: it stays on its level
+            self.timeout_buf |= self.terrain.off_patch() & ~self.reset_buf
         self.timeout_buf |= unstable
         self.reset_buf |= self.timeout_buf
         self._accumulate_reward_terms(unstable)
