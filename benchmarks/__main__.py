@@ -15,6 +15,7 @@ COMMANDS = {  # command -> (module in benchmarks/, what it does)
     "ops": ("ops", "torch ops one control step dispatches around the physics (CPU count)"),
     "refresh": ("refresh", "cost of each refresh mode after the substeps"),
     "errors": ("errors", "process start to train.py's one-line error for the usual mistakes"),
+    "memory": ("memory", "a CPU training run's RAM per world (peak RSS at two sizes), for train.py's memory check"),
     "cameras": ("cameras", "batched ray-traced camera frames/s next to physics; part=train: CartpoleCamera"),
     "libraries": ("libraries", "RL libraries side by side: reward after a training time budget"),
     "summarize": ("summarize", "a run's metrics.jsonl: when it met thresholds, health, memory"),

@@ -44,12 +44,12 @@ MISTAKES = {
     "checkpoint of another task": ["task=Ant", "test=True", f"checkpoint={ROOT / 'assets/policies/Humanoid.pth'}"],
     "no best checkpoint yet": ["task=Cartpole", "test=True", "checkpoint=runs/Cartpole/nn/Cartpole.pth"],
     "more worlds than RAM holds": ["task=Ant", "num_envs=1000000000", "sim_device=cpu", "rl_device=cpu"],
-    # No size recorded for Cartpole: the simulation layer's estimate from the model, once the task module (torch)
-    # and the engine loaded and the model compiled, before the worlds are allocated: not a target.
-    "more worlds than RAM holds, MuJoCo C (model)": ["task=Cartpole", "num_envs=1000000000", "sim_device=cpu",
-                                                     "rl_device=cpu", "physics=mujoco"],
-    "more worlds than RAM holds, MuJoCo Warp (model)": ["task=Cartpole", "num_envs=1000000000", "sim_device=cpu",
-                                                        "rl_device=cpu", "physics=warp"],
+    "more worlds than RAM holds, MuJoCo Warp": ["task=Cartpole", "num_envs=1000000000", "sim_device=cpu",
+                                                 "rl_device=cpu", "physics=warp"],
+    # No size recorded for CartpoleCamera: the simulation layer's estimate from the model, once the task module
+    # (torch) and the engine loaded and the model compiled, before the worlds are allocated: not a target.
+    "more worlds than RAM holds, no recorded size (model)": ["task=CartpoleCamera", "num_envs=1000000000",
+                                                             "sim_device=cpu", "rl_device=cpu", "physics=warp"],
     # Needs the task module for the observation size (torch): before the simulator loads, not a target.
     "checkpoint of another observation size (schema)": ["task=ShadowHand", "test=True", "checkpoint=obs5.pth"],
 }

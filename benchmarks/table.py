@@ -185,6 +185,22 @@ class Page:
                              f"| {r['depth_frames_per_s']:,.0f} | {date_of(data)} | {data['commit']} |")
         return lines + self.source_list(files)
 
+    def memory(self) -> list[str]:
+        files = self.of_kind("memory")
+        if not files:
+            return []
+        lines = ["## Memory per world", "", "`python -m benchmarks memory`: a CPU training run's peak RSS per world "
+                 "(the slope between two sizes, one epoch each), which train.py's memory check reads.", "",
+                 "| task | physics | card | KiB per world | peak RSS (MiB) at num_envs | date | commit |",
+                 "|---|---|---|---:|---|---|---|"]
+        for data in files.values():
+            for r in data.get("rows", []):
+                peaks = ", ".join(f"{b / 2**20:,.0f} at {n:,}" for n, b in zip(r["sizes"], r["peak_rss_bytes"]))
+                lines.append(f"| {r['task']} | {PHYSICS.get(r['physics'], r['physics'])} | {data['card']} "
+                             f"| {r['cpu_bytes_per_world'] / 1024:.1f} | {peaks} | {date_of(data)} "
+                             f"| {data['commit']} |")
+        return lines + self.source_list(files)
+
     def runs_tables(self) -> list[str]:
         lines = ["## Training runs to a threshold", "", "Training-run summaries (`python -m benchmarks summarize` or "
                  "`parallel`): when the run first met its thresholds, all together and each alone, and where it "
@@ -218,7 +234,7 @@ class Page:
         return lines + memory + (["", "Notes recorded with the runs:", "", *notes] if notes else [])
 
     def others(self) -> list[str]:
-        known = {"throughput", "step_variants", "train_variants", "libraries", "cameras"}
+        known = {"throughput", "step_variants", "train_variants", "libraries", "cameras", "memory"}
         files = [path for path, data in self.files.items() if kind_of(path, data) not in known]
         if not files:
             return []
@@ -234,7 +250,7 @@ class Page:
                 "and what each option does: [docs/performance.md](../docs/performance.md). Figures from a CPU say "
                 "nothing about a GPU; compare rows on the same card only."]
         sections = [self.throughput(), self.step_variants(), self.train_variants(), self.libraries(), self.cameras(),
-                    self.runs_tables(), self.others()]
+                    self.memory(), self.runs_tables(), self.others()]
         return "\n".join(head + [line for s in sections if s for line in ["", *s]]) + "\n"
 
 
@@ -248,6 +264,8 @@ def kind_of(path: Path, data: dict) -> str:
         return "libraries"
     if name.startswith("render_throughput_") and "render" in data:
         return "cameras"
+    if data.get("benchmark") == "memory":
+        return "memory"
     if "mujoco_c" in data:
         return "throughput"
     return "other"

@@ -177,7 +177,7 @@ def compose_with_run_dir(overrides: Sequence[str] = (),
         check_checkpoint_task(checkpoint, str(cfg.task.name), OmegaConf.select(cfg, "task.env.numActions"))
     num_envs = cfg.get("num_envs") or OmegaConf.select(cfg, "task.env.numEnvs")
     if isinstance(num_envs, int) and isinstance(cfg.get("sim_device"), str):
-        check_cpu_worlds_fit(str(cfg.task.name), num_envs, cfg.sim_device)  # too many worlds for the RAM
+        check_cpu_worlds_fit(str(cfg.task.name), num_envs, cfg.sim_device, cfg.get("physics"))  # for the RAM
     return validate_config(cfg, files), hydra["run_dir"]
 
 

@@ -2,12 +2,13 @@
 (with the estimate and the largest `num_envs` that fits) instead of the kernel's OOM killer or a CUDA error.
 
 Two checks share the message (`check_fits`):
-- train.py's pre-flight (`check_worlds_fit`), before torch loads: the device bytes per world that
-  `python -m benchmarks throughput` measured and recorded in benchmarks/results/<Task>_<card>.json
-  (`gpu_bytes_per_world`: the simulation, its graphs and the task's buffers), plus a margin for the policy's rollout
-  buffers and the allocator. Warp's CPU device allocates the same arrays in RAM. On MuJoCo C too: its worlds are
-  smaller, but a PPO run's peak is close to this figure (Ant on the CPU: 58 KiB per world measured, 3.9 of them the
-  simulation; docs/validation.md). Tasks without a recorded figure are left to the second check.
+- train.py's pre-flight, before torch loads, from figures recorded in benchmarks/results:
+  - on the CPU, a CPU training run's peak RAM per world for the task and engine (`cpu_bytes_per_world`, from
+    `python -m benchmarks memory`: the simulation, the task's and PPO's buffers together) + MARGIN;
+  - else (a GPU, or no CPU figure) the device bytes per world that `python -m benchmarks throughput` measured
+    (`gpu_bytes_per_world`: the simulation, its graphs and the task's buffers) + MARGIN for the policy's rollout
+    buffers and the allocator. Warp's CPU device allocates the same arrays in RAM.
+  Tasks without a recorded figure are left to the second check.
 - the simulation layer (isaacgym_envs/sim), right before an engine allocates its worlds: the bytes per world of that
   engine's own arrays for this model, plus the same margin. It covers every task, one's own included, and both
   engines, but not the policy's training buffers: a lower bound for a training run.
@@ -26,25 +27,44 @@ from pathlib import Path
 from isaacgym_envs.utils.errors import ConfigError
 
 RESULTS = Path(__file__).resolve().parent.parent / "benchmarks" / "results"
-MARGIN = 1.25  # x the recorded bytes per world: PPO's rollout buffers and allocator slack on top of the simulation
+# x the recorded bytes per world: PPO's rollout buffers and allocator slack on top of a simulation's figure; run to
+# run spread (15-17 KiB for Cartpole) on a CPU training run's measured peak
+MARGIN = 1.25
+
+
+def _recorded(field: str) -> dict[tuple[str, str], float]:
+    """(task, physics) -> the largest `field` recorded under benchmarks/results (physics "" where a file has none)."""
+    found: dict[tuple[str, str], float] = {}
+    for path in glob.glob(str(RESULTS / "*.json")):
+        try:
+            data = json.loads(Path(path).read_text())
+        except (OSError, ValueError):
+            continue
+        rows = data.get("rows", []) if isinstance(data, dict) else []
+        for row in rows if isinstance(rows, list) else []:
+            if not isinstance(row, dict):
+                continue
+            task, value = row.get("task", data.get("task")), row.get(field)
+            if isinstance(task, str) and isinstance(value, (int, float)) and value > 0:
+                key = (task, str(row.get("physics", "")))
+                found[key] = max(found.get(key, 0.0), float(value))
+    return found
 
 
 @functools.cache
 def recorded_bytes_per_world() -> dict[str, float]:
     """Task name -> the largest `gpu_bytes_per_world` recorded for it under benchmarks/results (any card)."""
     found: dict[str, float] = {}
-    for path in glob.glob(str(RESULTS / "*.json")):
-        try:
-            data = json.loads(Path(path).read_text())
-        except (OSError, ValueError):
-            continue
-        task = data.get("task") if isinstance(data, dict) else None
-        rows = data.get("rows", []) if isinstance(data, dict) else []
-        for row in rows if isinstance(rows, list) else []:
-            value = row.get("gpu_bytes_per_world") if isinstance(row, dict) else None
-            if isinstance(task, str) and isinstance(value, (int, float)) and value > 0:
-                found[task] = max(found.get(task, 0.0), float(value))
+    for (task, _), value in _recorded("gpu_bytes_per_world").items():
+        found[task] = max(found.get(task, 0.0), value)
     return found
+
+
+@functools.cache
+def recorded_cpu_training_bytes_per_world() -> dict[tuple[str, str], float]:
+    """(task, physics) -> `cpu_bytes_per_world`: a CPU training run's peak RAM per world, simulation and PPO's
+    buffers together (`python -m benchmarks memory`)."""
+    return _recorded("cpu_bytes_per_world")
 
 
 def available_ram_bytes() -> int | None:
@@ -93,10 +113,19 @@ def check_worlds_fit(task_name: str, num_envs: int, available: int | None, where
                f"benchmarks/results' measured size + {MARGIN - 1:.0%} for the policy's buffers")
 
 
-def check_cpu_worlds_fit(task_name: str, num_envs: int, sim_device: str) -> None:
-    """Before torch loads: the CPU case (sim_device=cpu, or auto on a machine without an NVIDIA device)."""
-    if sim_device == "cpu" or (sim_device == "auto" and not os.path.exists("/dev/nvidia0")):
+def check_cpu_worlds_fit(task_name: str, num_envs: int, sim_device: str, physics: str | None = None) -> None:
+    """Before torch loads: the CPU case (sim_device=cpu, or auto on a machine without an NVIDIA device). A CPU
+    training run's measured peak per world for this engine, where one is recorded, else the GPU figure."""
+    if not (sim_device == "cpu" or (sim_device == "auto" and not os.path.exists("/dev/nvidia0"))):
+        return
+    engine = physics if physics in ("warp", "mujoco") else "mujoco"  # auto on the CPU: MuJoCo C
+    per_world = recorded_cpu_training_bytes_per_world().get((task_name, engine))
+    if per_world is None:
         check_worlds_fit(task_name, num_envs, available_ram_bytes(), "of RAM")
+        return
+    engine_name = "MuJoCo Warp" if engine == "warp" else "MuJoCo C"
+    check_fits(num_envs, per_world * MARGIN, available_ram_bytes(), "of RAM", f"{task_name} on {engine_name}",
+               f"a CPU training run's measured peak in benchmarks/results + {MARGIN - 1:.0%}")
 
 
 def check_gpu_worlds_fit(task_name: str, num_envs: int, sim_device: str) -> None:

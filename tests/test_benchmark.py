@@ -52,6 +52,26 @@ def test_results_page_renders_new_json_with_its_date(tmp_path):
     assert bench("table", f"results={tmp_path}", f"out={out}", "check=1", timeout=60).returncode == 0
 
 
+def test_memory_benchmark_measures_a_slope_the_check_reads(tmp_path, monkeypatch):
+    """`python -m benchmarks memory` at two tiny sizes: a positive per-world slope, in a file memory.py reads and
+    RESULTS.md tabulates."""
+    from isaacgym_envs import memory
+
+    proc = bench("memory", "tasks=Cartpole", "sizes=16,512", f"out={tmp_path}", timeout=300)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    (path,) = tmp_path.glob("memory_*_mujoco.json")
+    row = json.loads(path.read_text())["rows"][0]
+    assert row["task"] == "Cartpole" and row["sizes"] == [16, 512] and row["cpu_bytes_per_world"] != 0
+    monkeypatch.setattr(memory, "RESULTS", tmp_path)
+    memory.recorded_cpu_training_bytes_per_world.cache_clear()
+    try:
+        assert memory.recorded_cpu_training_bytes_per_world().get(("Cartpole", "mujoco")) in (
+            None, row["cpu_bytes_per_world"])  # a negative slope (RSS noise at tiny sizes) is not a figure
+    finally:
+        memory.recorded_cpu_training_bytes_per_world.cache_clear()
+    assert "| Cartpole | MuJoCo C |" in table.render(tmp_path, tmp_path / "RESULTS.md")
+
+
 @pytest.mark.parametrize("part", [*PARTS, "full"])
 def test_every_suite_step_names_a_command_and_its_arguments(part):
     """A typo in a suite step (command, key, variant) fails here, not on a leased GPU."""

@@ -285,7 +285,8 @@ def test_worlds_that_do_not_fit_name_the_estimate_and_the_largest_num_envs():
 def test_too_many_worlds_from_train_py_exits_2_before_anything(tmp_path):
     message = train_error(tmp_path, "task=Ant", "num_envs=1000000000", "sim_device=cpu", "rl_device=cpu",
                           "headless=True", "max_iterations=1")
-    assert message.startswith("num_envs=1000000000 will not fit: Ant needs about ") and "of RAM is available" in message
+    assert message.startswith("num_envs=1000000000 will not fit: Ant on MuJoCo C needs about ")  # a CPU training peak
+    assert "of RAM is available" in message
     fits = int(message.rsplit(" ", 1)[1])
     assert 0 < fits < 10**9
 

@@ -3,6 +3,7 @@ one-line error before anything is allocated, and no run dir left by train.py (is
 
 from __future__ import annotations
 
+import json
 import os
 import subprocess
 import sys
@@ -108,8 +109,8 @@ def test_a_task_without_a_recorded_size_is_checked_when_it_is_built(monkeypatch)
     from isaacgym_envs import make
 
     monkeypatch.setattr(memory, "available_ram_bytes", lambda: 4096)
-    with pytest.raises(ConfigError, match=r"^num_envs=64 will not fit: the cartpole model on MuJoCo C needs about "):
-        make(task="Cartpole", num_envs=64, sim_device="cpu", rl_device="cpu", overrides=["physics=mujoco"])
+    with pytest.raises(ConfigError, match=r"^num_envs=64 will not fit: the cartpole_camera model on MuJoCo C needs "):
+        make(task="CartpoleCamera", num_envs=64, sim_device="cpu", rl_device="cpu", overrides=["physics=mujoco"])
 
 
 def test_camera_images_are_counted_with_the_worlds(monkeypatch):
@@ -148,20 +149,49 @@ def test_a_run_dir_with_only_what_a_job_writes_first_is_removed(tmp_path, monkey
     assert not remove_unused_run_dir(str(tmp_path))  # the working directory itself is never removed
 
 
-def test_too_many_cartpole_worlds_from_train_py_exit_2_with_no_run_dir_and_no_allocation(tmp_path):
-    """10**9 Cartpole worlds fit no machine on either engine; the peak RSS shows nothing was allocated for them."""
+@pytest.mark.parametrize("task, physics, starts", [
+    # a CPU training run's figure in benchmarks/results: checked before torch loads
+    ("Cartpole", "mujoco", "Cartpole on MuJoCo C needs about "),
+    # no recorded figure: the simulation layer's check from the model
+    ("CartpoleCamera", "warp", "the cartpole_camera model on MuJoCo Warp needs about "),
+])
+def test_too_many_worlds_from_train_py_exit_2_with_no_run_dir_and_no_allocation(task, physics, starts, tmp_path):
+    """10**9 worlds fit no machine; the peak RSS shows nothing was allocated for them."""
     code = ("import resource, subprocess, sys; p = subprocess.run(sys.argv[1:]); "
             "print(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss, p.returncode)")
-    for physics in ("mujoco", "warp"):
-        train = [sys.executable, TRAIN, "task=Cartpole", "num_envs=1000000000", "sim_device=cpu", "rl_device=cpu",
-                 "headless=True", "max_iterations=1", f"physics={physics}"]
-        proc = subprocess.run([sys.executable, "-c", code, *train], cwd=tmp_path, capture_output=True, text=True,
-                              timeout=300)
-        max_rss_kib, returncode = map(int, proc.stdout.strip().splitlines()[-1].split())
-        lines = proc.stderr.strip().splitlines()
-        assert returncode == 2 and len(lines) == 1, proc.stdout[-2000:] + proc.stderr[-2000:]
-        name = "MuJoCo Warp" if physics == "warp" else "MuJoCo C"
-        assert lines[0].startswith(f"error: num_envs=1000000000 will not fit: the cartpole model on {name} needs")
-        assert 0 < int(lines[0].rsplit(" ", 1)[1]) < 10**9
-        assert max_rss_kib < 2 * 2**20, max_rss_kib  # KiB: under 2 GiB, torch and the simulator loaded, no worlds
-        assert os.listdir(tmp_path) == []  # no runs/ (Hydra's job dir was removed with the error)
+    train = [sys.executable, TRAIN, f"task={task}", "num_envs=1000000000", "sim_device=cpu", "rl_device=cpu",
+             "headless=True", "max_iterations=1", f"physics={physics}"]
+    proc = subprocess.run([sys.executable, "-c", code, *train], cwd=tmp_path, capture_output=True, text=True,
+                          timeout=300)
+    max_rss_kib, returncode = map(int, proc.stdout.strip().splitlines()[-1].split())
+    lines = proc.stderr.strip().splitlines()
+    assert returncode == 2 and len(lines) == 1, proc.stdout[-2000:] + proc.stderr[-2000:]
+    assert lines[0].startswith(f"error: num_envs=1000000000 will not fit: {starts}"), lines[0]
+    assert 0 < int(lines[0].rsplit(" ", 1)[1]) < 10**9
+    assert max_rss_kib < 2 * 2**20, max_rss_kib  # KiB: under 2 GiB, torch and the simulator loaded, no worlds
+    assert os.listdir(tmp_path) == []  # no runs/ (Hydra's job dir was removed with the error)
+
+
+def test_a_cpu_training_figure_is_preferred_on_the_cpu(tmp_path, monkeypatch):
+    """On the CPU the pre-flight takes a CPU training run's recorded peak for the task and engine (it includes
+    PPO's buffers, which the simulation's own figure does not), and the GPU figure where none is recorded."""
+    (tmp_path / "memory.json").write_text(json.dumps({"rows": [
+        {"task": "MyTask", "physics": "mujoco", "cpu_bytes_per_world": 4000.0}]}))
+    (tmp_path / "MyTask_gpu.json").write_text(json.dumps({"task": "MyTask", "rows": [{"gpu_bytes_per_world": 8000}]}))
+    monkeypatch.setattr(memory, "RESULTS", tmp_path)
+    memory.recorded_bytes_per_world.cache_clear()
+    memory.recorded_cpu_training_bytes_per_world.cache_clear()
+    monkeypatch.setattr(memory, "available_ram_bytes", lambda: 5_000_000)
+    try:
+        with pytest.raises(ConfigError) as info:
+            memory.check_cpu_worlds_fit("MyTask", 2000, "cpu", None)  # physics auto on the CPU: MuJoCo C
+        assert str(info.value).startswith("num_envs=2000 will not fit: MyTask on MuJoCo C needs about 4.9 KiB per "
+                                          "world (0.0 GiB in all; a CPU training run's measured peak in "
+                                          "benchmarks/results + 25%)")
+        assert str(info.value).endswith("the largest num_envs that fits is about 1000")
+        with pytest.raises(ConfigError, match=r"MyTask needs about 9.8 KiB .* fits is about 500$"):
+            memory.check_cpu_worlds_fit("MyTask", 2000, "cpu", "warp")  # no CPU figure for Warp: the GPU's
+        memory.check_cpu_worlds_fit("MyTask", 1000, "cpu", "mujoco")  # fits
+    finally:
+        memory.recorded_bytes_per_world.cache_clear()
+        memory.recorded_cpu_training_bytes_per_world.cache_clear()

@@ -1,0 +1,59 @@
+"""A CPU training run's RAM per world, for train.py's memory check: peak RSS of `train.py` at two sizes.
+
+    python -m benchmarks memory [tasks=Cartpole,Ant,Humanoid] [physics=mujoco] [sizes=1024,8192] [out=DIR]
+
+Runs `train.py task=T num_envs=n max_iterations=1 sim_device=cpu rl_device=cpu physics=P` at each size from a
+scratch working dir, reads each process's peak resident memory (the kernel's ru_maxrss, from `os.wait4`), and
+records the slope, (peak at the larger size - peak at the smaller) / (difference in worlds), as `cpu_bytes_per_world`:
+the simulation, the task's buffers, rl_games' rollout buffers and the PPO update's activations together, without
+the process's fixed cost (Python, torch, the compiled model). One epoch is enough: the rollout buffers are full by
+its end and PPO's minibatches grow with `num_envs`. memory.py reads the figure (it is checked before torch loads).
+Writes <out>/memory_<card>.json (default out: benchmarks/results).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+from benchmarks.common import RESULTS, ROOT, card_name, card_slug, parse_args, stamp
+
+DEFAULTS = {"tasks": "Cartpole,Ant,Humanoid", "physics": "mujoco", "sizes": "1024,8192", "out": str(RESULTS)}
+
+
+def peak_rss_bytes(task: str, num_envs: int, physics: str, cwd: str) -> int:
+    """Peak RSS of one `train.py` run of one epoch (ru_maxrss is KiB on Linux)."""
+    args = [sys.executable, str(ROOT / "train.py"), f"task={task}", f"num_envs={num_envs}", "max_iterations=1",
+            "sim_device=cpu", "rl_device=cpu", "headless=True", f"physics={physics}", "experiment=memory",
+            f"hydra.run.dir={cwd}/runs/{task}_{physics}_{num_envs}"]
+    proc = subprocess.Popen(args, cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    _, status, usage = os.wait4(proc.pid, 0)
+    proc.returncode = os.waitstatus_to_exitcode(status)
+    if proc.returncode != 0:
+        raise RuntimeError(f"{' '.join(args[1:])} exited {proc.returncode}: {proc.stderr.read()[-2000:]}")
+    return int(usage.ru_maxrss) * 1024
+
+
+def main(argv: list[str]) -> None:
+    args = parse_args(argv, DEFAULTS)
+    small, large = (int(v) for v in args["sizes"].split(","))
+    rows = []
+    with tempfile.TemporaryDirectory(prefix="bench_memory_") as cwd:
+        for task in args["tasks"].split(","):
+            peaks = {n: peak_rss_bytes(task, n, args["physics"], cwd) for n in (small, large)}
+            per_world = (peaks[large] - peaks[small]) / (large - small)
+            rows.append({"task": task, "physics": args["physics"], "sizes": [small, large],
+                         "peak_rss_bytes": [peaks[small], peaks[large]], "cpu_bytes_per_world": per_world})
+            print(f"{task:10s} {args['physics']:6s} peak RSS {peaks[small] / 2**20:7.0f} MiB at {small} worlds, "
+                  f"{peaks[large] / 2**20:7.0f} MiB at {large}: {per_world / 1024:6.1f} KiB per world", flush=True)
+    result = {"benchmark": "memory", **stamp("cpu"), "command": "python -m benchmarks memory " + " ".join(argv),
+              "rows": rows}
+    out = Path(args["out"])
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / f"memory_{card_slug(card_name('cpu'))}_{args['physics']}.json"
+    path.write_text(json.dumps(result, indent=2) + "\n")
+    print(f"wrote {path}")
