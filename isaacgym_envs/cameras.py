@@ -34,10 +34,10 @@ import warp as wp
 
 from isaacgym_envs.config import CameraConfig
 from isaacgym_envs.sim import BufferSizes, Simulation
-from isaacgym_envs.sim.base import check_worlds_fit, model_name
+from isaacgym_envs.sim.base import check_worlds_fit
 from isaacgym_envs.sim.warp import GraphedLaunches, WarpSimulation, array_bytes, mjw
 from isaacgym_envs.utils.errors import ConfigError
-from isaacgym_envs.utils.model_names import object_id
+from isaacgym_envs.utils.model_names import model_name, object_id
 
 CHANNELS = {"rgb": 3, "depth": 1, "segmentation": 1}
 RENDERER_NAME = "MuJoCo Warp batched ray tracer"

@@ -156,9 +156,15 @@ class Simulation:
         raise NotImplementedError
 
 
-def model_name(mj_model: mujoco.MjModel) -> str:
-    """The MJCF's `<mujoco model=...>` name (the first entry of `names`), for messages."""
-    return bytes(mj_model.names[:mj_model.names.index(b"\0")]).decode() or "unnamed"
+def model_array(m: mujoco.MjModel, name: str) -> np.ndarray | None:
+    """The MjModel array a per-world field name stands for ("gravity": `opt.gravity`); None if it has none."""
+    return m.opt.gravity if name == "gravity" else getattr(m, name, None)
+
+
+def field_floats(m: mujoco.MjModel, names) -> int:
+    """How many values one world's copy of the Model fields `names` holds (names with no array count 0)."""
+    arrays = (model_array(m, name) for name in names)
+    return sum(np.asarray(values).size for values in arrays if values is not None)
 
 
 def check_worlds_fit(num_worlds: int, bytes_per_world: float, device: torch.device, whose: str,
@@ -167,8 +173,8 @@ def check_worlds_fit(num_worlds: int, bytes_per_world: float, device: torch.devi
     arrays for this model, from the model) plus memory.MARGIN for the task's buffers need more than the device has
     available (its free memory on a GPU, available RAM on the CPU), plus the `held` bytes these worlds hold already
     (fewer worlds would free them). Covers every task, one's own included. A lower bound for training: the
-    policy's rollout buffers and activations come on top (PPO on the CPU: about 12 KiB per world for Cartpole,
-    54 KiB for Ant), which the recorded sizes of memory.check_worlds_fit include."""
+    policy's rollout buffers and activations come on top, which the training peaks that `python -m benchmarks
+    memory` records for train.py's pre-flight include."""
     if device.type == "cuda":
         available, where = torch.cuda.mem_get_info(device)[0], f"free on {device}"
     else:

@@ -27,9 +27,11 @@ from isaacgym_envs.sim.base import (
     check_engine_params,
     check_worlds_fit,
     estimate_buffer_sizes,
-    model_name,
+    field_floats,
+    model_array,
 )
 from isaacgym_envs.utils.errors import ConfigError
+from isaacgym_envs.utils.model_names import model_name
 
 _FULL = int(mujoco.mjtState.mjSTATE_FULLPHYSICS)
 _CTRL = int(mujoco.mjtState.mjSTATE_CTRL)
@@ -63,9 +65,7 @@ def bytes_per_world(m: mujoco.MjModel, substeps: int, batch_sizes: dict[str, int
     float32 = m.nq + m.nv + m.na + 3 * m.nu + m.nsensordata + 6 * m.nbody + 7 * m.nmocap  # the views
     per_world = 8 * float64 + 4 * float32 + 1 + 2 * 8  # + the overflow flag and two model lists' pointers
     if batch_sizes:
-        fields = sum(np.asarray(m.opt.gravity if name == "gravity" else getattr(m, name, 0)).size
-                     for name in batch_sizes)
-        per_world += 2 * mujoco.mj_sizeModel(m) + 2 * 4 * fields
+        per_world += 2 * mujoco.mj_sizeModel(m) + 2 * 4 * field_floats(m, batch_sizes)
     return per_world
 
 
@@ -255,7 +255,7 @@ class MujocoSimulation(Simulation):
             if name != "gravity" and not isinstance(getattr(m, name, None), np.ndarray):
                 raise ConfigError(f"cannot randomize {name!r} on physics=mujoco: MjModel has no such array field; "
                                   f"allowed: MjModel array fields (geom_friction, body_mass, ...) and gravity")
-            field = torch.as_tensor(np.array(self._model_array(m, name)), dtype=torch.float32)
+            field = torch.as_tensor(np.array(model_array(m, name)), dtype=torch.float32)
             self._fields[name] = field.unsqueeze(0).repeat(n, *([1] * field.dim()))
             self._synced[name] = self._fields[name].numpy().copy()  # numpy: the sync touches no torch tensor
         self._fields_np = {name: field.numpy() for name, field in self._fields.items()}
@@ -267,11 +267,7 @@ class MujocoSimulation(Simulation):
         self._refresh_models = []  # made on the first forward pass (`_refresh_sensors_now`)
         for name, values in self._fields_np.items():  # the float32 values exactly, as later writes will be
             for model, row in zip(self._models, values):
-                self._model_array(model, name)[...] = row
-
-    @staticmethod
-    def _model_array(m: mujoco.MjModel, name: str) -> np.ndarray:
-        return m.opt.gravity if name == "gravity" else getattr(m, name)
+                model_array(model, name)[...] = row
 
     def _sync_fields(self) -> None:
         """Write the randomized rows that changed since the last step into the worlds' own MjModels."""
@@ -279,9 +275,9 @@ class MujocoSimulation(Simulation):
             synced = self._synced[name]
             changed = np.flatnonzero((values != synced).reshape(len(values), -1).any(1))
             for world in changed:  # the worlds reset or resampled this step, not every world
-                self._model_array(self._models[world], name)[...] = values[world]
+                model_array(self._models[world], name)[...] = values[world]
                 if self._refresh_models:
-                    self._model_array(self._refresh_models[world], name)[...] = values[world]
+                    model_array(self._refresh_models[world], name)[...] = values[world]
             synced[changed] = values[changed]
 
     def model_field(self, name: str) -> torch.Tensor:
@@ -291,7 +287,7 @@ class MujocoSimulation(Simulation):
             return self._fields[name]
         if name != "gravity" and not isinstance(getattr(self.mj_model, name, None), np.ndarray):
             raise ConfigError(f"the model has no field {name!r}; allowed: MjModel array fields and gravity")
-        return torch.as_tensor(np.array(self._model_array(self._model, name)), dtype=torch.float32).unsqueeze(0)
+        return torch.as_tensor(np.array(model_array(self._model, name)), dtype=torch.float32).unsqueeze(0)
 
     # -- stepping --------------------------------------------------------------------------------------------------
     def _merge_views(self) -> None:

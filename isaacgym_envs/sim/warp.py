@@ -44,9 +44,10 @@ from isaacgym_envs.sim.base import (  # noqa: E402
     check_engine_params,
     check_worlds_fit,
     estimate_buffer_sizes,
-    model_name,
+    field_floats,
 )
 from isaacgym_envs.utils.errors import ConfigError  # noqa: E402
+from isaacgym_envs.utils.model_names import model_name  # noqa: E402
 
 # Overflow bits that mean "results are wrong": buffers too small. Solver iteration limits are not failures.
 _OVERFLOW = mjw.OverflowType
@@ -124,12 +125,8 @@ def bytes_per_world(mj_model: mujoco.MjModel, buffer_sizes: BufferSizes, num_wor
     with wp.ScopedDevice("cpu"):
         one, two = (array_bytes(mjw.make_data(mj_model, nworld=n, nconmax=buffer_sizes.nconmax,
                                                njmax=buffer_sizes.njmax), set()) for n in (1, 2))
-    batched = 0
-    for name, size in (batch_sizes or {}).items():
-        if size == num_worlds:
-            values = mj_model.opt.gravity if name == "gravity" else getattr(mj_model, name, None)
-            batched += np.asarray(values).size * 4 if values is not None else 0
-    return two - one + batched + 1
+    per_world = [name for name, size in (batch_sizes or {}).items() if size == num_worlds]  # float32 rows each
+    return two - one + 4 * field_floats(mj_model, per_world) + 1
 
 
 @wp.kernel(enable_backward=False)

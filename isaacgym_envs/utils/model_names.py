@@ -16,6 +16,11 @@ _KINDS = {
 }
 
 
+def model_name(mj_model: mujoco.MjModel) -> str:
+    """The MJCF's `<mujoco model=...>` name (the first entry of `names`), for messages."""
+    return bytes(mj_model.names[:mj_model.names.index(b"\0")]).decode() or "unnamed"
+
+
 def model_names(mj_model: mujoco.MjModel, kind: str) -> list[str]:
     """The named objects of `kind` ("body", "joint", "geom", "camera", "texture"), in id order."""
     obj, count, _ = _KINDS[kind]
