@@ -20,7 +20,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from benchmarks.common import RESULTS, ROOT, card_name, card_slug, parse_args, stamp
+from benchmarks.common import RESULTS, ROOT, card_slug, parse_args, stamp
 
 DEFAULTS = {"tasks": "Cartpole,Ant,Humanoid", "physics": "mujoco", "sizes": "1024,8192", "out": str(RESULTS)}
 
@@ -54,6 +54,6 @@ def main(argv: list[str]) -> None:
               "rows": rows}
     out = Path(args["out"])
     out.mkdir(parents=True, exist_ok=True)
-    path = out / f"memory_{card_slug(card_name('cpu'))}_{args['physics']}.json"
+    path = out / f"memory_{card_slug(result['card'])}_{args['physics']}.json"
     path.write_text(json.dumps(result, indent=2) + "\n")
     print(f"wrote {path}")
