@@ -25,6 +25,7 @@ from benchmarks.common import ROOT, commit, parse_args, utc_date
 
 DEFAULTS = {"repeats": "5", "out": "", "only": ""}
 TARGET_S = 1.5
+HUMANOID_POLICY = ROOT / "assets" / "policies" / "Humanoid.pth"
 MISTAKES = {
     "unknown task": ["task=Antt"],
     "typo'd top-level key": ["max_iteration=2"],
@@ -41,7 +42,7 @@ MISTAKES = {
     "task name in the wrong case": ["task=humanoid"],
     "train name in the wrong case": ["task=Ant", "train=antppo"],
     "missing checkpoint": ["checkpoint=nonexistent.pth", "test=True"],
-    "checkpoint of another task": ["task=Ant", "test=True", f"checkpoint={ROOT / 'assets/policies/Humanoid.pth'}"],
+    "checkpoint of another task": ["task=Ant", "test=True", f"checkpoint={HUMANOID_POLICY}"],
     "no best checkpoint yet": ["task=Cartpole", "test=True", "checkpoint=runs/Cartpole/nn/Cartpole.pth"],
     "more worlds than RAM holds": ["task=Ant", "num_envs=1000000000", "sim_device=cpu", "rl_device=cpu"],
     "more worlds than RAM holds, MuJoCo Warp": ["task=Cartpole", "num_envs=1000000000", "sim_device=cpu",
@@ -50,15 +51,21 @@ MISTAKES = {
     # (torch) and the engine loaded and the model compiled, before the worlds are allocated: not a target.
     "more worlds than RAM holds, no recorded size (model)": ["task=CartpoleCamera", "num_envs=1000000000",
                                                              "sim_device=cpu", "rl_device=cpu", "physics=warp"],
-    # Needs the task module for the observation size (torch): before the simulator loads, not a target.
+    "checkpoint of another observation type": ["task=ShadowHand", "test=True", "checkpoint=openai.pth"],
+    # The network is built from the weights' shapes only once the simulator is up: not a target.
+    "checkpoint of another network (model)": ["task=Humanoid", "test=True", f"checkpoint={HUMANOID_POLICY}",
+                                              "num_envs=2", "sim_device=cpu", "rl_device=cpu", "headless=True",
+                                              "train.params.network.mlp.units=[64,32,16]"],
+    # A checkpoint that records sizes but not the config behind them (made before checkpoints recorded it): the size
+    # needs the task module (torch), before the simulator loads: not a target.
     "checkpoint of another observation size (schema)": ["task=ShadowHand", "test=True", "checkpoint=obs5.pth"],
 }
 NOT_TARGETS = ("(schema)", "(model)")  # names of mistakes that are timed but have no < TARGET_S target
 
 
 def prepare(name: str, cwd: str) -> None:
-    """Files some mistakes need in the scratch dir: a short run without a best checkpoint, a checkpoint of
-    another observation size."""
+    """Files some mistakes need in the scratch dir: a short run without a best checkpoint, checkpoints of
+    another observation size or type."""
     if name == "no best checkpoint yet":
         run = Path(cwd) / "runs" / "Cartpole_2026-01-01_10-00-00"
         (run / "nn").mkdir(parents=True)
@@ -70,6 +77,12 @@ def prepare(name: str, cwd: str) -> None:
 
         torch.save({"model": {}, "task_info": {"name": "ShadowHand", "num_obs": 5, "num_actions": 20}},
                    Path(cwd) / "obs5.pth")
+    elif name == "checkpoint of another observation type":  # what a ShadowHand run on `openai` observations saves
+        import torch
+
+        config = {"observationType": "openai", "asymmetric_observations": False}
+        torch.save({"model": {}, "task_info": {"name": "ShadowHand", "num_obs": 42, "num_actions": 20,
+                                               "observation_config": config}}, Path(cwd) / "openai.pth")
 
 
 def listing(cwd: str) -> list[str]:

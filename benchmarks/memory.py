@@ -8,7 +8,8 @@ records the slope, (peak at the larger size - peak at the smaller) / (difference
 the simulation, the task's buffers, rl_games' rollout buffers and the PPO update's activations together, without
 the process's fixed cost (Python, torch, the compiled model). One epoch is enough: the rollout buffers are full by
 its end and PPO's minibatches grow with `num_envs`. memory.py reads the figure (it is checked before torch loads).
-Writes <out>/memory_<card>.json (default out: benchmarks/results).
+Writes <out>/memory_<card>_<physics>.json (default out: benchmarks/results), keeping the rows of tasks not measured
+this time (so `tasks=ShadowHand` adds ShadowHand's row to the others).
 """
 
 from __future__ import annotations
@@ -38,6 +39,17 @@ def peak_rss_bytes(task: str, num_envs: int, physics: str, cwd: str) -> int:
     return int(usage.ru_maxrss) * 1024
 
 
+def kept_rows(path: Path, measured: set[str]) -> list[dict]:
+    """The rows of an earlier result at `path` for tasks not in `measured`, each with the commit and date it was
+    measured at (the file's stamp is this run's)."""
+    try:
+        earlier = json.loads(path.read_text())
+    except (OSError, ValueError):
+        return []
+    stamp_of = {"commit": earlier.get("commit"), "date": earlier.get("date")}
+    return [{**stamp_of, **row} for row in earlier.get("rows", []) if row.get("task") not in measured]
+
+
 def main(argv: list[str]) -> None:
     args = parse_args(argv, DEFAULTS)
     small, large = (int(v) for v in args["sizes"].split(","))
@@ -55,5 +67,6 @@ def main(argv: list[str]) -> None:
     out = Path(args["out"])
     out.mkdir(parents=True, exist_ok=True)
     path = out / f"memory_{card_slug(result['card'])}_{args['physics']}.json"
+    result["rows"] = kept_rows(path, {row["task"] for row in rows}) + rows
     path.write_text(json.dumps(result, indent=2) + "\n")
     print(f"wrote {path}")

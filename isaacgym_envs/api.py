@@ -12,7 +12,7 @@ import difflib
 import re
 from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import isaacgym_envs.rl  # noqa: F401  (registers the shipped RL libraries' train-config checks)
 import isaacgym_envs.tasks  # noqa: F401  (registers the shipped tasks)
@@ -86,6 +86,14 @@ def check_task_override_types(cfg: DictConfig, overrides: Sequence[str], config_
         if isinstance(yaml_value, DictConfig | ListConfig):
             yaml_value = OmegaConf.to_container(yaml_value)
         task_value_problem(key, value, yaml_value, f"cfg/task/{cfg.task.name}.yaml")
+
+
+def _task_env_value(cfg: Any, key: str) -> Any:
+    """`task.env.<key>` of a composed config as plain Python (None where unset or unresolvable)."""
+    from omegaconf import DictConfig, ListConfig, OmegaConf
+
+    value = OmegaConf.select(cfg, f"task.env.{key}", default=None, throw_on_resolution_failure=False)
+    return OmegaConf.to_container(value, resolve=True) if isinstance(value, DictConfig | ListConfig) else value
 
 
 def _missing_config_error(error: Exception) -> ConfigError:
@@ -174,7 +182,8 @@ def compose_with_run_dir(overrides: Sequence[str] = (),
     checkpoint = cfg.get("checkpoint")
     if isinstance(checkpoint, str) and checkpoint not in ("", "auto"):
         check_checkpoint_path(checkpoint)  # a missing file: one line before the task module (torch) loads
-        check_checkpoint_task(checkpoint, str(cfg.task.name), OmegaConf.select(cfg, "task.env.numActions"))
+        check_checkpoint_task(checkpoint, str(cfg.task.name), OmegaConf.select(cfg, "task.env.numActions"),
+                              lambda key: _task_env_value(cfg, key))
     num_envs = cfg.get("num_envs") or OmegaConf.select(cfg, "task.env.numEnvs")
     if isinstance(num_envs, int) and isinstance(cfg.get("sim_device"), str):
         check_cpu_worlds_fit(str(cfg.task.name), num_envs, cfg.sim_device, cfg.get("physics"))  # for the RAM

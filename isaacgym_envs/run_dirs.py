@@ -19,6 +19,7 @@ import pickle
 import sys
 import tempfile
 import zipfile
+from collections.abc import Callable
 from typing import Any
 
 from hydra.experimental.callback import Callback
@@ -276,8 +277,11 @@ def read_task_identity(path: str) -> dict | None:
     return info if isinstance(info, dict) and isinstance(info.get("name"), str) else None
 
 
-def check_checkpoint_task(path: str, task_name: str, num_actions: Any) -> None:
-    """One line if `checkpoint=path` was made for another task or action count (before the task module loads)."""
+def check_checkpoint_task(path: str, task_name: str, num_actions: Any,
+                          env_value: Callable[[str], Any] | None = None) -> None:
+    """One line if `checkpoint=path` was made for another task or action count, or with other values of the task.env
+    keys that decide the observation (its `observation_config`; `env_value(key)`: this run's value, None where the
+    config does not set it), before the task module loads."""
     info = read_task_identity(path)
     if info is None:
         return
@@ -286,6 +290,25 @@ def check_checkpoint_task(path: str, task_name: str, num_actions: Any) -> None:
     if isinstance(num_actions, int) and info.get("num_actions") not in (None, num_actions):
         raise ConfigError(f"checkpoint={path!r} expects {info['num_actions']} actions; task {task_name} has "
                           f"{num_actions} (task.env.numActions)")
+    recorded = info.get("observation_config")
+    for key, saved in (recorded.items() if isinstance(recorded, dict) and env_value is not None else ()):
+        current = env_value(key)
+        if current is not None and current != saved:
+            raise ConfigError(
+                f"checkpoint={path!r} was trained with task.env.{key}={override_value(saved)} "
+                f"({info.get('num_obs', '?')} observations); this run has task.env.{key}={override_value(current)}: "
+                f"add task.env.{key}={override_value(saved)} to play it back")
+
+
+def override_value(value: Any) -> str:
+    """A plain value as a Hydra command-line override writes it: [a,b] for lists, true/false, null."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if value is None:
+        return "null"
+    if isinstance(value, (list, tuple)):
+        return "[" + ",".join(override_value(v) for v in value) + "]"
+    return str(value)
 
 
 def _no_best_checkpoint_yet(path: str) -> str:

@@ -178,6 +178,67 @@ def test_checkpoint_with_another_observation_or_action_size(tmp_path):
         f"checkpoint='{other_obs}' expects 5 observations and 1 actions; task Cartpole has 4 and 1")
 
 
+def shadow_hand_identity(observation_type: str) -> dict:
+    """What a ShadowHand run of `observation_type` records in its checkpoints (no simulator: a stand-in task)."""
+    from types import SimpleNamespace
+
+    from isaacgym_envs.rl.checkpoints import task_identity
+    from isaacgym_envs.tasks.shadow_hand import ShadowHand, ShadowHandEnvConfig, observation_size
+
+    env = ShadowHandEnvConfig(observationType=observation_type)
+    task = SimpleNamespace(cfg=SimpleNamespace(name="ShadowHand", env=env), num_obs=observation_size(observation_type),
+                           num_actions=20, obs_config_keys=ShadowHand.obs_config_keys)
+    return task_identity(task)
+
+
+def test_checkpoints_record_the_config_that_decides_the_observation(tmp_path):
+    from isaacgym_envs.run_dirs import read_task_identity
+
+    identity = shadow_hand_identity("openai")
+    assert identity["observation_config"] == {"observationType": "openai", "asymmetric_observations": False}
+    assert read_task_identity(str(fake_checkpoint(tmp_path / "sh.pth", **identity))) == identity  # torch-free read
+
+
+def test_checkpoint_of_another_observation_type_is_one_line_before_torch(tmp_path):
+    """ShadowHand trained on `openai` observations (42) played back with the default `full_state` (162): the key,
+    both values and the override that plays it, from the config alone (no task module, no torch)."""
+    path = fake_checkpoint(tmp_path / "openai.pth", **shadow_hand_identity("openai"))
+    assert train_error(tmp_path, "task=ShadowHand", "test=True", f"checkpoint={path}") == (
+        f"checkpoint='{path}' was trained with task.env.observationType=openai (42 observations); this run has "
+        f"task.env.observationType=full_state: add task.env.observationType=openai to play it back")
+    code = ("import sys; from isaacgym_envs.api import compose_with_run_dir; from isaacgym_envs.utils.errors import "
+            f"ConfigError\ntry: compose_with_run_dir(['task=ShadowHand', 'checkpoint={path}', "
+            "'task.env.asymmetric_observations=true', 'task.env.observationType=openai'])\n"
+            "except ConfigError as e: print(e)\nprint('torch' in sys.modules)")
+    proc = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, timeout=120)
+    assert proc.stdout.splitlines() == [
+        f"checkpoint='{path}' was trained with task.env.asymmetric_observations=false (42 observations); this run has "
+        f"task.env.asymmetric_observations=true: add task.env.asymmetric_observations=false to play it back",
+        "False"], proc.stderr
+    assert compose(["task=ShadowHand", f"checkpoint={path}", "task.env.observationType=openai"]).task.name
+
+
+def test_checkpoint_of_another_network_is_one_line():
+    """Weights of another `train.params.network` (here other units) are one line, not torch's state-dict dump."""
+    from isaacgym_envs.rl.checkpoints import weights_fit
+
+    with pytest.raises(ConfigError) as info, weights_fit("p.pth"):
+        torch.nn.Linear(4, 64).load_state_dict(torch.nn.Linear(4, 32).state_dict())
+    assert str(info.value) == (
+        "checkpoint='p.pth' does not fit this policy network (made with another train.params.network?): size "
+        "mismatch for weight: copying a param with shape torch.Size([32, 4]) from checkpoint, the shape in current "
+        "model is torch.Size([64, 4]).")
+    with pytest.raises(RuntimeError, match="other"), weights_fit("p.pth"):  # other errors pass through
+        raise RuntimeError("other")
+
+
+def test_playing_a_checkpoint_with_another_network_exits_2(tmp_path):
+    message = train_error(tmp_path, "task=Humanoid", "test=True", f"checkpoint={HUMANOID_POLICY}", "num_envs=2",
+                          "sim_device=cpu", "rl_device=cpu", "headless=True", "train.params.network.mlp.units=[64,32,16]")
+    assert message.startswith(f"checkpoint='{HUMANOID_POLICY}' does not fit this policy network"), message
+    assert "size mismatch for a2c_network.actor_mlp.0.weight" in message
+
+
 def test_checkpoint_without_task_identity_is_judged_by_its_weight_shapes(tmp_path):
     from isaacgym_envs.rl.checkpoints import preflight_checkpoint
 

@@ -257,12 +257,12 @@ class Learner:
     # -- files ------------------------------------------------------------------------------------------------------
     def _save(self, algo, iteration: int) -> dict[str, Any]:
         """The weights, then the record that points to them (IsaacGymEnvs' fields), both atomically."""
-        from isaacgym_envs.rl.checkpoints import atomic_torch_save
+        from isaacgym_envs.rl.checkpoints import atomic_torch_save, task_identity
 
         path = ws.checkpoint_path(self.workspace, self.idx, iteration)
         state = algo.get_full_state_weights()
         task = algo.vec_env.task
-        state["task_info"] = {"name": task.cfg.name, "num_obs": task.num_obs, "num_actions": task.num_actions}
+        state["task_info"] = task_identity(task)
         atomic_torch_save(state, path)
         entry = {"iteration": iteration, "true_objective": float(self.objective), "frame": int(algo.frame),
                  "params": {k: _plain(v) for k, v in self.params.items()}, "checkpoint": path,

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import os
 import tempfile
 from typing import Any
@@ -35,6 +36,42 @@ def atomic_torch_save(state: Any, path: str) -> None:
         if is_storage_error(error):
             raise storage_error(path, error) from None
         raise
+
+
+def task_identity(task: Any, **extra: Any) -> dict:
+    """What every library's checkpoint records about its task (rl_games' and SAC's `task_info`, skrl's `task_info`
+    module, rsl_rl's `infos`): its name, sizes, and the values of the task.env keys that decide its observation
+    (`VecTask.obs_config_keys`), all plain values, read back without torch by `run_dirs.read_task_identity`."""
+    observation = {key: plain_value(getattr(task.cfg.env, key)) for key in task.obs_config_keys}
+    return {"name": task.cfg.name, "num_obs": task.num_obs, "num_actions": task.num_actions,
+            **({"observation_config": observation} if observation else {}), **extra}
+
+
+def plain_value(value: Any) -> Any:
+    """A config value as str/int/float/bool/None, or lists and dicts of them (a checkpoint is read with its
+    classes stubbed, so nothing else would come back)."""
+    if isinstance(value, (str, int, float, bool)) or value is None:
+        return value
+    if isinstance(value, dict):
+        return {str(k): plain_value(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [plain_value(v) for v in value]
+    raise TypeError(f"task.env value {value!r} of type {type(value).__name__} cannot be recorded in a checkpoint")
+
+
+@contextlib.contextmanager
+def weights_fit(path: str):
+    """Turns torch's many-line `load_state_dict` error (a checkpoint of another network: other units, another
+    model type) into one line naming `path` and the first mismatch."""
+    try:
+        yield
+    except RuntimeError as error:
+        text = str(error)
+        if "Error(s) in loading state_dict" not in text:
+            raise
+        detail = next((line.strip() for line in text.splitlines()[1:] if line.strip()), "")
+        raise ConfigError(f"checkpoint={path!r} does not fit this policy network (made with another "
+                          f"train.params.network?): {detail[:300]}") from None
 
 
 def read_checkpoint_info(path: str) -> dict | None:

@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 import torch
 from rl_games.torch_runner import Runner
 
+from isaacgym_envs.rl.checkpoints import weights_fit
 from isaacgym_envs.rl.rlgames import RlGamesVecEnv, set_rl_games_output
 from isaacgym_envs.tasks.base.vec_task import VecTask
 
@@ -43,7 +44,8 @@ def play(runner: Runner, env: RlGamesVecEnv, checkpoint: str, steps: int, verbos
     runner.params["config"]["env_info"] = env.get_env_info()
     runner.params["config"]["vec_env"] = env
     player = runner.create_player()
-    player.restore(checkpoint)
+    with weights_fit(checkpoint):
+        player.restore(checkpoint)
     player.has_batch_dimension = True
     if player.is_rnn:  # an LSTM/GRU policy (IsaacGymEnvs' ShadowHandPPOLSTM): its state per world, zeroed per episode
         env = RnnStateReset(env, player)

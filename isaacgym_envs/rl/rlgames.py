@@ -20,7 +20,7 @@ from rl_games.common.algo_observer import AlgoObserver
 from rl_games.torch_runner import Runner
 
 from isaacgym_envs.rl import networks  # noqa: F401  (registers network actor_critic_dict for dict observations)
-from isaacgym_envs.rl.checkpoints import atomic_torch_save, install_cpu_loading
+from isaacgym_envs.rl.checkpoints import atomic_torch_save, install_cpu_loading, task_identity, weights_fit
 from isaacgym_envs.rl.progress import CpuRun, TrainingProgress
 from isaacgym_envs.rl.sac import SACAgent
 from isaacgym_envs.rl.wandb_logger import ScalarTee, WandbLogger
@@ -234,10 +234,14 @@ class A2CAgent(a2c_continuous.A2CAgent):
             self.optimizer = torch.optim.Adam(self.model.parameters(), group["lr"], eps=group["eps"],
                                               weight_decay=group["weight_decay"], fused=True)
 
+    def restore(self, fn: str, set_epoch: bool = True) -> None:
+        with weights_fit(fn):
+            super().restore(fn, set_epoch=set_epoch)
+
     def save(self, fn: str) -> None:
         state = self.get_full_state_weights()
         task = self.vec_env.task
-        state["task_info"] = {"name": task.cfg.name, "num_obs": task.num_obs, "num_actions": task.num_actions}
+        state["task_info"] = task_identity(task)
         path = checkpoint_file_name(fn) + ".pth"
         atomic_torch_save(state, path)
         notify = getattr(self.algo_observer, "checkpoint_saved", None)

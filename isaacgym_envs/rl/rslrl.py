@@ -21,7 +21,7 @@ from rsl_rl.utils import resolve_callable
 from tensordict import TensorDict
 
 from isaacgym_envs.config import annotation_type, check_value_types
-from isaacgym_envs.rl.checkpoints import check_checkpoint_matches, load_checkpoint_state
+from isaacgym_envs.rl.checkpoints import check_checkpoint_matches, load_checkpoint_state, task_identity
 from isaacgym_envs.rl.libraries import EpisodeLog, numbered_files
 from isaacgym_envs.rl.playback import PlaybackResult, play_policy
 from isaacgym_envs.tasks.base.vec_task import VecTask
@@ -83,9 +83,7 @@ class TaskRunner(OnPolicyRunner):
 
     def __init__(self, env: RslRlVecEnv, train_cfg: dict, log_dir: str | None, device: str) -> None:
         super().__init__(env, train_cfg, log_dir=log_dir, device=device)
-        task = env.task
-        self.task_info = {"name": task.cfg.name, "num_obs": task.num_obs, "num_actions": task.num_actions,
-                          "library": "rsl_rl"}
+        self.task_info = task_identity(env.task, library="rsl_rl")
 
     def save(self, path: str, infos: dict | None = None) -> None:
         folder = os.path.dirname(os.path.abspath(path))

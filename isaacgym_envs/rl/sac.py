@@ -24,7 +24,7 @@ import numpy as np
 from rl_games.algos_torch import sac_agent, torch_ext
 from rl_games.common.a2c_common import print_statistics
 
-from isaacgym_envs.rl.checkpoints import atomic_torch_save
+from isaacgym_envs.rl.checkpoints import atomic_torch_save, task_identity, weights_fit
 from isaacgym_envs.utils.errors import ConfigError
 
 ALGO_NAME = "sac"
@@ -49,8 +49,7 @@ class SACAgent(sac_agent.SACAgent):
         state = self.get_full_state_weights()
         state["last_mean_rewards"] = self.last_mean_rewards
         task = self.vec_env.task
-        state["task_info"] = {"name": task.cfg.name, "num_obs": task.num_obs, "num_actions": task.num_actions,
-                              "algo": ALGO_NAME}
+        state["task_info"] = task_identity(task, algo=ALGO_NAME)
         atomic_torch_save(state, fn + ".pth")
         notify = getattr(self.algo_observer, "checkpoint_saved", None)  # the end-of-run `checkpoints:` line, as PPO's
         if notify is not None:
@@ -62,7 +61,8 @@ class SACAgent(sac_agent.SACAgent):
             print(text)
 
     def restore(self, fn: str, set_epoch: bool = True) -> None:
-        super().restore(fn, set_epoch=set_epoch)
+        with weights_fit(fn):
+            super().restore(fn, set_epoch=set_epoch)
         self.warmup_end_epoch = self.epoch_num + self.num_warmup_steps  # refill the (empty) replay buffer first
 
     def _checkpoint(self, prefix: str, mean_reward: float) -> None:

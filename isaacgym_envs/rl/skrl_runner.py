@@ -21,7 +21,7 @@ from skrl.envs.wrappers.torch import wrap_env
 from skrl.utils.runner.torch import Runner
 
 from isaacgym_envs.config import annotation_type, check_value_types
-from isaacgym_envs.rl.checkpoints import check_checkpoint_matches, load_checkpoint_state
+from isaacgym_envs.rl.checkpoints import check_checkpoint_matches, load_checkpoint_state, task_identity
 from isaacgym_envs.rl.libraries import EpisodeLog, numbered_files
 from isaacgym_envs.rl.playback import PlaybackResult, play_policy
 from isaacgym_envs.tasks.base.vec_task import VecTask
@@ -137,8 +137,7 @@ def _runner(task: VecTask, runner_cfg: dict, *, run_dir: str, seed: int, timeste
     cfg["trainer"].update(timesteps=timesteps, headless=True, close_environment_at_exit=False)
     env = IsaacLabStyleEnv(task, log, cfg["agent"].get("rollouts", 16))
     runner = Runner(wrap_env(env, wrapper="isaaclab", verbose=False), cfg)
-    runner.agent.checkpoint_modules["task_info"] = _TaskInfo(
-        {"name": task.cfg.name, "num_obs": task.num_obs, "num_actions": task.num_actions, "library": "skrl"})
+    runner.agent.checkpoint_modules["task_info"] = _TaskInfo(task_identity(task, library="skrl"))
     env.agent = runner.agent
     return runner, env
 
