@@ -47,9 +47,13 @@ MISTAKES = {
     "more worlds than RAM holds": ["task=Ant", "num_envs=1000000000", "sim_device=cpu", "rl_device=cpu"],
     "more worlds than RAM holds, MuJoCo Warp": ["task=Cartpole", "num_envs=1000000000", "sim_device=cpu",
                                                  "rl_device=cpu", "physics=warp"],
-    # No size recorded for CartpoleCamera: the simulation layer's estimate from the model, once the task module
-    # (torch) and the engine loaded and the model compiled, before the worlds are allocated: not a target.
-    "more worlds than RAM holds, no recorded size (model)": ["task=CartpoleCamera", "num_envs=1000000000",
+    "more worlds than RAM holds, camera task": ["task=CartpoleCamera", "num_envs=4096", "sim_device=cpu",
+                                                "rl_device=cpu", "task.env.cameras.0.width=128",
+                                                "task.env.cameras.0.height=128"],
+    # One's own task (examples/pendulum), no recorded size: the simulation layer's estimate from the model, once the
+    # task module (torch) and the engine loaded and the model compiled, before the worlds are allocated: not a target.
+    "more worlds than RAM holds, no recorded size (model)": ["-cd", str(ROOT / "examples" / "pendulum" / "cfg"),
+                                                             "task=Pendulum", "num_envs=1000000000",
                                                              "sim_device=cpu", "rl_device=cpu", "physics=warp"],
     "checkpoint of another observation type": ["task=ShadowHand", "test=True", "checkpoint=openai.pth"],
     # The network is built from the weights' shapes only once the simulator is up: not a target.

@@ -1,6 +1,10 @@
 """A CPU training run's RAM per world, for train.py's memory check: peak RSS of `train.py` at two sizes.
 
     python -m benchmarks memory [tasks=Cartpole,Ant,Humanoid] [physics=mujoco] [sizes=1024,8192] [out=DIR]
+                                [config_dir=DIR]
+
+`config_dir`: a folder of task/train configs (train.py's `-cd`), for one's own task: its recorded figure then gives
+it train.py's pre-flight check too (without one, only the simulation layer's lower bound checks it).
 
 Runs `train.py task=T num_envs=n max_iterations=1 sim_device=cpu rl_device=cpu physics=P` at each size from a
 scratch working dir, reads each process's peak resident memory (the kernel's ru_maxrss, from `os.wait4`), and
@@ -8,6 +12,8 @@ records the slope, (peak at the larger size - peak at the smaller) / (difference
 the simulation, the task's buffers, rl_games' rollout buffers and the PPO update's activations together, without
 the process's fixed cost (Python, torch, the compiled model). One epoch is enough: the rollout buffers are full by
 its end and PPO's minibatches grow with `num_envs`. memory.py reads the figure (it is checked before torch loads).
+A camera task's row also records its camera tensors' bytes per world (`image_bytes_per_world`), by which memory.py
+scales the figure for other camera settings.
 Writes <out>/memory_<card>_<physics>.json (default out: benchmarks/results), keeping the rows of tasks not measured
 this time (so `tasks=ShadowHand` adds ShadowHand's row to the others).
 """
@@ -23,12 +29,14 @@ from pathlib import Path
 
 from benchmarks.common import RESULTS, ROOT, card_slug, parse_args, stamp
 
-DEFAULTS = {"tasks": "Cartpole,Ant,Humanoid", "physics": "mujoco", "sizes": "1024,8192", "out": str(RESULTS)}
+DEFAULTS = {"tasks": "Cartpole,Ant,Humanoid", "physics": "mujoco", "sizes": "1024,8192", "out": str(RESULTS),
+            "config_dir": ""}
 
 
-def peak_rss_bytes(task: str, num_envs: int, physics: str, cwd: str) -> int:
+def peak_rss_bytes(task: str, num_envs: int, physics: str, cwd: str, config_dir: str = "") -> int:
     """Peak RSS of one `train.py` run of one epoch (ru_maxrss is KiB on Linux)."""
-    args = [sys.executable, str(ROOT / "train.py"), f"task={task}", f"num_envs={num_envs}", "max_iterations=1",
+    where = ["-cd", str(Path(config_dir).resolve())] if config_dir else []
+    args = [sys.executable, str(ROOT / "train.py"), *where, f"task={task}", f"num_envs={num_envs}", "max_iterations=1",
             "sim_device=cpu", "rl_device=cpu", "headless=True", f"physics={physics}", "experiment=memory",
             f"hydra.run.dir={cwd}/runs/{task}_{physics}_{num_envs}"]
     proc = subprocess.Popen(args, cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
@@ -37,6 +45,18 @@ def peak_rss_bytes(task: str, num_envs: int, physics: str, cwd: str) -> int:
     if proc.returncode != 0:
         raise RuntimeError(f"{' '.join(args[1:])} exited {proc.returncode}: {proc.stderr.read()[-2000:]}")
     return int(usage.ru_maxrss) * 1024
+
+
+def camera_bytes(task: str, config_dir: str = "") -> int:
+    """The camera tensors' bytes per world of the task's YAML (what the run measured): memory.py scales a camera
+    task's figure by a run's own against these."""
+    from omegaconf import OmegaConf
+
+    from isaacgym_envs.api import compose_config
+    from isaacgym_envs.config import camera_tensor_bytes
+
+    cfg = compose_config([f"task={task}"], [config_dir] if config_dir else [])
+    return camera_tensor_bytes(OmegaConf.select(cfg, "task.env.cameras")) or 0
 
 
 def kept_rows(path: Path, measured: set[str]) -> list[dict]:
@@ -56,10 +76,12 @@ def main(argv: list[str]) -> None:
     rows = []
     with tempfile.TemporaryDirectory(prefix="bench_memory_") as cwd:
         for task in args["tasks"].split(","):
-            peaks = {n: peak_rss_bytes(task, n, args["physics"], cwd) for n in (small, large)}
+            peaks = {n: peak_rss_bytes(task, n, args["physics"], cwd, args["config_dir"]) for n in (small, large)}
             per_world = (peaks[large] - peaks[small]) / (large - small)
             rows.append({"task": task, "physics": args["physics"], "sizes": [small, large],
-                         "peak_rss_bytes": [peaks[small], peaks[large]], "cpu_bytes_per_world": per_world})
+                         "peak_rss_bytes": [peaks[small], peaks[large]], "cpu_bytes_per_world": per_world,
+                         **({"image_bytes_per_world": images} if (images := camera_bytes(task, args["config_dir"]))
+                            else {})})
             print(f"{task:10s} {args['physics']:6s} peak RSS {peaks[small] / 2**20:7.0f} MiB at {small} worlds, "
                   f"{peaks[large] / 2**20:7.0f} MiB at {large}: {per_world / 1024:6.1f} KiB per world", flush=True)
     result = {"benchmark": "memory", **stamp("cpu"), "command": "python -m benchmarks memory " + " ".join(argv),

@@ -197,8 +197,8 @@ class Page:
             for r in data.get("rows", []):
                 peaks = ", ".join(f"{b / 2**20:,.0f} at {n:,}" for n, b in zip(r["sizes"], r["peak_rss_bytes"]))
                 lines.append(f"| {r['task']} | {PHYSICS.get(r['physics'], r['physics'])} | {data['card']} "
-                             f"| {r['cpu_bytes_per_world'] / 1024:.1f} | {peaks} | {date_of(data)} "
-                             f"| {data['commit']} |")
+                             f"| {r['cpu_bytes_per_world'] / 1024:.1f} | {peaks} | {date_of({**data, **r})} "
+                             f"| {r.get('commit', data['commit'])} |")  # a row kept from an earlier run: its own
         return lines + self.source_list(files)
 
     def runs_tables(self) -> list[str]:

@@ -174,6 +174,7 @@ def compose_with_run_dir(overrides: Sequence[str] = (),
     """`compose`, and the run dir that Hydra would give this command line (`hydra.run.dir`, its time taken now)."""
     from omegaconf import OmegaConf
 
+    from isaacgym_envs.config import camera_tensor_bytes
     from isaacgym_envs.memory import check_cpu_worlds_fit
     from isaacgym_envs.run_dirs import check_checkpoint_path, check_checkpoint_task
 
@@ -186,7 +187,8 @@ def compose_with_run_dir(overrides: Sequence[str] = (),
                               lambda key: _task_env_value(cfg, key))
     num_envs = cfg.get("num_envs") or OmegaConf.select(cfg, "task.env.numEnvs")
     if isinstance(num_envs, int) and isinstance(cfg.get("sim_device"), str):
-        check_cpu_worlds_fit(str(cfg.task.name), num_envs, cfg.sim_device, cfg.get("physics"))  # for the RAM
+        check_cpu_worlds_fit(str(cfg.task.name), num_envs, cfg.sim_device, cfg.get("physics"),  # for the RAM
+                             camera_tensor_bytes(_task_env_value(cfg, "cameras")))
     return validate_config(cfg, files), hydra["run_dir"]
 
 

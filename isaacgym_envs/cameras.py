@@ -32,14 +32,13 @@ import numpy as np
 import torch
 import warp as wp
 
-from isaacgym_envs.config import CameraConfig
+from isaacgym_envs.config import CAMERA_CHANNELS, CameraConfig
 from isaacgym_envs.sim import BufferSizes, Simulation
 from isaacgym_envs.sim.base import check_worlds_fit
 from isaacgym_envs.sim.warp import GraphedLaunches, WarpSimulation, array_bytes, mjw
 from isaacgym_envs.utils.errors import ConfigError
 from isaacgym_envs.utils.model_names import model_name, object_id
 
-CHANNELS = {"rgb": 3, "depth": 1, "segmentation": 1}
 RENDERER_NAME = "MuJoCo Warp batched ray tracer"
 
 
@@ -104,13 +103,7 @@ def images_bytes_per_world(mj_model: mujoco.MjModel, cameras: list[CameraConfig]
     Warp's CPU device, a few ms) and the torch images and frame stacks `CameraSensors` keeps."""
     with wp.ScopedDevice("cpu"):
         one, two = (array_bytes(mjw.create_render_context(mj_model, nworld=n, **context), set()) for n in (1, 2))
-    tensors = 0
-    for cam in cameras:
-        for modality in cam.modalities:
-            size = 1 if modality == "rgb" and cam.dtype == "uint8" else 4
-            frames = 1 + (cam.frames if cam.frames > 1 and modality != "segmentation" else 0)
-            tensors += frames * CHANNELS[modality] * cam.height * cam.width * size
-    return two - one + tensors
+    return two - one + sum(cam.tensor_bytes() for cam in cameras)
 
 
 class CameraSensors:
@@ -165,7 +158,7 @@ class CameraSensors:
         for index, cam in enumerate(cameras):
             self.images[cam.name] = {}
             for modality in cam.modalities:
-                shape = (n, CHANNELS[modality], cam.height, cam.width)
+                shape = (n, CAMERA_CHANNELS[modality], cam.height, cam.width)
                 if modality == "rgb":
                     dtype = torch.uint8 if cam.dtype == "uint8" else torch.float32
                     kernel = _unpack_rgb_uint8 if cam.dtype == "uint8" else _unpack_rgb_float

@@ -90,6 +90,28 @@ class CameraConfig:
     dtype: str = "uint8"  # of the rgb tensor: uint8 (0..255, what rl_games divides by 255) or float32 (0..1)
     frames: int = 1  # > 1: the camera's observations stack the last `frames` images along channels (oldest first)
 
+    def tensor_bytes(self) -> int:
+        """Bytes per world of the tensors this camera keeps: each modality's image, and the stack of the last
+        `frames` images the policy sees (segmentation is never stacked)."""
+        total = 0
+        for modality in self.modalities:
+            size = 1 if modality == "rgb" and self.dtype == "uint8" else 4
+            frames = 1 + (self.frames if self.frames > 1 and modality != "segmentation" else 0)
+            total += frames * CAMERA_CHANNELS.get(modality, 1) * self.height * self.width * size
+        return total
+
+
+CAMERA_CHANNELS = {"rgb": 3, "depth": 1, "segmentation": 1}  # C of each modality's (N, C, H, W) tensor
+
+
+def camera_tensor_bytes(cameras: Any) -> int | None:
+    """Bytes per world of the camera tensors of a composed config's `task.env.cameras` (plain dicts), for the
+    memory pre-flight before the task's schema is read; None where they do not parse (the schema says why later)."""
+    try:
+        return sum(CameraConfig(**dict(camera)).tensor_bytes() for camera in cameras or [])
+    except (TypeError, ValueError, AttributeError):
+        return None
+
 
 @dataclass
 class EnvConfig:

@@ -113,19 +113,37 @@ def check_worlds_fit(task_name: str, num_envs: int, available: int | None, where
                f"benchmarks/results' measured size + {MARGIN - 1:.0%} for the policy's buffers")
 
 
-def check_cpu_worlds_fit(task_name: str, num_envs: int, sim_device: str, physics: str | None = None) -> None:
+@functools.cache
+def recorded_cpu_image_bytes_per_world() -> dict[tuple[str, str], float]:
+    """(task, physics) -> the camera tensors' bytes per world of the config a `cpu_bytes_per_world` was measured at."""
+    return _recorded("image_bytes_per_world")
+
+
+def check_cpu_worlds_fit(task_name: str, num_envs: int, sim_device: str, physics: str | None = None,
+                         image_bytes: int | None = 0) -> None:
     """Before torch loads: the CPU case (sim_device=cpu, or auto on a machine without an NVIDIA device). A CPU
-    training run's measured peak per world for this engine, where one is recorded, else the GPU figure."""
+    training run's measured peak per world for this engine, where one is recorded, else the GPU figure.
+
+    A camera task's figure is scaled by this run's camera tensors per world (`image_bytes`, from its
+    `task.env.cameras`) against those it was measured with: images, their rollout storage and the encoder's
+    activations make up nearly all of it (6 MiB per world for CartpoleCamera's two stacked 64x64 RGB frames).
+    `image_bytes` None (cameras that do not parse): left to the simulation layer's check."""
     if not (sim_device == "cpu" or (sim_device == "auto" and not os.path.exists("/dev/nvidia0"))):
         return
     engine = physics if physics in ("warp", "mujoco") else "mujoco"  # auto on the CPU: MuJoCo C
     per_world = recorded_cpu_training_bytes_per_world().get((task_name, engine))
-    if per_world is None:
-        check_worlds_fit(task_name, num_envs, available_ram_bytes(), "of RAM")
+    measured_images = recorded_cpu_image_bytes_per_world().get((task_name, engine), 0)
+    if per_world is None or (measured_images and not image_bytes):
+        if not image_bytes:
+            check_worlds_fit(task_name, num_envs, available_ram_bytes(), "of RAM")
         return
+    basis = f"a CPU training run's measured peak in benchmarks/results + {MARGIN - 1:.0%}"
+    if measured_images and image_bytes != measured_images:
+        per_world *= image_bytes / measured_images
+        basis += (f", scaled by this run's camera tensors ({_kib(image_bytes)} per world; "
+                  f"{_kib(measured_images)} where measured)")
     engine_name = "MuJoCo Warp" if engine == "warp" else "MuJoCo C"
-    check_fits(num_envs, per_world * MARGIN, available_ram_bytes(), "of RAM", f"{task_name} on {engine_name}",
-               f"a CPU training run's measured peak in benchmarks/results + {MARGIN - 1:.0%}")
+    check_fits(num_envs, per_world * MARGIN, available_ram_bytes(), "of RAM", f"{task_name} on {engine_name}", basis)
 
 
 def check_gpu_worlds_fit(task_name: str, num_envs: int, sim_device: str) -> None:

@@ -141,17 +141,22 @@ def default_file_mode() -> int:
     return 0o666 & ~umask
 
 
-def write_text_atomic(path: str, text: str) -> None:
-    """Write `text` via a temporary file in the same folder (made if missing) and a rename: a full disk or a kill
-    leaves the old file or none, never half of one, and no temporary file."""
+def write_atomic(path: str, write: Callable[[str], None], *, fsync: bool = False) -> None:
+    """`write(tmp)` writes the whole file at `tmp`, a temporary path in `path`'s folder (made if missing), which is
+    then renamed to `path`: a full disk or a kill leaves the old file or none, never half of one, and no temporary
+    file. `fsync`: on disk before the rename (checkpoints: a power cut keeps them too). A failed write (disk full,
+    a read-only dir) raises one `OutputError` line naming `path` and the cause; the previous file is untouched."""
     folder = os.path.dirname(os.path.abspath(path))
     tmp = None
     try:
         os.makedirs(folder, exist_ok=True)
         fd, tmp = tempfile.mkstemp(prefix=".tmp_", suffix="_" + os.path.basename(path), dir=folder)
-        os.fchmod(fd, default_file_mode())
-        with os.fdopen(fd, "w", newline="") as f:
-            f.write(text)
+        os.fchmod(fd, default_file_mode())  # as a plain open() would (mkstemp's 0o600 hides it from the group)
+        os.close(fd)
+        write(tmp)
+        if fsync:
+            with open(tmp, "rb") as f:
+                os.fsync(f.fileno())
         os.replace(tmp, path)
     except BaseException as error:
         if tmp is not None and os.path.exists(tmp):
@@ -159,6 +164,16 @@ def write_text_atomic(path: str, text: str) -> None:
         if isinstance(error, OSError):
             raise storage_error(path, error) from None
         raise
+
+
+def write_text_atomic(path: str, text: str) -> None:
+    """`text` written as one file, whole or not at all (`write_atomic`)."""
+
+    def write(tmp: str) -> None:
+        with open(tmp, "w", newline="") as f:
+            f.write(text)
+
+    write_atomic(path, write)
 
 
 def append_line(path: str, line: str) -> None:

@@ -33,7 +33,7 @@ from hydra.experimental.callback import Callback
 from hydra.types import RunMode
 from omegaconf import DictConfig, OmegaConf
 
-from isaacgym_envs.run_dirs import write_text_atomic
+from isaacgym_envs.run_dirs import write_atomic, write_text_atomic
 from isaacgym_envs.utils.errors import ConfigError
 
 JOB_RESULT = "job_result.json"  # per job, in its output dir
@@ -327,14 +327,7 @@ def save_curves(fig, ax, path: str, ylabel: str, title: str, empty: str) -> None
         ax.legend(fontsize="small", loc="best")
     else:
         ax.text(0.5, 0.5, empty, ha="center", va="center", transform=ax.transAxes)
-    fd, tmp = tempfile.mkstemp(prefix=".tmp_", suffix=".png", dir=os.path.dirname(os.path.abspath(path)))
-    os.close(fd)
-    try:
-        fig.savefig(tmp, format="png")
-        os.replace(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
-        raise
+    write_atomic(path, lambda tmp: fig.savefig(tmp, format="png"))
 
 
 def write_summary(sweep_dir: str, records: list[JobRecord], finished: bool = True) -> SummaryResult:

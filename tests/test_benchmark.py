@@ -53,23 +53,37 @@ def test_results_page_renders_new_json_with_its_date(tmp_path):
 
 
 def test_memory_benchmark_measures_a_slope_the_check_reads(tmp_path, monkeypatch):
-    """`python -m benchmarks memory` at two tiny sizes: a positive per-world slope, in a file memory.py reads and
-    RESULTS.md tabulates."""
+    """`python -m benchmarks memory` at two tiny sizes, for one's own task (examples/pendulum, `config_dir=`): a
+    positive per-world slope, in a file memory.py reads for train.py's pre-flight and RESULTS.md tabulates."""
     from isaacgym_envs import memory
 
-    proc = bench("memory", "tasks=Cartpole", "sizes=16,512", f"out={tmp_path}", timeout=300)
+    config_dir = ROOT / "examples" / "pendulum" / "cfg"
+    proc = bench("memory", "tasks=Pendulum", "sizes=16,512", f"out={tmp_path}", f"config_dir={config_dir}",
+                 timeout=300)
     assert proc.returncode == 0, proc.stderr[-2000:]
     (path,) = tmp_path.glob("memory_*_mujoco.json")
     row = json.loads(path.read_text())["rows"][0]
-    assert row["task"] == "Cartpole" and row["sizes"] == [16, 512] and row["cpu_bytes_per_world"] != 0
+    assert row["task"] == "Pendulum" and row["sizes"] == [16, 512] and row["cpu_bytes_per_world"] != 0
     monkeypatch.setattr(memory, "RESULTS", tmp_path)
     memory.recorded_cpu_training_bytes_per_world.cache_clear()
     try:
-        assert memory.recorded_cpu_training_bytes_per_world().get(("Cartpole", "mujoco")) in (
+        assert memory.recorded_cpu_training_bytes_per_world().get(("Pendulum", "mujoco")) in (
             None, row["cpu_bytes_per_world"])  # a negative slope (RSS noise at tiny sizes) is not a figure
     finally:
         memory.recorded_cpu_training_bytes_per_world.cache_clear()
-    assert "| Cartpole | MuJoCo C |" in table.render(tmp_path, tmp_path / "RESULTS.md")
+    assert "| Pendulum | MuJoCo C |" in table.render(tmp_path, tmp_path / "RESULTS.md")
+
+
+def test_memory_benchmark_keeps_the_rows_of_tasks_it_did_not_measure(tmp_path):
+    """`tasks=ShadowHand` adds ShadowHand's row: the others stay, with the commit and date they were measured at."""
+    from benchmarks.memory import kept_rows
+
+    path = tmp_path / "memory_cpu_mujoco.json"
+    path.write_text(json.dumps({"commit": "abc1234", "date": "2026-12-17 12:54 UTC", "rows": [
+        {"task": "Ant", "cpu_bytes_per_world": 62042.4}, {"task": "ShadowHand", "cpu_bytes_per_world": 1.0}]}))
+    assert kept_rows(path, {"ShadowHand"}) == [
+        {"commit": "abc1234", "date": "2026-12-17 12:54 UTC", "task": "Ant", "cpu_bytes_per_world": 62042.4}]
+    assert kept_rows(tmp_path / "none.json", {"Ant"}) == []
 
 
 @pytest.mark.parametrize("part", [*PARTS, "full"])

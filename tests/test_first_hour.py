@@ -234,7 +234,8 @@ def test_checkpoint_of_another_network_is_one_line():
 
 def test_playing_a_checkpoint_with_another_network_exits_2(tmp_path):
     message = train_error(tmp_path, "task=Humanoid", "test=True", f"checkpoint={HUMANOID_POLICY}", "num_envs=2",
-                          "sim_device=cpu", "rl_device=cpu", "headless=True", "train.params.network.mlp.units=[64,32,16]")
+                          "sim_device=cpu", "rl_device=cpu", "headless=True",
+                          "train.params.network.mlp.units=[64,32,16]")
     assert message.startswith(f"checkpoint='{HUMANOID_POLICY}' does not fit this policy network"), message
     assert "size mismatch for a2c_network.actor_mlp.0.weight" in message
 

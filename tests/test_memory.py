@@ -152,15 +152,17 @@ def test_a_run_dir_with_only_what_a_job_writes_first_is_removed(tmp_path, monkey
 @pytest.mark.parametrize("task, physics, starts", [
     # a CPU training run's figure in benchmarks/results: checked before torch loads
     ("Cartpole", "mujoco", "Cartpole on MuJoCo C needs about "),
-    # no recorded figure: the simulation layer's check from the model
-    ("CartpoleCamera", "warp", "the cartpole_camera model on MuJoCo Warp needs about "),
+    ("CartpoleCamera", "warp", "CartpoleCamera on MuJoCo Warp needs about "),
+    # one's own task (examples/pendulum), no recorded figure: the simulation layer's check from the model
+    ("Pendulum", "warp", "the pendulum model on MuJoCo Warp needs about "),
 ])
 def test_too_many_worlds_from_train_py_exit_2_with_no_run_dir_and_no_allocation(task, physics, starts, tmp_path):
     """10**9 worlds fit no machine; the peak RSS shows nothing was allocated for them."""
     code = ("import resource, subprocess, sys; p = subprocess.run(sys.argv[1:]); "
             "print(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss, p.returncode)")
-    train = [sys.executable, TRAIN, f"task={task}", "num_envs=1000000000", "sim_device=cpu", "rl_device=cpu",
-             "headless=True", "max_iterations=1", f"physics={physics}"]
+    config_dir = ["-cd", str(ROOT / "examples" / "pendulum" / "cfg")] if task == "Pendulum" else []
+    train = [sys.executable, TRAIN, *config_dir, f"task={task}", "num_envs=1000000000", "sim_device=cpu",
+             "rl_device=cpu", "headless=True", "max_iterations=1", f"physics={physics}"]
     proc = subprocess.run([sys.executable, "-c", code, *train], cwd=tmp_path, capture_output=True, text=True,
                           timeout=300)
     max_rss_kib, returncode = map(int, proc.stdout.strip().splitlines()[-1].split())
@@ -170,6 +172,36 @@ def test_too_many_worlds_from_train_py_exit_2_with_no_run_dir_and_no_allocation(
     assert 0 < int(lines[0].rsplit(" ", 1)[1]) < 10**9
     assert max_rss_kib < 2 * 2**20, max_rss_kib  # KiB: under 2 GiB, torch and the simulator loaded, no worlds
     assert os.listdir(tmp_path) == []  # no runs/ (Hydra's job dir was removed with the error)
+
+
+def test_a_camera_tasks_figure_scales_with_its_camera_tensors(tmp_path, monkeypatch):
+    """CartpoleCamera's CPU figure was measured with two stacked 64x64 RGB frames; 128x128 needs 4x as much per
+    world, said with the sizes it was scaled by. Cameras that do not parse are left to the simulation layer."""
+    from isaacgym_envs.config import camera_tensor_bytes
+
+    measured = camera_tensor_bytes([{"name": "front", "width": 64, "height": 64, "frames": 2}])
+    larger = camera_tensor_bytes([{"name": "front", "width": 128, "height": 128, "frames": 2}])
+    assert (measured, larger) == (3 * 64 * 64 * 3, 4 * 3 * 64 * 64 * 3)  # the image and its stack of 2, uint8 RGB
+    assert camera_tensor_bytes([{"name": "front", "widht": 64}]) is None
+    (tmp_path / "memory.json").write_text(json.dumps({"rows": [
+        {"task": "Cam", "physics": "mujoco", "cpu_bytes_per_world": 8000.0, "image_bytes_per_world": measured}]}))
+    monkeypatch.setattr(memory, "RESULTS", tmp_path)
+    for cached in (memory.recorded_cpu_training_bytes_per_world, memory.recorded_cpu_image_bytes_per_world):
+        cached.cache_clear()
+    monkeypatch.setattr(memory, "available_ram_bytes", lambda: 10_000_000)
+    try:
+        memory.check_cpu_worlds_fit("Cam", 1000, "cpu", "mujoco", measured)  # 1000 x 8000 x 1.25 fits
+        with pytest.raises(ConfigError) as info:
+            memory.check_cpu_worlds_fit("Cam", 1000, "cpu", "mujoco", larger)
+        assert str(info.value) == (
+            "num_envs=1000 will not fit: Cam on MuJoCo C needs about 39 KiB per world (0.0 GiB in all; a CPU "
+            "training run's measured peak in benchmarks/results + 25%, scaled by this run's camera tensors (144 KiB "
+            "per world; 36 KiB where measured)), and 0.0 GiB of RAM is available; the largest num_envs that fits is "
+            "about 250")
+        memory.check_cpu_worlds_fit("Cam", 10**9, "cpu", "mujoco", None)  # unparsed cameras: not judged here
+    finally:
+        for cached in (memory.recorded_cpu_training_bytes_per_world, memory.recorded_cpu_image_bytes_per_world):
+            cached.cache_clear()
 
 
 def test_a_cpu_training_figure_is_preferred_on_the_cpu(tmp_path, monkeypatch):

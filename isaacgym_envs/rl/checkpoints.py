@@ -4,38 +4,22 @@ from __future__ import annotations
 
 import contextlib
 import os
-import tempfile
 from typing import Any
 
 import torch
 
-from isaacgym_envs.run_dirs import check_checkpoint_path, default_file_mode, is_storage_error, storage_error
+from isaacgym_envs.run_dirs import check_checkpoint_path, write_atomic
 from isaacgym_envs.utils.errors import ConfigError
 
 
 def atomic_torch_save(state: Any, path: str) -> None:
-    """Write `state` to `path` via a temporary file in the same folder and a rename, so a kill never truncates it.
+    """`torch.save(state, path)`, whole or not at all and on disk before the rename (`run_dirs.write_atomic`)."""
 
-    A failed write (disk full, read-only dir) removes the temporary file and raises one `OutputError` line naming
-    `path` and the cause; the previous file of that name, if any, is untouched.
-    """
-    folder = os.path.dirname(os.path.abspath(path))
-    tmp = None
-    try:
-        os.makedirs(folder, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=".tmp_", suffix=".pth", dir=folder)
-        os.fchmod(fd, default_file_mode())  # as a plain open() would (mkstemp's 0o600 hides it from the group)
-        with os.fdopen(fd, "wb") as f:
+    def write(tmp: str) -> None:
+        with open(tmp, "wb") as f:
             torch.save(state, f)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException as error:
-        if tmp is not None and os.path.exists(tmp):
-            os.unlink(tmp)
-        if is_storage_error(error):
-            raise storage_error(path, error) from None
-        raise
+
+    write_atomic(path, write, fsync=True)
 
 
 def task_identity(task: Any, **extra: Any) -> dict:

@@ -11,7 +11,6 @@ import copy
 import inspect
 import os
 import sys
-import tempfile
 import time
 
 import torch
@@ -24,6 +23,7 @@ from isaacgym_envs.config import annotation_type, check_value_types
 from isaacgym_envs.rl.checkpoints import check_checkpoint_matches, load_checkpoint_state, task_identity
 from isaacgym_envs.rl.libraries import EpisodeLog, numbered_files
 from isaacgym_envs.rl.playback import PlaybackResult, play_policy
+from isaacgym_envs.run_dirs import write_atomic
 from isaacgym_envs.tasks.base.vec_task import VecTask
 from isaacgym_envs.utils.errors import ConfigError
 
@@ -86,15 +86,8 @@ class TaskRunner(OnPolicyRunner):
         self.task_info = task_identity(env.task, library="rsl_rl")
 
     def save(self, path: str, infos: dict | None = None) -> None:
-        folder = os.path.dirname(os.path.abspath(path))
-        fd, tmp = tempfile.mkstemp(prefix=".tmp_", suffix=".pt", dir=folder)
-        os.close(fd)
-        try:
-            super().save(tmp, {**self.task_info, **(infos or {})})
-            os.replace(tmp, path)
-        finally:
-            if os.path.exists(tmp):
-                os.unlink(tmp)
+        write_atomic(path, lambda tmp: super(TaskRunner, self).save(tmp, {**self.task_info, **(infos or {})}),
+                     fsync=True)
 
 
 def _check_kwargs(section: dict, where: str, source: str, skip: int) -> None:
