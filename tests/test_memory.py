@@ -105,12 +105,21 @@ def test_too_many_cartpole_worlds_are_one_line_before_anything_is_allocated(engi
     make_simulation(engine, mj_model, 1000, "cpu", 2, buffer_sizes=sizes, use_graph=False, threads=1).close()
 
 
-def test_a_task_without_a_recorded_size_is_checked_when_it_is_built(monkeypatch):
+def test_a_task_without_a_recorded_size_is_checked_when_it_is_built(monkeypatch, tmp_path):
     from isaacgym_envs import make
 
     monkeypatch.setattr(memory, "available_ram_bytes", lambda: 4096)
-    with pytest.raises(ConfigError, match=r"^num_envs=64 will not fit: the cartpole_camera model on MuJoCo C needs "):
-        make(task="CartpoleCamera", num_envs=64, sim_device="cpu", rl_device="cpu", overrides=["physics=mujoco"])
+    monkeypatch.setattr(memory, "RESULTS", tmp_path)  # nothing recorded: no pre-flight figure
+    for cached in (memory.recorded_cpu_training_bytes_per_world, memory.recorded_cpu_image_bytes_per_world,
+                   memory.recorded_bytes_per_world):
+        cached.cache_clear()
+    try:
+        with pytest.raises(ConfigError, match=r"^num_envs=64 will not fit: the cartpole_camera model on MuJoCo C "):
+            make(task="CartpoleCamera", num_envs=64, sim_device="cpu", rl_device="cpu", overrides=["physics=mujoco"])
+    finally:
+        for cached in (memory.recorded_cpu_training_bytes_per_world, memory.recorded_cpu_image_bytes_per_world,
+                       memory.recorded_bytes_per_world):
+            cached.cache_clear()
 
 
 def test_camera_images_are_counted_with_the_worlds(monkeypatch):
@@ -227,3 +236,30 @@ def test_a_cpu_training_figure_is_preferred_on_the_cpu(tmp_path, monkeypatch):
     finally:
         memory.recorded_bytes_per_world.cache_clear()
         memory.recorded_cpu_training_bytes_per_world.cache_clear()
+
+
+def test_on_a_gpu_both_checks_read_the_devices_free_memory(monkeypatch):
+    """No GPU here: torch.cuda's free-memory query is stood in for, so the GPU branch's arithmetic and message are
+    checked (train.py's pre-flight from the recorded figure, and the simulation layer's from the model)."""
+    from isaacgym_envs.sim.base import check_worlds_fit
+
+    asked = []
+
+    def mem_get_info(device):
+        asked.append(str(device))
+        return 2**30, 80 * 2**30  # 1 GiB free of 80
+
+    monkeypatch.setattr(torch.cuda, "is_available", lambda: True)
+    monkeypatch.setattr(torch.cuda, "mem_get_info", mem_get_info)
+    per_world = memory.recorded_bytes_per_world()["Ant"] * memory.MARGIN
+    fits = int(2**30 // per_world)
+    memory.check_gpu_worlds_fit("Ant", fits, "cuda:0")
+    with pytest.raises(ConfigError) as info:
+        memory.check_gpu_worlds_fit("Ant", fits + 1, "cuda:0")
+    assert str(info.value).endswith(f"and 1.0 GiB free on cuda:0 is available; the largest num_envs that fits is "
+                                    f"about {fits}"), info.value
+    memory.check_gpu_worlds_fit("Ant", 10**9, "cpu")  # a CPU simulation: not this check's
+    with pytest.raises(ConfigError, match=r"the ant model on MuJoCo Warp needs about 1280 KiB per world .* 1.0 GiB "
+                                          r"free on cuda:1 is available; the largest num_envs that fits is about 819$"):
+        check_worlds_fit(1000, 2**20, torch.device("cuda:1"), "the ant model on MuJoCo Warp")
+    assert asked == ["cuda:0", "cuda:0", "cuda:1"]

@@ -181,7 +181,7 @@ def check_worlds_fit(num_worlds: int, bytes_per_world: float, device: torch.devi
         available, where = memory.available_ram_bytes(), "of RAM"
     memory.check_fits(num_worlds, bytes_per_world * memory.MARGIN, None if available is None else available + held,
                       where, whose, f"{what} + {memory.MARGIN - 1:.0%} for the task's buffers; training adds the "
-                      f"policy's, which `python -m benchmarks memory` measures)")
+                      f"policy's, measured by python -m benchmarks memory")
 
 
 def check_engine_params(physics: str, num_worlds: int, substeps: int, refresh: str) -> None:
