@@ -306,13 +306,16 @@ def check_checkpoint_task(path: str, task_name: str, num_actions: Any,
         raise ConfigError(f"checkpoint={path!r} expects {info['num_actions']} actions; task {task_name} has "
                           f"{num_actions} (task.env.numActions)")
     recorded = info.get("observation_config")
-    for key, saved in (recorded.items() if isinstance(recorded, dict) and env_value is not None else ()):
+    if not isinstance(recorded, dict) or env_value is None:
+        return
+    state_only = recorded.get("observations", ["state"]) == ["state"]  # num_obs is the policy's input size
+    size = f" ({info['num_obs']} observations)" if state_only and isinstance(info.get("num_obs"), int) else ""
+    for key, saved in recorded.items():
         current = env_value(key)
         if current is not None and current != saved:
             raise ConfigError(
-                f"checkpoint={path!r} was trained with task.env.{key}={override_value(saved)} "
-                f"({info.get('num_obs', '?')} observations); this run has task.env.{key}={override_value(current)}: "
-                f"add task.env.{key}={override_value(saved)} to play it back")
+                f"checkpoint={path!r} was trained with task.env.{key}={override_value(saved)}{size}; this run has "
+                f"task.env.{key}={override_value(current)}: add task.env.{key}={override_value(saved)} to play it back")
 
 
 def override_value(value: Any) -> str:

@@ -195,7 +195,8 @@ def test_checkpoints_record_the_config_that_decides_the_observation(tmp_path):
     from isaacgym_envs.run_dirs import read_task_identity
 
     identity = shadow_hand_identity("openai")
-    assert identity["observation_config"] == {"observationType": "openai", "asymmetric_observations": False}
+    assert identity["observation_config"] == {"observations": ["state"], "observationType": "openai",
+                                              "asymmetric_observations": False}
     assert read_task_identity(str(fake_checkpoint(tmp_path / "sh.pth", **identity))) == identity  # torch-free read
 
 
@@ -216,6 +217,17 @@ def test_checkpoint_of_another_observation_type_is_one_line_before_torch(tmp_pat
         f"task.env.asymmetric_observations=true: add task.env.asymmetric_observations=false to play it back",
         "False"], proc.stderr
     assert compose(["task=ShadowHand", f"checkpoint={path}", "task.env.observationType=openai"]).task.name
+
+
+def test_checkpoint_of_other_images_or_state_is_one_line_before_torch(tmp_path):
+    """Every task records `task.env.observations` (what the policy sees): a CartpoleCamera policy of the image alone
+    played back with image and state."""
+    path = fake_checkpoint(tmp_path / "image.pth", name="CartpoleCamera", num_obs=0, num_actions=1,
+                           observation_config={"observations": ["front/rgb"]})
+    assert train_error(tmp_path, "task=CartpoleCamera", "test=True", f"checkpoint={path}",
+                       "task.env.observations=[front/rgb,state]") == (
+        f"checkpoint='{path}' was trained with task.env.observations=[front/rgb]; this run has "
+        f"task.env.observations=[front/rgb,state]: add task.env.observations=[front/rgb] to play it back")
 
 
 def test_checkpoint_of_another_network_is_one_line():

@@ -26,7 +26,8 @@ def task_identity(task: Any, **extra: Any) -> dict:
     """What every library's checkpoint records about its task (rl_games' and SAC's `task_info`, skrl's `task_info`
     module, rsl_rl's `infos`): its name, sizes, and the values of the task.env keys that decide its observation
     (`VecTask.obs_config_keys`), all plain values, read back without torch by `run_dirs.read_task_identity`."""
-    observation = {key: plain_value(getattr(task.cfg.env, key)) for key in task.obs_config_keys}
+    env = task.cfg.env
+    observation = {key: plain_value(getattr(env, key)) for key in task.obs_config_keys if hasattr(env, key)}
     return {"name": task.cfg.name, "num_obs": task.num_obs, "num_actions": task.num_actions,
             **({"observation_config": observation} if observation else {}), **extra}
 

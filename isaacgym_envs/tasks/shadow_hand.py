@@ -186,7 +186,7 @@ class ShadowHand(VecTask):
     config_class = ShadowHandTaskConfig
     # Fingertip frame sensors describe the state after the substeps; touch keeps the last substep's contact forces.
     refresh_after_physics = "kinematics"
-    obs_config_keys = ("observationType", "asymmetric_observations")
+    obs_config_keys = (*VecTask.obs_config_keys, "observationType", "asymmetric_observations")
 
     def __init__(self, cfg: ShadowHandTaskConfig, sim_device: str, rl_device: str, seed: int = 0) -> None:
         self.env_cfg: ShadowHandEnvConfig = cfg.env

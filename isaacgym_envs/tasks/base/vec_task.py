@@ -76,9 +76,10 @@ class VecTask:
     # Tasks whose observations need poses, velocities or sensors of the *current* state (not only qpos/qvel) set
     # this to "kinematics" or "forward" (`sim.REFRESH_MODES`); it runs inside the captured graph.
     refresh_after_physics: str = "none"
-    # The task.env keys that decide what the observation is (ShadowHand's observationType). Checkpoints record their
-    # values, so playing one back with other values is one line before the task module loads, naming the key.
-    obs_config_keys: tuple[str, ...] = ()
+    # The task.env keys that decide what the observation is (which images and/or state; ShadowHand adds its
+    # observationType). Checkpoints record their values, so playing one back with other values is one line before
+    # the task module loads, naming the key.
+    obs_config_keys: tuple[str, ...] = ("observations",)
 
     def __init_subclass__(cls, **kwargs: Any) -> None:
         super().__init_subclass__(**kwargs)
