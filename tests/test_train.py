@@ -36,7 +36,8 @@ def test_cartpole_readme_command_balances_and_plays_back(tmp_path):
     best = run_dir / "nn" / "Cartpole.pth"
     state = torch.load(best, weights_only=False)
     assert state["last_mean_rewards"] >= BALANCED_REWARD
-    assert state["task_info"] == {"name": "Cartpole", "num_obs": 4, "num_actions": 1}
+    assert state["task_info"] == {"name": "Cartpole", "num_obs": 4, "num_actions": 1,
+                                  "observation_config": {"observations": ["state"]}}
     assert (run_dir / "config.yaml").exists()
     final = [p.name for p in (run_dir / "nn").iterdir() if p.name.startswith("last_Cartpole_ep_100_")]
     assert len(final) == 1 and "__" not in final[0], final  # one final checkpoint, not two identical ones
