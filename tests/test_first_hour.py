@@ -200,6 +200,17 @@ def test_checkpoints_record_the_config_that_decides_the_observation(tmp_path):
     assert read_task_identity(str(fake_checkpoint(tmp_path / "sh.pth", **identity))) == identity  # torch-free read
 
 
+def test_any_recorded_config_value_is_plain():
+    """A task's own obs_config_keys may name any value: saving a checkpoint never fails on it."""
+    from pathlib import PurePosixPath
+
+    from isaacgym_envs.config import CameraConfig
+    from isaacgym_envs.rl.checkpoints import plain_value
+
+    assert plain_value([CameraConfig(name="front")])[0]["width"] == 64
+    assert plain_value({"path": PurePosixPath("a/b"), "sizes": (1, 2)}) == {"path": "a/b", "sizes": [1, 2]}
+
+
 def test_checkpoint_of_another_observation_type_is_one_line_before_torch(tmp_path):
     """ShadowHand trained on `openai` observations (42) played back with the default `full_state` (162): the key,
     both values and the override that plays it, from the config alone (no task module, no torch)."""

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import os
 from typing import Any
 
@@ -34,14 +35,16 @@ def task_identity(task: Any, **extra: Any) -> dict:
 
 def plain_value(value: Any) -> Any:
     """A config value as str/int/float/bool/None, or lists and dicts of them (a checkpoint is read with its
-    classes stubbed, so nothing else would come back)."""
+    classes stubbed, so nothing else would come back): dataclasses as dicts, anything else as its str."""
     if isinstance(value, (str, int, float, bool)) or value is None:
         return value
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return plain_value(dataclasses.asdict(value))
     if isinstance(value, dict):
         return {str(k): plain_value(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
         return [plain_value(v) for v in value]
-    raise TypeError(f"task.env value {value!r} of type {type(value).__name__} cannot be recorded in a checkpoint")
+    return str(value)
 
 
 @contextlib.contextmanager
