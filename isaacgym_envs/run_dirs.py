@@ -315,7 +315,7 @@ def check_checkpoint_task(path: str, task_name: str, num_actions: Any,
         if current is not None and current != saved:
             raise ConfigError(
                 f"checkpoint={path!r} was trained with task.env.{key}={override_value(saved)}{size}; this run has "
-                f"task.env.{key}={override_value(current)}: add task.env.{key}={override_value(saved)} to play it back")
+                f"task.env.{key}={override_value(current)}: add task.env.{key}={override_value(saved)} to load it")
 
 
 def override_value(value: Any) -> str:

@@ -217,7 +217,7 @@ def test_checkpoint_of_another_observation_type_is_one_line_before_torch(tmp_pat
     path = fake_checkpoint(tmp_path / "openai.pth", **shadow_hand_identity("openai"))
     assert train_error(tmp_path, "task=ShadowHand", "test=True", f"checkpoint={path}") == (
         f"checkpoint='{path}' was trained with task.env.observationType=openai (42 observations); this run has "
-        f"task.env.observationType=full_state: add task.env.observationType=openai to play it back")
+        f"task.env.observationType=full_state: add task.env.observationType=openai to load it")
     code = ("import sys; from isaacgym_envs.api import compose_with_run_dir; from isaacgym_envs.utils.errors import "
             f"ConfigError\ntry: compose_with_run_dir(['task=ShadowHand', 'checkpoint={path}', "
             "'task.env.asymmetric_observations=true', 'task.env.observationType=openai'])\n"
@@ -225,7 +225,7 @@ def test_checkpoint_of_another_observation_type_is_one_line_before_torch(tmp_pat
     proc = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, timeout=120)
     assert proc.stdout.splitlines() == [
         f"checkpoint='{path}' was trained with task.env.asymmetric_observations=false (42 observations); this run has "
-        f"task.env.asymmetric_observations=true: add task.env.asymmetric_observations=false to play it back",
+        f"task.env.asymmetric_observations=true: add task.env.asymmetric_observations=false to load it",
         "False"], proc.stderr
     assert compose(["task=ShadowHand", f"checkpoint={path}", "task.env.observationType=openai"]).task.name
 
@@ -238,7 +238,7 @@ def test_checkpoint_of_other_images_or_state_is_one_line_before_torch(tmp_path):
     assert train_error(tmp_path, "task=CartpoleCamera", "test=True", f"checkpoint={path}",
                        "task.env.observations=[front/rgb,state]") == (
         f"checkpoint='{path}' was trained with task.env.observations=[front/rgb]; this run has "
-        f"task.env.observations=[front/rgb,state]: add task.env.observations=[front/rgb] to play it back")
+        f"task.env.observations=[front/rgb,state]: add task.env.observations=[front/rgb] to load it")
 
 
 def test_checkpoint_of_another_network_is_one_line():
