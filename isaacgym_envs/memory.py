@@ -32,22 +32,30 @@ RESULTS = Path(__file__).resolve().parent.parent / "benchmarks" / "results"
 MARGIN = 1.25
 
 
-def _recorded(field: str) -> dict[tuple[str, str], float]:
-    """(task, physics) -> the largest `field` recorded under benchmarks/results (physics "" where a file has none)."""
-    found: dict[tuple[str, str], float] = {}
-    for path in glob.glob(str(RESULTS / "*.json")):
+@functools.cache
+def _result_rows(results: Path) -> tuple[tuple[str, str, dict], ...]:
+    """(task, physics, row) of every row of the JSON files in `results`, read once per process (the pre-flight
+    looks up three fields); physics "" where a file has none."""
+    found = []
+    for path in sorted(glob.glob(str(results / "*.json"))):
         try:
             data = json.loads(Path(path).read_text())
         except (OSError, ValueError):
             continue
         rows = data.get("rows", []) if isinstance(data, dict) else []
         for row in rows if isinstance(rows, list) else []:
-            if not isinstance(row, dict):
-                continue
-            task, value = row.get("task", data.get("task")), row.get(field)
-            if isinstance(task, str) and isinstance(value, (int, float)) and value > 0:
-                key = (task, str(row.get("physics", "")))
-                found[key] = max(found.get(key, 0.0), float(value))
+            if isinstance(row, dict) and isinstance(task := row.get("task", data.get("task")), str):
+                found.append((task, str(row.get("physics", "")), row))
+    return tuple(found)
+
+
+def _recorded(field: str) -> dict[tuple[str, str], float]:
+    """(task, physics) -> the largest `field` recorded under benchmarks/results."""
+    found: dict[tuple[str, str], float] = {}
+    for task, physics, row in _result_rows(RESULTS):
+        value = row.get(field)
+        if isinstance(value, (int, float)) and value > 0:
+            found[task, physics] = max(found.get((task, physics), 0.0), float(value))
     return found
 
 
