@@ -66,8 +66,6 @@ def check_task_override_types(cfg: DictConfig, overrides: Sequence[str], config_
     """A `task.KEY=VALUE` override whose value is not of the kind the task's YAML gives there (a number, true/false,
     a list, a mapping) fails here with one line, before the task module (torch, the simulator) is imported; the
     task's schema checks the exact type and range afterwards."""
-    from omegaconf import DictConfig, ListConfig, OmegaConf
-
     from isaacgym_envs.config import task_value_problem
 
     keys = [o.split("=", 1)[0].lstrip("+") for o in overrides
@@ -79,21 +77,23 @@ def check_task_override_types(cfg: DictConfig, overrides: Sequence[str], config_
     except ConfigError:  # the overrides need each other: the task's schema checks them
         return
     for key in keys:
-        yaml_value = OmegaConf.select(defaults, key, default=None, throw_on_resolution_failure=False)
-        value = OmegaConf.select(cfg, key, default=None, throw_on_resolution_failure=False)
-        if isinstance(value, DictConfig | ListConfig):
-            value = OmegaConf.to_container(value)
-        if isinstance(yaml_value, DictConfig | ListConfig):
-            yaml_value = OmegaConf.to_container(yaml_value)
-        task_value_problem(key, value, yaml_value, f"cfg/task/{cfg.task.name}.yaml")
+        task_value_problem(key, plain_select(cfg, key), plain_select(defaults, key),
+                           f"cfg/task/{cfg.task.name}.yaml")
 
 
-def _task_env_value(cfg: Any, key: str) -> Any:
-    """`task.env.<key>` of a composed config as plain Python (None where unset or unresolvable)."""
+def plain_select(cfg: Any, key: str, resolve: bool = False) -> Any:
+    """`key` of a composed config as plain Python (lists and dicts, not OmegaConf containers); None where unset,
+    or where it (or, with `resolve`, a value inside it) does not resolve: later checks say why."""
     from omegaconf import DictConfig, ListConfig, OmegaConf
+    from omegaconf.errors import OmegaConfBaseException
 
-    value = OmegaConf.select(cfg, f"task.env.{key}", default=None, throw_on_resolution_failure=False)
-    return OmegaConf.to_container(value, resolve=True) if isinstance(value, DictConfig | ListConfig) else value
+    value = OmegaConf.select(cfg, key, default=None, throw_on_resolution_failure=False)
+    if not isinstance(value, DictConfig | ListConfig):
+        return value
+    try:
+        return OmegaConf.to_container(value, resolve=resolve)
+    except OmegaConfBaseException:
+        return None
 
 
 def _missing_config_error(error: Exception) -> ConfigError:
@@ -184,11 +184,11 @@ def compose_with_run_dir(overrides: Sequence[str] = (),
     if isinstance(checkpoint, str) and checkpoint not in ("", "auto"):
         check_checkpoint_path(checkpoint)  # a missing file: one line before the task module (torch) loads
         check_checkpoint_task(checkpoint, str(cfg.task.name), OmegaConf.select(cfg, "task.env.numActions"),
-                              lambda key: _task_env_value(cfg, key))
+                              lambda key: plain_select(cfg, f"task.env.{key}", resolve=True))
     num_envs = cfg.get("num_envs") or OmegaConf.select(cfg, "task.env.numEnvs")
     if isinstance(num_envs, int) and isinstance(cfg.get("sim_device"), str):
         check_cpu_worlds_fit(str(cfg.task.name), num_envs, cfg.sim_device, cfg.get("physics"),  # for the RAM
-                             camera_tensor_bytes(_task_env_value(cfg, "cameras")))
+                             camera_tensor_bytes(plain_select(cfg, "task.env.cameras", resolve=True)))
     return validate_config(cfg, files), hydra["run_dir"]
 
 
