@@ -1,0 +1,41 @@
+#!/bin/bash
+# The GPU proofs of the GPU issue in short, self-contained parts, each writing its results under $OUT the moment
+# they exist (a machine taken back mid-call loses only the part in flight). From the project root on the card:
+#     OUT=/some/dir bash benchmarks/gpu/proofs.sh ant humanoid memory quick
+# Parts: ant (Ant 4096 to reward 3000/5000, 150 s), humanoid (Humanoid 4096 to walking, 200 s), memory (the GPU
+# memory pre-flight, one line), quick (python -m benchmarks run quick), graphs (captured rough/visual steps vs eager).
+set -uo pipefail
+OUT="${OUT:?set OUT to a folder for the results}"
+mkdir -p "$OUT"
+PY="${PYTHON:-python}"
+nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv > "$OUT/card.txt" 2>&1
+git rev-parse --short HEAD > "$OUT/commit.txt" 2>/dev/null || true
+
+train_to() {  # name seconds thresholds... -- overrides...
+  local name="$1" seconds="$2"; shift 2
+  local thresholds=(); while [ "$1" != "--" ]; do thresholds+=("$1"); shift; done; shift
+  local dir="$OUT/$name"
+  local start; start=$(date +%s.%N)
+  timeout -s INT "$seconds" "$PY" train.py headless=True verbose=True "hydra.run.dir=$dir" "$@" > "$OUT/$name.log" 2>&1
+  echo "rc=$? wall_s=$(echo "$(date +%s.%N) - $start" | bc)" >> "$OUT/$name.log"
+  "$PY" -m benchmarks summarize "$dir/metrics.jsonl" "${thresholds[@]}" --log "$OUT/$name.log" \
+    --out "$OUT/$name.summary.json" > "$OUT/$name.summary.txt" 2>&1
+  rm -f "$dir"/nn/last_*.pth  # the best checkpoint stays; the periodic ones are not needed here
+}
+
+for part in "$@"; do
+  echo "== $(date -u +%T) part $part" | tee -a "$OUT/parts.log"
+  case "$part" in
+    ant) train_to ant 150 "episode/reward_mean>3000" "episode/reward_mean>5000" -- task=Ant num_envs=4096 \
+           max_iterations=2000 ;;
+    humanoid) train_to humanoid 200 "episode/length_mean>=900" "tracking/vx_abs_error<0.25" -- task=Humanoid \
+           num_envs=4096 max_iterations=5000 ;;
+    memory) { /usr/bin/time -f "wall_s=%e" "$PY" train.py task=Ant num_envs=100000000 headless=True; echo "rc=$?"; } \
+           > "$OUT/memory.log" 2>&1 ;;
+    quick) timeout 420 "$PY" -m benchmarks run quick "out=$OUT/quick" timeout_s=200 > "$OUT/quick.log" 2>&1 ;;
+    graphs) timeout 400 "$PY" -m benchmarks steps task=Humanoid num_envs=4096 variants=default,rough,randomize \
+           steps=200 repeat_steps=10 check_steps=30 "out=$OUT/graphs" > "$OUT/graphs.log" 2>&1 ;;
+    *) echo "unknown part $part" | tee -a "$OUT/parts.log" ;;
+  esac
+  echo "== $(date -u +%T) part $part done" | tee -a "$OUT/parts.log"
+done
