@@ -153,7 +153,7 @@ class Terrain:
 
     level, tile: (N,) long; spawn_xy_w: (N, 2) m, the centre of the tile its episode began on;
     start_pos_w: (N, 3) m, the root's start position there (`start_height` above the highest ground near the
-    centre), read by `VecTask.reset_floating_base`. `root_xy_w` is the view of the root's x, y in qpos.
+    centre), read by `FloatingBase.reset`. `root_xy_w` is the view of the root's x, y in qpos.
     """
 
     def __init__(self, cfg: TerrainConfig, mj_model: mujoco.MjModel, qpos: torch.Tensor,

@@ -32,16 +32,18 @@ def normalize_angle(x: torch.Tensor) -> torch.Tensor:
 def _random_torso_state(task, generator: torch.Generator) -> None:
     n = task.num_envs
     quat = torch.randn(n, 4, generator=generator)
-    task.root_quat_w.copy_(quat / quat.norm(dim=-1, keepdim=True))
-    task.root_pos_w.copy_(torch.randn(n, 3, generator=generator) * 5.0 + torch.tensor([0.0, 0.0, 0.6]))
-    task.dof_pos.copy_(task.dof_lower + (task.dof_upper - task.dof_lower) * torch.rand(n, 8, generator=generator))
+    task.robot.root_quat_w.copy_(quat / quat.norm(dim=-1, keepdim=True))
+    task.robot.root_pos_w.copy_(torch.randn(n, 3, generator=generator) * 5.0 + torch.tensor([0.0, 0.0, 0.6]))
+    robot = task.robot
+    robot.dof_pos.copy_(robot.dof_lower + (robot.dof_upper - robot.dof_lower) * torch.rand(n, 8, generator=generator))
 
 
 def _reference(task) -> dict[str, torch.Tensor]:
     """IsaacGymEnvs Ant (compute_heading_and_up, get_euler_xyz) written out directly."""
-    quat = task.root_quat_w
+    robot = task.robot
+    quat = robot.root_quat_w
     w, x, y, z = quat.unbind(-1)
-    to_target = task.target_pos_w[:2] - task.root_pos_w[:, :2]
+    to_target = task.target_pos_w[:2] - task.robot.root_pos_w[:, :2]
     heading = torch.stack([1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y + w * z)], -1)
     roll, _, yaw = euler_xyz_from_quat(quat)
     return {
@@ -50,10 +52,10 @@ def _reference(task) -> dict[str, torch.Tensor]:
         "roll": roll,
         "yaw": yaw,
         # IsaacGymEnvs' compute_rot, literally: the z and x components of (target - torso), yaw in [0, 2 pi), no wrap.
-        "angle_to_target_isaacgymenvs": torch.atan2(0.0 - task.root_pos_w[:, 2], to_target[:, 0]) - yaw,
+        "angle_to_target_isaacgymenvs": torch.atan2(0.0 - task.robot.root_pos_w[:, 2], to_target[:, 0]) - yaw,
         # Isaac Lab's (ours): the ground-plane angle, wrapped to [-pi, pi].
         "angle_to_target": normalize_angle(torch.atan2(to_target[:, 1], to_target[:, 0]) - yaw),
-        "dof_pos_scaled": 2.0 * (task.dof_pos - task.dof_lower) / (task.dof_upper - task.dof_lower) - 1.0,
+        "dof_pos_scaled": 2.0 * (robot.dof_pos - robot.dof_lower) / (robot.dof_upper - robot.dof_lower) - 1.0,
     }
 
 
@@ -87,7 +89,8 @@ def test_angle_to_target_differs_from_isaacgymenvs_by_whole_turns_only(ant):
     ref = _reference(ant)
     theirs = ref["angle_to_target_isaacgymenvs"]
     turns = ((ant.obs_buf[:, 9] - theirs) / (2.0 * math.pi)).round()
-    offset = ant.root_pos_w[:, 1:3].abs().sum(-1) / (ant.target_pos_w[0] - ant.root_pos_w[:, 0])  # rad, bound
+    root = ant.robot.root_pos_w
+    offset = root[:, 1:3].abs().sum(-1) / (ant.target_pos_w[0] - root[:, 0])  # rad, bound
     residual = (ant.obs_buf[:, 9] - theirs - 2.0 * math.pi * turns).abs()
     assert (residual <= offset + 1e-5).all(), (residual, offset)
     assert (turns != 0).any()  # theirs leaves (-pi, pi] for some poses: the jump ours removes
@@ -97,9 +100,9 @@ def test_reward_matches_isaacgymenvs_compute_ant_reward(ant):
     """compute_ant_reward written out on our observation buffer; joints at the upper limit only, as IsaacGymEnvs."""
     generator = torch.Generator().manual_seed(6)
     _random_torso_state(ant, generator)
-    ant.dof_pos.copy_(torch.where(torch.rand(ant.num_envs, 8, generator=generator) < 0.3,
+    ant.robot.dof_pos.copy_(torch.where(torch.rand(ant.num_envs, 8, generator=generator) < 0.3,
                                   torch.where(torch.rand(ant.num_envs, 8, generator=generator) < 0.5,
-                                              ant.dof_upper, ant.dof_lower), ant.dof_pos))
+                                              ant.robot.dof_upper, ant.robot.dof_lower), ant.robot.dof_pos))
     ant.actions.copy_(torch.rand(ant.num_envs, 8, generator=generator) * 2.0 - 1.0)
     ant.compute_observations()
     potentials = ant.potentials.clone()
@@ -125,7 +128,7 @@ def test_reward_heading_and_upright_follow_the_projections(ant):
     ant.compute_reward()
     ref = _reference(ant)
     cfg = ant.env_cfg
-    alive = (ant.root_pos_w[:, 2] >= cfg.terminationHeight).float()
+    alive = (ant.robot.root_pos_w[:, 2] >= cfg.terminationHeight).float()
     expected_heading = torch.where(ref["heading_proj"] > 0.8, cfg.headingWeight,
                                    cfg.headingWeight * ref["heading_proj"] / 0.8) * alive
     torch.testing.assert_close(ant.reward_terms["heading"], expected_heading, atol=1e-5, rtol=0)

@@ -12,12 +12,12 @@ from isaacgym_envs.tasks.base.vec_task import SimulationUnstable
 
 def test_nan_in_chosen_worlds_resets_exactly_those(ant):
     ant.reset()
-    ant.max_unstable_fraction = 1.0
+    ant.health.max_unstable_fraction = 1.0
     try:
         for _ in range(3):
             ant.step(torch.zeros(ant.num_envs, 8))
         ant.pop_log_scalars()
-        ant.root_lin_vel_w[[1, 6], 0] = float("nan")
+        ant.robot.root_lin_vel_w[[1, 6], 0] = float("nan")
         obs, rew, done, extras = ant.step(torch.zeros(ant.num_envs, 8))
         expected = torch.zeros(ant.num_envs, dtype=torch.bool)
         expected[[1, 6]] = True
@@ -28,13 +28,13 @@ def test_nan_in_chosen_worlds_resets_exactly_those(ant):
         assert (ant.progress_buf[expected] == 0).all() and (ant.progress_buf[~expected] == 4).all()
         assert ant.pop_log_scalars()["health/nonfinite_worlds"] == 2.0
     finally:
-        ant.max_unstable_fraction = ant.cfg.sim.max_unstable_fraction
+        ant.health.max_unstable_fraction = ant.cfg.sim.max_unstable_fraction
 
 
 def test_too_many_blow_ups_stop_with_a_message_naming_the_knob(ant):
     ant.reset()
     ant.pop_log_scalars()
-    ant.root_lin_vel_w[:, 0] = float("nan")
+    ant.robot.root_lin_vel_w[:, 0] = float("nan")
     ant.step(torch.zeros(ant.num_envs, 8))
     with pytest.raises(SimulationUnstable, match=r"^Ant: non-finite state.*task.sim.max_unstable_fraction=0.01.*"
                                                  r"task.sim.dt"):

@@ -179,7 +179,7 @@ def test_observation_layout_names_simulator_quantities(task):
     qpos, qvel = task.sim.qpos, task.sim.qvel
     quat = torch.randn(NUM_ENVS, 4, generator=gen)
     qpos[:, 3:7] = quat / quat.norm(dim=-1, keepdim=True)
-    qpos[:, 7:] = torch.clamp(torch.randn(NUM_ENVS, 21, generator=gen), task.dof_lower, task.dof_upper)
+    qpos[:, 7:] = torch.clamp(torch.randn(NUM_ENVS, 21, generator=gen), task.robot.dof_lower, task.robot.dof_upper)
     qvel[:] = torch.randn(NUM_ENVS, 27, generator=gen) * 2.0
     actions = torch.rand(NUM_ENVS, 21, generator=gen) * 2.0 - 1.0
     task.actions = actions.clone()
@@ -211,7 +211,8 @@ def test_step_reward_uses_applied_torques_and_config_weights(task):
     _, rew, done, extras = task.step(actions)
     applied = torch.clamp(actions, -1.0, 1.0) * torch.tensor(task.mj_model.actuator_gear[:, 0], dtype=torch.float32)
     torch.testing.assert_close(task.joint_torques(), applied)
-    out = compute_locomotion_reward(task.root_lin_vel_w, task.root_ang_vel_b, task.root_pos_w[:, 2], applied,
+    robot = task.robot
+    out = compute_locomotion_reward(robot.root_lin_vel_w, robot.root_ang_vel_b, robot.root_pos_w[:, 2], applied,
                                     **dataclasses.asdict(task.cfg.env.reward))
     torch.testing.assert_close(rew, out["total_reward"])
     assert not done.any() and not extras["time_outs"].any()
@@ -219,7 +220,7 @@ def test_step_reward_uses_applied_torques_and_config_weights(task):
     torch.testing.assert_close(task.reward_terms["alive_bonus"], torch.full((NUM_ENVS,), 3.0))
     torch.testing.assert_close(torch.stack(list(task.reward_terms.values())).sum(0), rew)
     logged = task.pop_log_scalars()
-    vx_error = (task.root_lin_vel_w[:, 0] - task.cfg.env.reward.target_velocity).abs().mean()  # nobody fell
+    vx_error = (task.robot.root_lin_vel_w[:, 0] - task.cfg.env.reward.target_velocity).abs().mean()  # nobody fell
     assert logged["tracking/vx_abs_error"] == pytest.approx(float(vx_error), rel=1e-5)
     logged_terms = {key for key in logged if key.startswith("reward_terms/")}
     assert logged_terms == {f"reward_terms/{name}" for name in task.reward_terms}
@@ -229,15 +230,15 @@ def test_step_reward_uses_applied_torques_and_config_weights(task):
 def test_reset_pose_noise_and_zero_action_standing(task):
     task.reset()
     cfg = task.cfg.env
-    torch.testing.assert_close(task.root_pos_w, torch.tensor([0.0, 0.0, cfg.startHeight]).expand(NUM_ENVS, 3))
-    torch.testing.assert_close(task.root_quat_w, torch.tensor([1.0, 0.0, 0.0, 0.0]).expand(NUM_ENVS, 4))
-    assert (task.dof_pos.abs() <= cfg.resetPositionNoise + 1e-6).all() and task.dof_pos.abs().sum() > 0
-    assert (task.dof_pos >= task.dof_lower).all() and (task.dof_pos <= task.dof_upper).all()
-    assert (task.dof_vel.abs() <= cfg.resetVelocityNoise + 1e-6).all() and task.dof_vel.abs().sum() > 0
+    torch.testing.assert_close(task.robot.root_pos_w, torch.tensor([0.0, 0.0, cfg.startHeight]).expand(NUM_ENVS, 3))
+    torch.testing.assert_close(task.robot.root_quat_w, torch.tensor([1.0, 0.0, 0.0, 0.0]).expand(NUM_ENVS, 4))
+    assert (task.robot.dof_pos.abs() <= cfg.resetPositionNoise + 1e-6).all() and task.robot.dof_pos.abs().sum() > 0
+    assert (task.robot.dof_pos >= task.robot.dof_lower).all() and (task.robot.dof_pos <= task.robot.dof_upper).all()
+    assert (task.robot.dof_vel.abs() <= cfg.resetVelocityNoise + 1e-6).all() and task.robot.dof_vel.abs().sum() > 0
     for _ in range(20):  # a third of a second with zero torques: still standing
         _, _, done, _ = task.step(torch.zeros(NUM_ENVS, 21))
         assert not done.any()
-    assert (task.root_pos_w[:, 2] > 0.85).all()
+    assert (task.robot.root_pos_w[:, 2] > 0.85).all()
 
 
 def _lay_down(task, env: int) -> None:
@@ -256,7 +257,7 @@ def test_fall_and_timeout_reset_only_their_envs(task):
     assert extras["time_outs"].tolist() == [False, True] + [False] * (NUM_ENVS - 2)
     assert rew[0].item() == FALL_REWARD and rew[1].item() > 0.0
     assert task.progress_buf.tolist() == [0, 0] + [2] * (NUM_ENVS - 2)
-    assert task.root_pos_w[:2, 2].tolist() == pytest.approx([task.cfg.env.startHeight] * 2)
+    assert task.robot.root_pos_w[:2, 2].tolist() == pytest.approx([task.cfg.env.startHeight] * 2)
     assert (task.obs_buf[:2, task.obs_slices["prev_actions"]] == 0).all()
     assert (task.obs_buf[2:, task.obs_slices["prev_actions"]] == 1).all()
 

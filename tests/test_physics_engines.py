@@ -150,7 +150,7 @@ def test_masked_reset_leaves_the_other_worlds_bit_identical(twins):
     before = a.sim.qpos.clone()
     a.reset_envs(mask)
     assert torch.equal(a.sim.qpos[~mask], before[~mask])
-    torch.testing.assert_close(a.root_pos_w[mask], a.start_pos_w[mask], rtol=0, atol=0)
+    torch.testing.assert_close(a.robot.root_pos_w[mask], a.robot.start_pos_w[mask], rtol=0, atol=0)
     assert (a.progress_buf[mask] == 0).all()
     _step_both(twins, 3)  # the untouched worlds go on exactly as their twins that saw no reset
     assert torch.equal(a.sim.qpos[~mask], b.sim.qpos[~mask])
@@ -165,7 +165,7 @@ def test_a_push_through_xfrc_applied_moves_only_the_pushed_world(twins):
     a.sim.xfrc_applied[3, torso, 1] = 200.0  # N along world y at the torso's centre of mass
     _step_both(twins, 1)
     a.sim.xfrc_applied.zero_()
-    assert a.root_lin_vel_w[3, 1] > b.root_lin_vel_w[3, 1] + 0.1
+    assert a.robot.root_lin_vel_w[3, 1] > b.robot.root_lin_vel_w[3, 1] + 0.1
     others = torch.arange(8) != 3
     assert torch.equal(a.sim.qpos[others], b.sim.qpos[others])
 
@@ -174,15 +174,15 @@ def test_non_finite_worlds_are_reset_and_counted_on_mujoco_c(twins):
     task, _ = twins
     task.reset()
     task.pop_log_scalars()
-    task.max_unstable_fraction = 1.0
+    task.health.max_unstable_fraction = 1.0
     try:
-        task.root_lin_vel_w[4, 0] = float("nan")
+        task.robot.root_lin_vel_w[4, 0] = float("nan")
         obs, rew, done, extras = task.step(torch.zeros(8, 8))
         assert done[4] and extras["time_outs"][4] and done.sum() == 1
         assert torch.isfinite(obs["obs"]).all() and torch.isfinite(task.sim.qvel).all()
         assert task.pop_log_scalars()["health/nonfinite_worlds"] == 1.0
     finally:
-        task.max_unstable_fraction = task.cfg.sim.max_unstable_fraction
+        task.health.max_unstable_fraction = task.cfg.sim.max_unstable_fraction
 
 
 def test_auto_is_mujoco_c_on_the_cpu_with_a_notice(capsys):

@@ -154,7 +154,7 @@ def test_push_changes_only_the_pushed_worlds_velocity(rant):
             assert not rant.reset_buf.any()
             force = rant.sim.xfrc_applied[:, rant.body_id("torso"), :3]
             assert (force[~pushed] == 0).all() and (force[pushed].norm(dim=-1) >= 20.0 if push else force == 0).all()
-        velocities.append(rant.root_lin_vel_w.clone())
+        velocities.append(rant.robot.root_lin_vel_w.clone())
     plain, with_push = velocities
     assert torch.equal(with_push[~pushed], plain[~pushed])
     assert ((with_push[pushed] - plain[pushed]).norm(dim=-1) > 0.1).all()

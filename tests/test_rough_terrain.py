@@ -60,7 +60,8 @@ def test_flat_is_the_default_and_adds_nothing():
     task = make(task="Ant", num_envs=2, sim_device="cpu", rl_device="cpu", overrides=["physics=mujoco"])
     try:
         assert task.cfg.terrain.type == "flat" and task.terrain is None and task.mj_model.nhfield == 0
-        assert task.root_height().data_ptr() == task.root_pos_w[:, 2].data_ptr()  # the same view: nothing computed
+        robot = task.robot
+        assert robot.height().data_ptr() == robot.root_pos_w[:, 2].data_ptr()  # the same view: nothing computed
     finally:
         task.close()
 
@@ -117,8 +118,8 @@ def test_a_torso_low_over_a_hill_has_fallen(ant):
     hill = 0.25
     ant.terrain.grid.heights += hill  # raise the whole map (the physics is not stepped here)
     try:
-        ant.root_pos_w[:, 2] = ant.terrain.ground_height() + 0.1
-        assert bool((ant.root_pos_w[:, 2] > ant.env_cfg.terminationHeight).all())
+        ant.robot.root_pos_w[:, 2] = ant.terrain.ground_height() + 0.1
+        assert bool((ant.robot.root_pos_w[:, 2] > ant.env_cfg.terminationHeight).all())
         ant.compute_reward()
         assert bool(ant.reset_buf.all())
         ant.compute_observations()
@@ -131,8 +132,8 @@ def test_worlds_spawn_on_their_tile_above_its_ground(ant):
     ant.reset()
     grid = ant.terrain.grid
     centre = grid.tile_centre[ant.terrain.level, ant.terrain.tile]
-    torch.testing.assert_close(ant.root_pos_w[:, :2], centre)
-    clearance = ant.root_pos_w[:, 2] - grid.spawn_height[ant.terrain.level, ant.terrain.tile]
+    torch.testing.assert_close(ant.robot.root_pos_w[:, :2], centre)
+    clearance = ant.robot.root_pos_w[:, 2] - grid.spawn_height[ant.terrain.level, ant.terrain.tile]
     torch.testing.assert_close(clearance, torch.full((N,), ant.env_cfg.startHeight))
 
 
@@ -146,12 +147,12 @@ def test_worlds_never_leave_their_levels_row(ant):
     grid = ant.terrain.grid
     border_ends, crossed = 0, 0
     for _ in range(300):
-        ant.root_lin_vel_w[:, :2] = velocity
+        ant.robot.root_lin_vel_w[:, :2] = velocity
         _, _, dones, extras = ant.step(torch.zeros(N, ant.num_actions))
         level = ant.terrain.level
         low = grid.tile_centre[level, 0] - grid.tile_size / 2  # the corners of each world's row
         high = grid.tile_centre[level, -1] + grid.tile_size / 2
-        xy = ant.root_pos_w[:, :2]
+        xy = ant.robot.root_pos_w[:, :2]
         assert bool(((xy > low) & (xy < high)).all())
         off_spawn_tile = (xy - ant.terrain.spawn_xy_w).abs() > grid.tile_size / 2
         crossed += int((off_spawn_tile[:, 0] & ~off_spawn_tile[:, 1]).sum())
@@ -196,8 +197,8 @@ def test_the_curriculum_promotes_worlds_that_walk_and_demotes_those_that_fall(an
     walked = torch.tensor([True, True, False, True, False, False, False, False])
     fell = torch.tensor([False, False, True, False, True, False, True, False])
     offset = torch.where(walked, 1.6, 0.5)  # promote_distance is 1.5 m
-    ant.root_pos_w[:, 0] = t.spawn_xy_w[:, 0] + offset
-    ant.root_pos_w[:, 1] = t.spawn_xy_w[:, 1]
+    ant.robot.root_pos_w[:, 0] = t.spawn_xy_w[:, 0] + offset
+    ant.robot.root_pos_w[:, 1] = t.spawn_xy_w[:, 1]
     ant.progress_buf.fill_(50)
     ant.reset_buf.copy_(fell)
     ant.timeout_buf.copy_(~fell)
@@ -214,7 +215,7 @@ def test_the_curriculum_promotes_worlds_that_walk_and_demotes_those_that_fall(an
     assert scalars["terrain/level_ups"] == 3.0 and scalars["terrain/level_downs"] == 3.0
     assert scalars["terrain/difficulty_mean"] == pytest.approx(float(t.difficulty().mean()))
     assert before == pytest.approx(float(torch.tensor([0, 1, 1, 2, 0, 1, 2, 1]).float().mean() / 2))
-    torch.testing.assert_close(ant.root_pos_w[mask, :2], t.grid.tile_centre[t.level, t.tile][mask])
+    torch.testing.assert_close(ant.robot.root_pos_w[mask, :2], t.grid.tile_centre[t.level, t.tile][mask])
 
 
 def test_without_curriculum_levels_are_drawn_at_random():
@@ -292,7 +293,7 @@ def test_a_step_on_rough_ground_makes_no_host_sync(physics):
         actions = torch.rand(task.num_envs, task.num_actions) * 2 - 1
         task.progress_buf[0] = task.max_episode_length - 1  # world 0 times out in the guarded steps
         task.terrain.level[1] = 0
-        task.root_pos_w[1, 0] += 6.0  # world 1 past its row's border: a time-out there, and a promotion
+        task.robot.root_pos_w[1, 0] += 6.0  # world 1 past its row's border: a time-out there, and a promotion
         with host_syncs_forbidden():
             for _ in range(3):
                 task.step(actions)

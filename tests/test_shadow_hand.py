@@ -254,7 +254,7 @@ def test_random_rollout_stays_within_the_contact_and_constraint_buffers(hand, ca
     assert most_rows <= sizes.njmax and most_contacts <= sizes.nconmax * NUM_ENVS
     assert hand.pop_log_scalars()["health/overflow_worlds"] == 0
 
-    hand.max_unstable_fraction = 1.0  # one overflowed world in 4 must be reported, not stop the run
+    hand.health.max_unstable_fraction = 1.0  # one overflowed world in 4 must be reported, not stop the run
     try:
         hand.sim.overflow[3] |= int(mjw.OverflowType.NEFC)  # as MuJoCo Warp marks a world whose rows were dropped
         hand.step(torch.zeros(NUM_ENVS, 20))
@@ -264,7 +264,7 @@ def test_random_rollout_stays_within_the_contact_and_constraint_buffers(hand, ca
         hand.step(torch.zeros(NUM_ENVS, 20))
         assert hand.pop_log_scalars()["health/overflow_worlds"] == 0
     finally:
-        hand.max_unstable_fraction = hand.cfg.sim.max_unstable_fraction
+        hand.health.max_unstable_fraction = hand.cfg.sim.max_unstable_fraction
 
 
 def test_step_makes_no_host_sync(hand):

@@ -111,9 +111,9 @@ def _upright_against(gravity_dir: torch.Tensor) -> torch.Tensor:
 def test_ant_up_projection_is_measured_against_gravity_on_a_slope(sloped_ant):
     task = sloped_ant
     slices = task.obs_slices
-    task.root_quat_w[:] = _upright_against(task.gravity_dir_w())  # standing plumb on the slope
+    task.robot.root_quat_w[:] = _upright_against(task.gravity_dir_w())  # standing plumb on the slope
     assert torch.allclose(task.observation_terms()["up_proj"][:, 0], torch.ones(N), atol=1e-5)
-    task.root_quat_w[:] = torch.tensor([1.0, 0.0, 0.0, 0.0])  # lying flat on the slope's surface
+    task.robot.root_quat_w[:] = torch.tensor([1.0, 0.0, 0.0, 0.0])  # lying flat on the slope's surface
     up_proj = task.observation_terms()["up_proj"][:, 0]
     assert torch.allclose(up_proj, torch.full((N,), math.cos(math.radians(SLOPE_DEG))), atol=1e-5)
     assert "up_proj" in slices
@@ -123,7 +123,7 @@ def test_humanoid_projected_gravity_on_a_slope():
     task = build_task(_with_randomization("Humanoid", _slopes_only(10.0, 10.0), num_envs=2), "cpu", "cpu", seed=0)
     try:
         task.reset()
-        task.root_quat_w[:] = _upright_against(task.gravity_dir_w())
+        task.robot.root_quat_w[:] = _upright_against(task.gravity_dir_w())
         gravity_b = task.observation_terms()["gravity_b"]
         torch.testing.assert_close(gravity_b, torch.tensor([[0.0, 0.0, -1.0]] * 2), rtol=0, atol=1e-5)
     finally:
@@ -219,10 +219,10 @@ def test_worlds_fall_along_their_own_tilted_gravity(sloped_ant):
     horizontal velocity points downhill, toward that world's own direction."""
     task = sloped_ant
     task.reset_envs(torch.arange(N))
-    task.root_pos_w[:, 2] += 1.0  # in the air: no contact forces yet
-    task.root_lin_vel_w[:] = 0.0
+    task.robot.root_pos_w[:, 2] += 1.0  # in the air: no contact forces yet
+    task.robot.root_lin_vel_w[:] = 0.0
     task.step(torch.zeros(N, task.num_actions))
-    velocity = task.root_lin_vel_w[:, :2]
+    velocity = task.robot.root_lin_vel_w[:, :2]
     gravity = task.gravity_dir_w()[:, :2]
     cosine = (velocity * gravity).sum(-1) / (torch.linalg.vector_norm(velocity, dim=-1)
                                              * torch.linalg.vector_norm(gravity, dim=-1))

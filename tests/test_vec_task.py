@@ -23,15 +23,15 @@ def test_reset_touches_only_named_worlds(ant):
     others = ~expected
     assert torch.equal(ant.progress_buf[others], progress_before[others])
     # The reset worlds start at the configured height, upright.
-    assert torch.allclose(ant.root_pos_w[[2, 5], 2], torch.tensor(ant.env_cfg.startHeight))
-    assert torch.allclose(ant.root_quat_w[[2, 5]], torch.tensor([1.0, 0.0, 0.0, 0.0]))
+    assert torch.allclose(ant.robot.root_pos_w[[2, 5], 2], torch.tensor(ant.env_cfg.startHeight))
+    assert torch.allclose(ant.robot.root_quat_w[[2, 5]], torch.tensor([1.0, 0.0, 0.0, 0.0]))
 
 
 def test_observations_come_from_simulator_state(ant):
     ant.reset()
     ant.compute_observations()
     before = ant.obs_buf.clone()
-    ant.root_pos_w[3, 2] += 0.1  # lift world 3's torso through the zero-copy qpos view
+    ant.robot.root_pos_w[3, 2] += 0.1  # lift world 3's torso through the zero-copy qpos view
     ant.compute_observations()
     changed_rows = (ant.obs_buf != before).any(-1)
     assert changed_rows.tolist() == [i == 3 for i in range(ant.num_envs)]

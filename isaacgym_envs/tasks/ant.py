@@ -146,13 +146,13 @@ class Ant(VecTask):
         super().__init__(cfg, sim_device, rl_device, seed)
         self.env_cfg: AntEnvConfig = cfg.env
         dev = self.device
-        self.bind_floating_base("root", self.joint_names, cfg.env.startHeight)  # root_*, dof_* (8 joints), start_*
+        self.bind_floating_base("root", self.joint_names, cfg.env.startHeight)  # self.robot: 8 joints
         self.foot_wrenches = self.sim.sensordata  # (N, 24): [force 3, torque 3] per foot, site frame
         self.target_pos_w = torch.tensor([cfg.env.targetDistance, 0.0, 0.0], device=dev)
         self.potentials = torch.zeros(self.num_envs, device=dev)
         self.prev_potentials = torch.zeros(self.num_envs, device=dev)
-        self._dof_scale = 2.0 / (self.dof_upper - self.dof_lower)
-        self._dof_scale_offset = -1.0 - self.dof_lower * self._dof_scale
+        self._dof_scale = 2.0 / (self.robot.dof_upper - self.robot.dof_lower)
+        self._dof_scale_offset = -1.0 - self.robot.dof_lower * self._dof_scale
         self._axes_bias, self._axes_weights = (t.to(dev) for t in _torso_axes_matrix())
         # Gravity differs per world (slopes, gravity randomization): uprightness is measured against -gravity.
         self._per_world_gravity = self._gravity_w.shape[0] > 1
@@ -164,7 +164,7 @@ class Ant(VecTask):
     # -- named quantities (few kernels: each small torch op is a launch, the cost that dominates at 4096 worlds) --
     def _to_target_xy(self) -> tuple[torch.Tensor, torch.Tensor]:
         """(N, 2) horizontal torso-to-target vector and its length (N,)."""
-        to_target = self.target_pos_w[:2] - self.root_pos_w[:, :2]
+        to_target = self.target_pos_w[:2] - self.robot.root_pos_w[:, :2]
         return to_target, torch.linalg.vector_norm(to_target, dim=-1)
 
     def _potential(self) -> torch.Tensor:
@@ -172,14 +172,14 @@ class Ant(VecTask):
 
     def _dof_pos_scaled(self) -> torch.Tensor:
         """Joint positions mapped from [lower, upper] to [-1, 1]."""
-        return torch.addcmul(self._dof_scale_offset, self.dof_pos, self._dof_scale)
+        return torch.addcmul(self._dof_scale_offset, self.robot.dof_pos, self._dof_scale)
 
     def _torso_axes(self) -> torch.Tensor:
         """(N, 8) rotation-matrix entries of the torso (see `_torso_axes_matrix`).
 
         Multiply-and-sum rather than a matmul: rl_games turns on TF32 matmuls, which would round these to ~1e-3.
         """
-        q = self.root_quat_w
+        q = self.robot.root_quat_w
         products = (q.unsqueeze(-1) * q.unsqueeze(-2)).flatten(1)  # (N, 16)
         return (products.unsqueeze(-1) * self._axes_weights).sum(1) + self._axes_bias
 
@@ -194,7 +194,7 @@ class Ant(VecTask):
         heading_proj = dot_cross[:, 0] / distance.clamp(min=1e-6)
         angle_to_target = torch.atan2(dot_cross[:, 1], dot_cross[:, 0])
         if self._per_world_gravity:
-            up_proj = -(quat_rotate(self.root_quat_w, self._z_axis) * self.gravity_dir_w()).sum(-1)
+            up_proj = -(quat_rotate(self.robot.root_quat_w, self._z_axis) * self.gravity_dir_w()).sum(-1)
         else:
             up_proj = axes[:, 2]
         return heading_proj, up_proj, angle_to_target
@@ -208,16 +208,16 @@ class Ant(VecTask):
         roll_yaw = torch.atan2(axes[:, :2], axes[:, 2:4]).remainder_(2.0 * math.pi)
         cfg = self.env_cfg
         return {
-            "torso_height": self.root_height().unsqueeze(-1),
-            "root_lin_vel_b": quat_rotate_inverse(self.root_quat_w, self.root_lin_vel_w),
-            "root_ang_vel_b": self.root_ang_vel_b,
+            "torso_height": self.robot.height().unsqueeze(-1),
+            "root_lin_vel_b": quat_rotate_inverse(self.robot.root_quat_w, self.robot.root_lin_vel_w),
+            "root_ang_vel_b": self.robot.root_ang_vel_b,
             "yaw": roll_yaw[:, 1:2],
             "roll": roll_yaw[:, 0:1],
             "angle_to_target": angle_to_target.unsqueeze(-1),
             "up_proj": up_proj.unsqueeze(-1),
             "heading_proj": heading_proj.unsqueeze(-1),
             "dof_pos_scaled": self._dof_pos_scaled(),
-            "dof_vel_scaled": self.dof_vel * cfg.dofVelocityScale,
+            "dof_vel_scaled": self.robot.dof_vel * cfg.dofVelocityScale,
             "foot_wrenches": self.foot_wrenches * cfg.contactForceScale,
             "prev_actions": self.actions,
         }
@@ -236,16 +236,16 @@ class Ant(VecTask):
             up_proj,
             heading_proj,
             self._dof_pos_scaled(),
-            self.dof_vel * self.env_cfg.dofVelocityScale,
+            self.robot.dof_vel * self.env_cfg.dofVelocityScale,
             self.actions,
-            self.root_height(),
+            self.robot.height(),
             self.env_cfg,
         )
         self.reset_buf.copy_(terminated)
         torch.sum(torch.stack(list(self.reward_terms.values())), 0, out=self.rew_buf)
 
     def reset_idx(self, env_mask: torch.Tensor) -> None:
-        self.reset_floating_base(env_mask, self.env_cfg.resetPositionNoise, self.env_cfg.resetVelocityNoise)
+        self.robot.reset(env_mask, self.env_cfg.resetPositionNoise, self.env_cfg.resetVelocityNoise, self.generator)
         potential = self._potential()
         self.potentials.copy_(torch.where(env_mask, potential, self.potentials))
         self.prev_potentials.copy_(torch.where(env_mask, potential, self.prev_potentials))

@@ -153,7 +153,7 @@ class Humanoid(VecTask):
         if self.actuated_joint_names() != self.joint_names:
             raise ValueError(f"humanoid.xml actuators drive {self.actuated_joint_names()}, expected {self.joint_names}")
         dev = self.device
-        self.bind_floating_base("root", self.joint_names, cfg.env.startHeight)  # root_*, dof_* (21 joints), start_*
+        self.bind_floating_base("root", self.joint_names, cfg.env.startHeight)  # self.robot: 21 joints
         # (21,) N m per unit of actuator force. MuJoCo's `actuator_force` is in actuator space (= ctrl for these
         # unit-gain motors); a hinge transmission applies gear * actuator_force to its joint.
         self.actuator_gear = torch.tensor(self.mj_model.actuator_gear[:, 0], dtype=torch.float32, device=dev)
@@ -172,12 +172,12 @@ class Humanoid(VecTask):
     def observation_terms(self) -> dict[str, torch.Tensor]:
         """The observation's named parts, each (N, size) as in `obs_layout`."""
         return {
-            "joint_pos": self.dof_pos,
-            "joint_vel": self.dof_vel,
-            "root_quat_w": self.root_quat_w,
-            "root_ang_vel_b": self.root_ang_vel_b,
-            "root_lin_vel_b": quat_rotate_inverse(self.root_quat_w, self.root_lin_vel_w),
-            "gravity_b": quat_rotate_inverse(self.root_quat_w, self.gravity_dir_w()),
+            "joint_pos": self.robot.dof_pos,
+            "joint_vel": self.robot.dof_vel,
+            "root_quat_w": self.robot.root_quat_w,
+            "root_ang_vel_b": self.robot.root_ang_vel_b,
+            "root_lin_vel_b": quat_rotate_inverse(self.robot.root_quat_w, self.robot.root_lin_vel_w),
+            "gravity_b": quat_rotate_inverse(self.robot.root_quat_w, self.gravity_dir_w()),
             "prev_actions": self.actions,
         }
 
@@ -186,14 +186,14 @@ class Humanoid(VecTask):
         self.write_observations(self.observation_terms())
 
     def compute_reward(self) -> None:
-        out = compute_locomotion_reward(self.root_lin_vel_w, self.root_ang_vel_b, self.root_height(),
+        out = compute_locomotion_reward(self.robot.root_lin_vel_w, self.robot.root_ang_vel_b, self.robot.height(),
                                         self.joint_torques(), **self._reward_kwargs)
         self.reward_terms = {name: out[name] for name in REWARD_COMPONENTS}
         self.reward_terms["fall"] = torch.where(out["fallen"], FALL_REWARD, 0.0)  # so the terms sum to rew_buf
         self.rew_buf.copy_(out["total_reward"])
         self.reset_buf.copy_(out["done"])
         standing = (~out["fallen"]).float()
-        vx_error = (self.root_lin_vel_w[:, 0] - self.env_cfg.reward.target_velocity).abs()
+        vx_error = (self.robot.root_lin_vel_w[:, 0] - self.env_cfg.reward.target_velocity).abs()
         self._vx_error_sum += (vx_error * standing).sum() / standing.sum().clamp(min=1.0)
         self._vx_error_steps += 1
 
@@ -207,4 +207,4 @@ class Humanoid(VecTask):
         return scalars
 
     def reset_idx(self, env_mask: torch.Tensor) -> None:
-        self.reset_floating_base(env_mask, self.env_cfg.resetPositionNoise, self.env_cfg.resetVelocityNoise)
+        self.robot.reset(env_mask, self.env_cfg.resetPositionNoise, self.env_cfg.resetVelocityNoise, self.generator)
