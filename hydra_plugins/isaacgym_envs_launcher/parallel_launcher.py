@@ -217,10 +217,13 @@ def _record_death(job: _Job, how: str) -> None:
         return
     from isaacgym_envs.pbt import workspace
 
+    from isaacgym_envs.pbt.summary import objective_curve
+
     folder = workspace.workspace_dir(str(pbt.workspace), job.output_dir)
+    _, frame = objective_curve(job.output_dir)  # its env steps when it died, from its last logged epoch
     try:
         workspace.append_event(folder, int(pbt.policy_idx), {"event": "died", "run_dir": job.output_dir,
-                                                             "error": how, "pid": job.pid})
+                                                             "frame": frame, "error": how, "pid": job.pid})
     except OSError as error:
         print(f"population launcher: could not record the death in {folder}: {error}", file=sys.stderr)
 

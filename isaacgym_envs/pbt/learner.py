@@ -144,10 +144,14 @@ class Learner:
         self.wandb = None  # the learner's wandb logger (wandb_activate): one wandb run across all its restarts
         self._begin_segment()
 
-    def _begin_segment(self) -> None:
+    def _begin_segment(self, carried: float | None = None) -> None:
         self.iteration: int | None = None  # PBT iteration of this (re)start; set at its first epoch
         self.start_frame = 0
-        self.objective: float | None = None
+        # The objective the weights of this segment last earned (their workspace record's; None at a fresh start):
+        # it stands until the segment measures its own, so a policy whose episodes outlast the first PBT intervals
+        # (a good Cartpole's 500 steps) still takes part and keeps writing records after a restart.
+        self.carried_objective = carried
+        self.objective: float | None = carried
         self.best_in_iteration: float | None = None
         self._waiting: int | None = None  # the iteration whose PBT step waits for an objective (said once)
 
@@ -167,14 +171,16 @@ class Learner:
             checkpoint = self._copy_checkpoint(entry["checkpoint"], None, f"resume_{entry['iteration']:06d}")
             if checkpoint is not None:
                 self.params = dict(entry["params"])
+                self._begin_segment(carried=entry.get("true_objective"))
                 print(f"pbt: learner {self.idx} resumes from its workspace record {entry['iteration']:06d}.yaml "
                       f"({entry['frame']:,} env steps; a new pbt.workspace starts afresh)")
                 self.event("resume", frame=entry["frame"], iteration=entry["iteration"], params=self.params)
                 self.config = with_params(self.config, self.params, checkpoint)
                 return self.config
-        self.params = mutate(self.params, self.pbt.mutation, self.pbt.mutation_rate, self.pbt.change_min,
+        base = self.params
+        self.params = mutate(base, self.pbt.mutation, self.pbt.mutation_rate, self.pbt.change_min,
                              self.pbt.change_max, rng=self.rng("start"))
-        self.event("start", frame=0, params=self.params, workspace=self.workspace)
+        self.event("start", frame=0, params=self.params, previous_params=base, workspace=self.workspace)
         print(f"pbt: learner {self.idx} of {self.pbt.num_policies}, workspace {self.workspace}")
         self.config = with_params(self.config, self.params, self.config.top.checkpoint)
         return self.config
@@ -186,12 +192,15 @@ class Learner:
         episodes (IsaacGymEnvs' rule). Logged as `pbt/objective` when known."""
         tracker = getattr(algo.vec_env, "true_objective", None)
         if tracker is not None:
-            self.objective = tracker.mean()
+            measured = tracker.mean()
         elif algo.game_rewards.current_size >= algo.games_to_track:
-            self.objective = float(algo.game_rewards.get_mean()[0])
+            measured = float(algo.game_rewards.get_mean()[0])
         else:
-            self.objective = None
-        if self.objective is None:
+            measured = None
+        if measured is not None:
+            self.carried_objective = None  # measured from now on
+        self.objective = measured if measured is not None else self.carried_objective
+        if measured is None:
             return {}
         if self.best_in_iteration is None or self.objective > self.best_in_iteration:
             self.best_in_iteration = self.objective
@@ -209,8 +218,8 @@ class Learner:
             return
         if self.objective is None:
             if self._waiting != iteration:
-                print(f"pbt: learner {self.idx}: objective not known yet (too few finished episodes); the PBT step "
-                      f"waits for it")
+                print(f"pbt: learner {self.idx}: objective not known yet (fewer than games_to_track finished "
+                      f"episodes since it started); the PBT step waits for it")
                 self._waiting = iteration
             return
         best_in_iteration, self.best_in_iteration = self.best_in_iteration, None
@@ -243,7 +252,8 @@ class Learner:
                    reason=decision.reason, params=params, previous_params=self.params)
         self.params = params
         self.restarts += 1
-        self._begin_segment()
+        # The weights it restarts with: its own (mutate) or the source's (replace), with the objective they earned.
+        self._begin_segment(carried=self.objective if decision.action == "mutate" else source["true_objective"])
         raise PbtRestart(with_params(self.config, params, checkpoint), checkpoint)
 
     def finished(self, result: Any) -> None:

@@ -32,6 +32,13 @@ class LearnerSummary:
     run_dir: str = ""
     curve: list[tuple[int, float]] = field(default_factory=list)  # (env steps, objective) per epoch that knew it
     events: list[dict[str, Any]] = field(default_factory=list)
+    env_steps: int = 0  # at its last epoch, whether or not that epoch knew the objective
+
+    @property
+    def mutations(self) -> int:
+        """Hyperparameters it changed: at its start (IsaacGymEnvs' initial mutation) and at each restart."""
+        return sum(_changed(e.get("previous_params"), e.get("params")) for e in self.events
+                   if e.get("event") in ("start", "mutate", "replace"))
 
     @property
     def status(self) -> str:
@@ -67,9 +74,16 @@ class LearnerSummary:
         return shlex.join(["python", "train.py", *overrides, f'hydra.run.dir="{self.run_dir}"'])  # "": = in names
 
 
-def objective_curve(run_dir: str) -> list[tuple[int, float]]:
-    """(env steps, objective) per epoch. A row's `frame` counts the env steps before its epoch (rl_games' x axis);
-    the objective is the one at the epoch's end, so it is placed one epoch later, where the PBT events are."""
+def _changed(before: dict | None, after: dict | None) -> int:
+    if not before or not after:
+        return 0
+    return sum(before.get(key) != value for key, value in after.items())
+
+
+def objective_curve(run_dir: str) -> tuple[list[tuple[int, float]], int]:
+    """(env steps, objective) per epoch, and the env steps at the end of the last epoch. A row's `frame` counts the
+    env steps before its epoch (rl_games' x axis); the objective is the one at the epoch's end, so it is placed one
+    epoch later, where the PBT events are."""
     curve, frames = [], []
     try:
         with open(os.path.join(run_dir, "metrics.jsonl")) as f:
@@ -85,7 +99,7 @@ def objective_curve(run_dir: str) -> list[tuple[int, float]]:
         pass
     steps = sorted(b - a for a, b in zip(frames, frames[1:]) if b > a)
     epoch = steps[len(steps) // 2] if steps else 0
-    return [(frame + epoch, value) for frame, value in curve]
+    return [(frame + epoch, value) for frame, value in curve], (max(frames) + epoch if frames else 0)
 
 
 def read_population(workspace: str) -> list[LearnerSummary]:
@@ -97,7 +111,7 @@ def read_population(workspace: str) -> list[LearnerSummary]:
         dirs = [e["run_dir"] for e in learner.events if e.get("run_dir")]
         if dirs:
             learner.run_dir = dirs[-1]
-            learner.curve = objective_curve(learner.run_dir)
+            learner.curve, learner.env_steps = objective_curve(learner.run_dir)
         learners.append(learner)
     return learners
 
@@ -116,13 +130,12 @@ def markdown(workspace: str, learners: list[LearnerSummary]) -> str:
     if starts:
         lines.append(f"Worst start objective: {min(starts):,.3f}; best final: "
                      f"{max(lr.final for lr in learners if lr.final is not None):,.3f}.")
-    lines += ["", "| learner | status | start objective | final objective | best | env steps | mutations | "
+    lines += ["", "| learner | status | start objective | final objective | best | env steps | mutated values | "
               "replaced (from) | run dir |", "|---:|---|---:|---:|---:|---:|---:|---|---|"]
     for lr in learners:
         sources = [str(e["source"]) for e in lr.events if e.get("event") == "replace"]
-        steps = lr.curve[-1][0] if lr.curve else 0
         lines.append(f"| {lr.policy} | {lr.status} | {_fmt(lr.start)} | {_fmt(lr.final)} | {_fmt(lr.best)} | "
-                     f"{steps:,} | {lr.count('mutate', 'replace')} | {len(sources)}"
+                     f"{lr.env_steps:,} | {lr.mutations} | {len(sources)}"
                      + (f" ({', '.join(sources)})" if sources else "") + f" | {lr.run_dir} |")
     events = sorted((e for lr in learners for e in lr.events if e.get("event") in ("mutate", "replace", *ENDS)),
                     key=lambda e: e.get("time", 0))
