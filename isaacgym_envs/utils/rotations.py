@@ -40,3 +40,19 @@ def quat_from_angle_axis(angle: torch.Tensor, axis: torch.Tensor) -> torch.Tenso
     """Unit quaternions (N, 4) for rotations of `angle` (N,) about unit `axis` (N, 3)."""
     half = 0.5 * angle.unsqueeze(-1)
     return torch.cat([torch.cos(half), axis * torch.sin(half)], dim=-1)
+
+
+def quat_from_rotvec(rotvec: torch.Tensor) -> torch.Tensor:
+    """Unit quaternions (..., 4) of rotation vectors (..., 3), radians (the axis scaled by the angle)."""
+    angle = torch.linalg.vector_norm(rotvec, dim=-1, keepdim=True)
+    half = 0.5 * angle
+    scale = torch.where(angle > 1e-9, torch.sin(half) / angle.clamp(min=1e-9), 0.5)
+    return torch.cat([torch.cos(half), rotvec * scale], -1)
+
+
+def quat_to_mat(q: torch.Tensor) -> torch.Tensor:
+    """Rotation matrices (..., 3, 3) of unit quaternions q (..., 4)."""
+    w, x, y, z = q.unbind(-1)
+    return torch.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y),
+                        2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x),
+                        2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1).unflatten(-1, (3, 3))
