@@ -91,3 +91,15 @@ def test_a_task_registered_from_outside_the_package_is_built_by_name(tmp_path, m
                               "isaacgym_envs.tasks.cartpole has no NoSuchClass")
     else:
         raise AssertionError("an unknown class must be a ConfigError")
+
+
+def test_randomization_sees_no_task():
+    """The randomization package takes its inputs explicitly (simulation, model, generator, observation slices, action
+    spec): none of its modules imports a task module, not even under TYPE_CHECKING or inside a function."""
+    found = []
+    for path in sorted((PACKAGE / "randomization").rglob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text())):
+            names = [alias.name for alias in node.names] if isinstance(node, ast.Import) else \
+                [node.module or ""] if isinstance(node, ast.ImportFrom) else []
+            found += [f"{path.name}: {name}" for name in names if name.startswith("isaacgym_envs.tasks")]
+    assert found == []

@@ -66,9 +66,10 @@ def rant(request):
 
 def randomizer_state(randomizer) -> dict[str, torch.Tensor]:
     """Every tensor of randomizer state that evolves over steps."""
-    return {"step_count": randomizer.step_count, "push_force": randomizer.push_force,
-            "push_left": randomizer.push_left, "push_since": randomizer.push_since,
-            "action_history": randomizer.action_history, **{f"drawn/{p.name}": p.drawn for p in randomizer.physics}}
+    return {"step_count": randomizer.sampler.step_count, "push_force": randomizer.pushes.force,
+            "push_left": randomizer.pushes.left, "push_since": randomizer.pushes.since,
+            "action_history": randomizer.actions.history,
+            **{f"drawn/{p.name}": p.drawn for p in randomizer.physics.params}}
 
 
 def field(task, name: str) -> torch.Tensor:
@@ -148,7 +149,7 @@ def test_push_changes_only_the_pushed_worlds_velocity(rant):
     velocities = []
     for push in (False, True):
         restore(rant, state)
-        rant.randomizer.start_push(pushed if push else torch.zeros_like(pushed))  # same random draws either way
+        rant.randomizer.pushes.start(pushed if push else torch.zeros_like(pushed))  # same random draws either way
         for _ in range(3):
             rant.step(zeros)
             assert not rant.reset_buf.any()
@@ -189,12 +190,12 @@ def test_action_latency_delays_by_exactly_k_steps(rant):
 
 def test_interval_resampling_and_schedule(rant):
     nominal = torch.tensor(rant.mj_model.opt.gravity, dtype=torch.float32)
-    if int(rant.randomizer.step_count) % 2 == 0:  # start after an odd step (whatever tests ran before): 2 redraws
+    if int(rant.randomizer.sampler.step_count) % 2 == 0:  # start after an odd step (whatever ran before): 2 redraws
         rant.step(torch.zeros(N, rant.num_actions))
     seen = set()
     for _ in range(4):
         rant.step(torch.zeros(N, rant.num_actions))
-        count = int(rant.randomizer.step_count)
+        count = int(rant.randomizer.sampler.step_count)
         offset = field(rant, "gravity") - nominal
         width = min(1.0, (count - count % 2) / 8)  # drawn at the last even step, range widened by its progress
         assert offset.abs().max() <= width + 1e-6
@@ -205,7 +206,7 @@ def test_interval_resampling_and_schedule(rant):
 def test_step_makes_no_host_sync_when_randomized(rant):
     rant.reset()
     rant.progress_buf[0] = rant.max_episode_length - 1  # include a reset and physics draws in the guarded steps
-    rant.randomizer.push_since[3] = 10**7  # and a push start
+    rant.randomizer.pushes.since[3] = 10**7  # and a push start
     with host_syncs_forbidden():
         for _ in range(3):
             rant.step(torch.rand(N, rant.num_actions) * 2 - 1)

@@ -189,7 +189,12 @@ class VecTask:
         self.terrain = terrain.Terrain(cfg.terrain, self.mj_model, self.sim.qpos, self.generator,
                                        cfg.name) if rough else None
         # Domain randomization (`task.randomize`): None when off, so the plain step does no extra work.
-        self.randomizer = randomization.Randomizer(self) if cfg.randomize else None
+        push = cfg.randomization.push
+        self.randomizer = randomization.Randomizer(
+            cfg, self.sim, self.mj_model, self.num_envs, self.device, self.generator,
+            obs_slices=self.observation_slices(), num_obs=self.num_obs, num_actions=self.num_actions,
+            clip_actions=self.clip_actions, push_body=self.body_id(push.body) if push.enabled and push.body else None,
+            cameras=self.cameras) if cfg.randomize else None
         self._gravity_w = self.sim.model_field("gravity").reshape(-1, 3)  # (1 or N, 3) m/s^2 view, see gravity_dir_w
 
         self.state_observation_space = gymnasium.spaces.Box(-np.inf, np.inf, (self.num_obs,), np.float32)
