@@ -11,7 +11,7 @@ describe. `render()` is a fixed sequence of Warp launches on the simulation's de
 No OpenGL, EGL or display is involved, and the output never leaves the device. The sequence is captured: inside
 torch's CUDA graph of the step when that is being captured (`VecTask`), else in its own Warp graph (CUDA and CPU).
 
-Per-world appearance (`task.randomization.visual`, randomization.py) is held in the Model the ray tracer reads
+Per-world appearance (`task.randomization.visual`, randomization/visual.py) is held in the Model the ray tracer reads
 (`render_model`: the simulation's on MuJoCo Warp, the mirror's on MuJoCo C), which it reads as field[world % batch]:
 `geom_rgba` (colours), `light_diffuse` / `light_ambient` / `light_specular` (intensity), `light_dir` / `light_dir0`
 and `light_pos` / `light_pos0` / `light_poscom0` (poses, through camlight) and `mat_texid` (textures). The headlight
