@@ -216,7 +216,6 @@ def _record_death(job: _Job, how: str) -> None:
     if pbt is None or not pbt.get("enabled"):
         return
     from isaacgym_envs.pbt import workspace
-
     from isaacgym_envs.pbt.summary import objective_curve
 
     folder = workspace.workspace_dir(str(pbt.workspace), job.output_dir)
