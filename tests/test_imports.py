@@ -1,5 +1,5 @@
 """Imports run one way, from the entry points down to the simulation (docs/architecture.md): the package's modules
-form no import cycle, deferred imports inside functions included, and config validation imports no task and no RL
+form no import cycle, deferred imports inside functions and imports under TYPE_CHECKING included, and config validation imports no task and no RL
 library (it reads `isaacgym_envs.registry`, which they fill)."""
 
 from __future__ import annotations
@@ -20,10 +20,8 @@ def _module_name(path: Path) -> str:
 
 
 def _imports(tree: ast.AST, modules: set[str]):
-    """Names of package modules a module imports anywhere (functions too), except under `if TYPE_CHECKING:`."""
-    for node in ast.walk(tree):
-        if isinstance(node, ast.If) and getattr(node.test, "id", getattr(node.test, "attr", None)) == "TYPE_CHECKING":
-            node.body = []
+    """Names of package modules a module imports anywhere: in functions and under `if TYPE_CHECKING:` too (a type
+    annotation that needs a module above is a dependency on it all the same)."""
     for node in ast.walk(tree):
         if isinstance(node, ast.Import):
             yield from (alias.name for alias in node.names if alias.name in modules)
