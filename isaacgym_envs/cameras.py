@@ -34,7 +34,7 @@ import warp as wp
 
 from isaacgym_envs.config import CAMERA_CHANNELS, CameraConfig
 from isaacgym_envs.sim import BufferSizes, Simulation
-from isaacgym_envs.sim.base import check_worlds_fit
+from isaacgym_envs.sim.base import check_model_worlds_fit
 from isaacgym_envs.sim.warp import GraphedLaunches, WarpSimulation, array_bytes, mjw
 from isaacgym_envs.utils.errors import ConfigError
 from isaacgym_envs.utils.model_names import model_name, object_id
@@ -143,7 +143,7 @@ class CameraSensors:
                        render_seg=["segmentation" in cam.modalities for cam in cameras],
                        cam_active=self.ids, use_precomputed_rays=not per_world_fovy, use_shadows=False)
         simulated = sim.bytes_per_world + (self._mirror.bytes_per_world if self._mirror else 0)
-        check_worlds_fit(n, simulated + images_bytes_per_world(mj_model, cameras, context), sim.torch_device,
+        check_model_worlds_fit(n, simulated + images_bytes_per_world(mj_model, cameras, context), sim.torch_device,
                          f"the {model_name(mj_model)} model with its cameras", "its simulation arrays and images",
                          held=n * simulated)
         with wp.ScopedDevice(self._warp.wp_device):

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 
 import torch
 
+from isaacgym_envs.memory import format_gib
 from isaacgym_envs.utils.errors import ConfigError
 
 DEFAULT_SECONDS = 3.0
@@ -41,10 +42,6 @@ class CheckReport:
             out.append(f"PROBLEMS ({len(self.problems)}):")
             out += [f"  - {p}" for p in self.problems]
         return "\n".join(out)
-
-
-def _gib(nbytes: float) -> str:
-    return f"{nbytes / 2**30:.2f} GiB"
 
 
 def _synchronize(device: torch.device) -> None:
@@ -130,8 +127,9 @@ def _step_and_measure(task, seconds: float, report: CheckReport, start: float, f
                         f"{n} envs in {elapsed:.2f} s, random actions, step mode: {task.step_graph_mode})")
     if device.type == "cuda":
         free_after, total = torch.cuda.mem_get_info(device)
-        report.lines.append(f"  GPU memory: {_gib(free_before - free_after)} used by the task, {_gib(free_after)} "
-                            f"free of {_gib(total)} (torch allocated {_gib(torch.cuda.memory_allocated(device))})")
+        used, allocated = free_before - free_after, torch.cuda.memory_allocated(device)
+        report.lines.append(f"  GPU memory: {format_gib(used, 2)} used by the task, {format_gib(free_after, 2)} "
+                            f"free of {format_gib(total, 2)} (torch allocated {format_gib(allocated, 2)})")
     else:
         report.lines.append("  GPU memory: n/a (CPU device)")
 

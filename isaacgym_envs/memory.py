@@ -87,8 +87,8 @@ def available_ram_bytes() -> int | None:
     return None
 
 
-def _gib(n: float) -> str:
-    return f"{n / 2**30:.1f} GiB"
+def format_gib(n: float, digits: int = 1) -> str:
+    return f"{n / 2**30:.{digits}f} GiB"
 
 
 def _kib(n: float) -> str:
@@ -107,11 +107,12 @@ def check_fits(num_envs: int, per_world: float, available: int | None, where: st
         return
     fits = int(available // per_world)
     raise ConfigError(
-        f"num_envs={num_envs} will not fit: {whose} needs about {_kib(per_world)} per world ({_gib(need)} in all; "
-        f"{basis}), and {_gib(available)} {where} is available; the largest num_envs that fits is about {fits}")
+        f"num_envs={num_envs} will not fit: {whose} needs about {_kib(per_world)} per world ({format_gib(need)} in "
+        f"all; {basis}), and {format_gib(available)} {where} is available; the largest num_envs that fits is about "
+        f"{fits}")
 
 
-def check_worlds_fit(task_name: str, num_envs: int, available: int | None, where: str) -> None:
+def check_recorded_worlds_fit(task_name: str, num_envs: int, available: int | None, where: str) -> None:
     """One line if `num_envs` worlds of `task_name` need more than `available` bytes (`where`: 'of RAM', ...), by
     the size benchmarks/results recorded for it (none recorded: left to the simulation layer's check)."""
     per_world = recorded_bytes_per_world().get(task_name)
@@ -143,7 +144,7 @@ def check_cpu_worlds_fit(task_name: str, num_envs: int, sim_device: str, physics
     measured_images = recorded_cpu_image_bytes_per_world().get((task_name, engine), 0)
     if per_world is None or (measured_images and not image_bytes):
         if not image_bytes:
-            check_worlds_fit(task_name, num_envs, available_ram_bytes(), "of RAM")
+            check_recorded_worlds_fit(task_name, num_envs, available_ram_bytes(), "of RAM")
         return
     basis = f"a CPU training run's measured peak in benchmarks/results + {MARGIN - 1:.0%}"
     if measured_images and image_bytes != measured_images:
@@ -161,4 +162,4 @@ def check_gpu_worlds_fit(task_name: str, num_envs: int, sim_device: str) -> None
     if not sim_device.startswith("cuda") or not torch.cuda.is_available():
         return
     free, _ = torch.cuda.mem_get_info(torch.device(sim_device))
-    check_worlds_fit(task_name, num_envs, free, f"free on {sim_device}")
+    check_recorded_worlds_fit(task_name, num_envs, free, f"free on {sim_device}")

@@ -355,16 +355,16 @@ def test_every_library_prints_what_rl_games_ppo_prints(tmp_path, train):
 # Item 7: more worlds than memory holds.
 
 def test_worlds_that_do_not_fit_name_the_estimate_and_the_largest_num_envs():
-    from isaacgym_envs.memory import MARGIN, check_worlds_fit, recorded_bytes_per_world
+    from isaacgym_envs.memory import MARGIN, check_recorded_worlds_fit, recorded_bytes_per_world
 
     per_world = recorded_bytes_per_world()["Ant"] * MARGIN  # benchmarks/results: measured on an H100
-    check_worlds_fit("Ant", 1000, int(per_world * 1000), "of RAM")  # exactly fits: no error
+    check_recorded_worlds_fit("Ant", 1000, int(per_world * 1000), "of RAM")  # exactly fits: no error
     with pytest.raises(ConfigError) as info:
-        check_worlds_fit("Ant", 1001, int(per_world * 1000), "of RAM")
+        check_recorded_worlds_fit("Ant", 1001, int(per_world * 1000), "of RAM")
     message = str(info.value)
     assert message.startswith(f"num_envs=1001 will not fit: Ant needs about {per_world / 1024:.0f} KiB per world")
     assert message.endswith("of RAM is available; the largest num_envs that fits is about 1000")
-    check_worlds_fit("MyTask", 10**12, 1, "of RAM")  # no recorded size: not checked
+    check_recorded_worlds_fit("MyTask", 10**12, 1, "of RAM")  # no recorded size: not checked
 
 
 def test_too_many_worlds_from_train_py_exits_2_before_anything(tmp_path):

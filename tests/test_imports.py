@@ -1,6 +1,6 @@
 """Imports run one way, from the entry points down to the simulation (docs/architecture.md): the package's modules
-form no import cycle, deferred imports inside functions and imports under TYPE_CHECKING included, and config validation imports no task and no RL
-library (it reads `isaacgym_envs.registry`, which they fill)."""
+form no import cycle, deferred imports inside functions and imports under TYPE_CHECKING included, and config
+validation imports no task and no RL library (it reads `isaacgym_envs.registry`, which they fill)."""
 
 from __future__ import annotations
 

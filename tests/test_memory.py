@@ -241,7 +241,7 @@ def test_a_cpu_training_figure_is_preferred_on_the_cpu(tmp_path, monkeypatch):
 def test_on_a_gpu_both_checks_read_the_devices_free_memory(monkeypatch):
     """No GPU here: torch.cuda's free-memory query is stood in for, so the GPU branch's arithmetic and message are
     checked (train.py's pre-flight from the recorded figure, and the simulation layer's from the model)."""
-    from isaacgym_envs.sim.base import check_worlds_fit
+    from isaacgym_envs.sim.base import check_model_worlds_fit
 
     asked = []
 
@@ -261,5 +261,5 @@ def test_on_a_gpu_both_checks_read_the_devices_free_memory(monkeypatch):
     memory.check_gpu_worlds_fit("Ant", 10**9, "cpu")  # a CPU simulation: not this check's
     with pytest.raises(ConfigError, match=r"the ant model on MuJoCo Warp needs about 1280 KiB per world .* 1.0 GiB "
                                           r"free on cuda:1 is available; the largest num_envs that fits is about 819$"):
-        check_worlds_fit(1000, 2**20, torch.device("cuda:1"), "the ant model on MuJoCo Warp")
+        check_model_worlds_fit(1000, 2**20, torch.device("cuda:1"), "the ant model on MuJoCo Warp")
     assert asked == ["cuda:0", "cuda:0", "cuda:1"]

@@ -167,7 +167,7 @@ def field_floats(m: mujoco.MjModel, names) -> int:
     return sum(np.asarray(values).size for values in arrays if values is not None)
 
 
-def check_worlds_fit(num_worlds: int, bytes_per_world: float, device: torch.device, whose: str,
+def check_model_worlds_fit(num_worlds: int, bytes_per_world: float, device: torch.device, whose: str,
                      what: str = "its simulation arrays", held: float = 0) -> None:
     """Right before `num_worlds` worlds are allocated: one line if `bytes_per_world` each (`what`: the engine's own
     arrays for this model, from the model) plus memory.MARGIN for the task's buffers need more than the device has

@@ -25,7 +25,7 @@ from isaacgym_envs.sim.base import (
     BufferSizes,
     Simulation,
     check_engine_params,
-    check_worlds_fit,
+    check_model_worlds_fit,
     estimate_buffer_sizes,
     field_floats,
     model_array,
@@ -155,8 +155,8 @@ class MujocoSimulation(Simulation):
         self.torch_device = torch.device("cpu")
         self.buffer_sizes = buffer_sizes or estimate_buffer_sizes(mj_model)  # reported only: C grows its arena
         self.bytes_per_world = bytes_per_world(mj_model, substeps, batch_sizes)
-        check_worlds_fit(num_worlds, self.bytes_per_world, self.torch_device, f"the {model_name(mj_model)} model on "
-                         "MuJoCo C")
+        check_model_worlds_fit(num_worlds, self.bytes_per_world, self.torch_device,
+                               f"the {model_name(mj_model)} model on MuJoCo C")
         # The engine's own copy: a non-finite world stays non-finite (the health guard resets and counts it) instead
         # of MuJoCo resetting it silently.
         m = copy.copy(mj_model)

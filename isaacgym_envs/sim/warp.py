@@ -42,7 +42,7 @@ from isaacgym_envs.sim.base import (  # noqa: E402
     BufferSizes,
     Simulation,
     check_engine_params,
-    check_worlds_fit,
+    check_model_worlds_fit,
     estimate_buffer_sizes,
     field_floats,
 )
@@ -209,8 +209,8 @@ class WarpSimulation(Simulation):
         self.torch_device = torch.device(device)
         self.buffer_sizes = buffer_sizes or estimate_buffer_sizes(mj_model)
         self.bytes_per_world = bytes_per_world(mj_model, self.buffer_sizes, num_worlds, batch_sizes)
-        check_worlds_fit(num_worlds, self.bytes_per_world, self.torch_device, f"the {model_name(mj_model)} model on "
-                         "MuJoCo Warp")
+        check_model_worlds_fit(num_worlds, self.bytes_per_world, self.torch_device,
+                               f"the {model_name(mj_model)} model on MuJoCo Warp")
         self._substep_graph = GraphedLaunches(self, self._substeps, use_graph, warm_up=self._warm_up)
         # The Warp Stream registered with `wp.capture_begin(external=True)` while torch captures a whole step.
         self.capture_stream: wp.Stream | None = None
