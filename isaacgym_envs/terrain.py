@@ -210,7 +210,7 @@ class Terrain:
             distance = torch.linalg.vector_norm(self.root_xy_w - self.spawn_xy_w, dim=-1)
             ended = mask & finished
             up = ended & (distance >= cfg.promote_distance)
-            down = ended & fell & ~up
+            down = ended & fell & ~up & (self.level > 0)  # a fall at level 0 moves nothing: not counted
             level = self.level + up.long() - down.long()
             passed = level >= cfg.levels  # solved the last level: a random one (legged_gym)
             random_level = torch.randint(0, cfg.levels, (n,), device=self.device, generator=self.generator)

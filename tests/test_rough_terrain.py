@@ -212,7 +212,8 @@ def test_the_curriculum_promotes_worlds_that_walk_and_demotes_those_that_fall(an
     assert level[5] == 1 and level[7] == 1  # timed out short of it / not reset: unchanged
     assert 0 <= level[3] < 3  # passed the last level: a random one
     scalars = ant.pop_log_scalars()
-    assert scalars["terrain/level_ups"] == 3.0 and scalars["terrain/level_downs"] == 3.0
+    # Moves only: world 4 fell at level 0 and stays there, so it is no level_down (worlds 2 and 6 are).
+    assert scalars["terrain/level_ups"] == 3.0 and scalars["terrain/level_downs"] == 2.0
     assert scalars["terrain/difficulty_mean"] == pytest.approx(float(t.difficulty().mean()))
     assert before == pytest.approx(float(torch.tensor([0, 1, 1, 2, 0, 1, 2, 1]).float().mean() / 2))
     torch.testing.assert_close(ant.robot.root_pos_w[mask, :2], t.grid.tile_centre[t.level, t.tile][mask])
