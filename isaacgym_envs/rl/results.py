@@ -65,7 +65,10 @@ def print_training_summary(result: TrainResult, observer: Any, interrupted: bool
     done = (f"training {'stopped' if interrupted else 'finished'}: {last.get('epoch', 0)} epochs, "
             f"{observer.frames:,} env steps in {result.wall_time_s:.0f} s")
     if math.isfinite(result.final_reward):
-        done += f"; mean episode reward {result.final_reward:.2f} (best {result.best_reward:.2f})"
+        done += f"; mean episode reward {result.final_reward:.2f} "
+        # "best" names the best checkpoint's reward only where one was saved (rl_games: after save_best_after epochs)
+        done += (f"(best {result.best_reward:.2f})" if "best" in observer.checkpoints else
+                 f"(highest epoch mean {result.best_reward:.2f}; no best checkpoint saved yet)")
     elif "episode/running_reward_mean" in last:
         done += (f"; no episode finished yet, so no episode reward: mean running reward "
                  f"{last['episode/running_reward_mean']:.2f} over {last['episode/running_length_mean']:.0f} steps "
