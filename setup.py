@@ -13,9 +13,11 @@ setup(
         "hydra-core>=1.3.2,<1.4",
         "omegaconf>=2.3",
         "torch>=2.4",
-        "mujoco>=3.3",
-        "mujoco-warp>=3.3",
-        "warp-lang>=1.9",
+        # Pinned to the minor versions the tests and benchmarks ran on (README "Versions"): MuJoCo 4 split its package
+        # (mujoco-core, mujoco-studio) and a minor release changes contacts and solver results.
+        "mujoco>=4.2,<4.3",
+        "mujoco-warp>=4.2,<4.3",
+        "warp-lang>=1.20,<1.21",
         "rl-games==1.6.5",
         "tensorboard",
         "wandb",
