@@ -75,10 +75,11 @@ def add_to_spec(spec: mujoco.MjSpec, cfg: TerrainConfig, task_name: str) -> None
         setattr(geom, attr, getattr(plane, attr))
     plane.contype = 0
     plane.conaffinity = 0
-    # MuJoCo Warp 4.1.0 adds the margin both to the heightfield's prisms and to the other geom, so with a margin
-    # the engines rest a body at different heights (a ball with margin 0.01 m: 11 mm above the ground on MuJoCo C,
-    # 16 mm and still jittering on Warp); without one they find the same contacts. So every geom that touches the
-    # heightfield gets margin and gap 0, as does the heightfield (MuJoCo takes the larger margin of a pair).
+    # With a margin the engines rest a body at different heights on a heightfield and MuJoCo Warp jitters: 4.1.0 added
+    # it twice (a ball with margin 0.01 m: 11 mm above the ground on MuJoCo C, 16 mm on Warp); 4.2.0 agrees within
+    # 0.6 mm but still jitters by 0.7 mm (benchmarks/checks/hfield_margin.py). Without one they find the same
+    # contacts at rest. So every geom that touches the heightfield gets margin and gap 0, as does the heightfield
+    # (the two margins of a pair add up).
     geom.margin = geom.gap = 0.0
     for other in spec.geoms:
         if other.parent == spec.worldbody:
