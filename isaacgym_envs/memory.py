@@ -24,6 +24,7 @@ import json
 import os
 from pathlib import Path
 
+from isaacgym_envs.utils.engines import ENGINES
 from isaacgym_envs.utils.errors import ConfigError
 
 RESULTS = Path(__file__).resolve().parent.parent / "benchmarks" / "results"
@@ -138,7 +139,7 @@ def check_cpu_worlds_fit(task_name: str, num_envs: int, sim_device: str, physics
     `image_bytes` None (cameras that do not parse): left to the simulation layer's check."""
     if not (sim_device == "cpu" or (sim_device == "auto" and not os.path.exists("/dev/nvidia0"))):
         return
-    engine = physics if physics in ("warp", "mujoco") else "mujoco"  # auto on the CPU: MuJoCo C
+    engine = physics if physics in ENGINES else "mujoco"  # auto on the CPU: MuJoCo C
     per_world = recorded_cpu_training_bytes_per_world().get((task_name, engine))
     measured_images = recorded_cpu_image_bytes_per_world().get((task_name, engine), 0)
     if per_world is None or (measured_images and not image_bytes):

@@ -9,8 +9,6 @@ from __future__ import annotations
 import mujoco
 
 from isaacgym_envs.sim.base import (
-    PHYSICS_ENGINES,
-    REFRESH_MODES,
     BufferSizes,
     Simulation,
     available_cores,
@@ -18,13 +16,14 @@ from isaacgym_envs.sim.base import (
     resolve_physics,
     resolve_threads,
 )
+from isaacgym_envs.utils.engines import ENGINES, PHYSICS_ENGINES, REFRESH_MODES, Engine, RefreshMode
 
 __all__ = ["PHYSICS_ENGINES", "REFRESH_MODES", "BufferSizes", "Simulation", "available_cores",
            "estimate_buffer_sizes", "make_simulation", "resolve_physics", "resolve_threads"]
 
 
 def make_simulation(
-    engine: str,
+    engine: Engine,
     mj_model: mujoco.MjModel,
     num_worlds: int,
     device: str,
@@ -32,7 +31,7 @@ def make_simulation(
     *,
     buffer_sizes: BufferSizes | None = None,
     use_graph: bool = True,
-    refresh: str = "none",
+    refresh: RefreshMode = "none",
     batch_sizes: dict[str, int] | None = None,
     deterministic: bool = False,
     threads: int | None = None,
@@ -49,4 +48,4 @@ def make_simulation(
 
         return MujocoSimulation(mj_model, num_worlds, device, substeps, refresh=refresh, batch_sizes=batch_sizes,
                                 threads=resolve_threads(threads), buffer_sizes=buffer_sizes)
-    raise ValueError(f"engine {engine!r} is not allowed; allowed: warp, mujoco (resolve_physics picks one)")
+    raise ValueError(f"engine {engine!r} is not allowed; allowed: {', '.join(ENGINES)} (resolve_physics picks one)")

@@ -15,17 +15,8 @@ import numpy as np
 import torch
 
 from isaacgym_envs import memory
+from isaacgym_envs.utils.engines import ENGINES, PHYSICS_ENGINES, REFRESH_MODES, Engine, PhysicsChoice, RefreshMode
 from isaacgym_envs.utils.errors import ConfigError
-
-# `physics=`: which engine steps the worlds. auto: MuJoCo Warp when the simulation device is CUDA, MuJoCo C on the CPU.
-PHYSICS_ENGINES = ("auto", "warp", "mujoco")
-
-# What `Simulation.step` recomputes after the substeps, since a MuJoCo step leaves derived quantities describing the
-# state before the last integration: "none"; "kinematics": body/site poses (xpos, xquat, site_xpos, ...), cvel and
-# the position/velocity-stage sensors of frames, joints and subtree quantities (on MuJoCo Warp, sensors that need
-# collision, transmission, tendon velocities or accelerations, e.g. touch, keep the last substep's values; MuJoCo C
-# runs a full forward pass for both modes); "forward": all of it, through a full forward pass.
-REFRESH_MODES = ("none", "kinematics", "forward")
 
 
 @dataclass(frozen=True)
@@ -62,7 +53,7 @@ def available_cores() -> int:
         return os.cpu_count() or 1
 
 
-def resolve_physics(physics: str, device: str, warp_only: str | None = None) -> str:
+def resolve_physics(physics: PhysicsChoice, device: str, warp_only: str | None = None) -> Engine:
     """`physics` ("auto", "warp", "mujoco") on the resolved simulation `device` -> the engine, "warp" or "mujoco".
 
     auto picks MuJoCo Warp on CUDA and MuJoCo C on the CPU (with a one-line notice), or MuJoCo Warp where the task
@@ -118,7 +109,7 @@ class Simulation:
     mj_model: mujoco.MjModel
     num_worlds: int
     substeps: int
-    refresh: str
+    refresh: RefreshMode
     torch_device: torch.device
     buffer_sizes: BufferSizes
     bytes_per_world: int  # the engine's own arrays for one world (estimated from the model, checked before allocating)
@@ -184,13 +175,12 @@ def check_worlds_fit(num_worlds: int, bytes_per_world: float, device: torch.devi
                       f"policy's, measured by python -m benchmarks memory")
 
 
-def check_engine_params(physics: str, num_worlds: int, substeps: int, refresh: str) -> None:
-    """One-line errors for sizes and modes both engines reject."""
+def check_engine_params(physics: Engine, num_worlds: int, refresh: RefreshMode) -> None:
+    """One-line errors for sizes and modes both engines reject (substeps: `task.sim`'s schema, `SimConfig`)."""
     if num_worlds <= 0:
         raise ConfigError(f"num_envs must be a positive integer, got {num_worlds}")
-    if substeps <= 0:
-        raise ConfigError(f"sim.substeps must be a positive integer, got {substeps}")
     if refresh not in REFRESH_MODES:
         raise ValueError(f"refresh={refresh!r} is not allowed; allowed: {', '.join(REFRESH_MODES)}")
-    if physics not in ("warp", "mujoco"):
-        raise ValueError(f"engine {physics!r} is not resolved; allowed: warp, mujoco (resolve_physics picks one)")
+    if physics not in ENGINES:
+        raise ValueError(f"engine {physics!r} is not resolved; allowed: {', '.join(ENGINES)} (resolve_physics picks "
+                         f"one)")

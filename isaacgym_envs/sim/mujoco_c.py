@@ -30,6 +30,7 @@ from isaacgym_envs.sim.base import (
     field_floats,
     model_array,
 )
+from isaacgym_envs.utils.engines import RefreshMode
 from isaacgym_envs.utils.errors import ConfigError
 from isaacgym_envs.utils.model_names import model_name
 
@@ -140,11 +141,11 @@ class MujocoSimulation(Simulation):
         substeps: int,
         *,
         threads: int,
-        refresh: str = "none",
+        refresh: RefreshMode = "none",
         batch_sizes: dict[str, int] | None = None,
         buffer_sizes: BufferSizes | None = None,
     ) -> None:
-        check_engine_params("mujoco", num_worlds, substeps, refresh)
+        check_engine_params("mujoco", num_worlds, refresh)
         if torch.device(device).type != "cpu":
             raise ConfigError(f"physics=mujoco runs on the CPU but sim_device={device}; allowed: sim_device=cpu")
         self.mj_model = mj_model

@@ -46,6 +46,7 @@ from isaacgym_envs.sim.base import (  # noqa: E402
     estimate_buffer_sizes,
     field_floats,
 )
+from isaacgym_envs.utils.engines import RefreshMode  # noqa: E402
 from isaacgym_envs.utils.errors import ConfigError  # noqa: E402
 from isaacgym_envs.utils.model_names import model_name  # noqa: E402
 
@@ -193,14 +194,14 @@ class WarpSimulation(Simulation):
         substeps: int,
         buffer_sizes: BufferSizes | None = None,
         use_graph: bool = True,
-        refresh: str = "none",
+        refresh: RefreshMode = "none",
         batch_sizes: dict[str, int] | None = None,
         deterministic: bool = False,
     ) -> None:
         """`batch_sizes`: Model fields (spec starting with '*') to hold per world, as for `mjw.put_model`; the key
         "gravity" batches `opt.gravity`. None or empty: one shared model, as without randomization.
         """
-        check_engine_params("warp", num_worlds, substeps, refresh)
+        check_engine_params("warp", num_worlds, refresh)
         self.mj_model = mj_model
         self.num_worlds = num_worlds
         self.substeps = substeps
