@@ -5,7 +5,8 @@
 - `translate_task(values, ...)`: a task YAML in IsaacGymEnvs' layout (`physics_engine`, `sim.physx`, `env.asset`,
   `task.randomization_params`, ...) -> our schema's layout, with one note for each key that means nothing here, and
   a one-line error for a value whose meaning would be lost (`useRelativeControl: True`, `sim.gravity` other than the
-  MJCF's, ...). A YAML in our layout passes unchanged.
+  MJCF's, ...). A YAML in our layout passes unchanged. What one task's YAML holds beyond the shared keys, its config
+  class declares (`TaskConfig.isaacgymenvs`, an `IsaacGymEnvsTranslation`): nothing here branches on a task's name.
 - `train_notes(train, checkpoint)`: `train.params.load_checkpoint` / `load_path`, which rl_games 1.6 never reads
   (IsaacGymEnvs derives both from `checkpoint`): popped, and a note when they name something `checkpoint` does not.
 - `make_notes(...)`: the `make()` arguments of IsaacGymEnvs' signature that do nothing here.
@@ -16,6 +17,7 @@ docs/coming-from-isaacgymenvs.md is the user's table of all of this.
 from __future__ import annotations
 
 import copy
+from dataclasses import dataclass
 from typing import Any
 
 from omegaconf import OmegaConf
@@ -115,10 +117,6 @@ FIXED_ENV_KEYS = {
     "resetRotationNoise": (0.0, "the object's start orientation is not randomized"),
     "forceScale": (0.0, "there are no random object forces (task.randomization.push pushes bodies)"),
 }
-# IsaacGymEnvs Humanoid's reward keys: this Humanoid's reward is another function (task.env.reward.*).
-HUMANOID_IGE_REWARD_KEYS = ("headingWeight", "upWeight", "actionsCost", "energyCost", "dofVelocityScale",
-                            "angularVelocityScale", "contactForceScale", "jointsAtLimitCost", "deathCost",
-                            "terminationHeight")
 IGNORED_SIM_KEYS = {
     "up_axis": "z is up in every MJCF here",
     "use_gpu_pipeline": "the whole step runs on sim_device",
@@ -132,7 +130,16 @@ PHYSICS_PROPERTIES = {
     ("rigid_shape_properties", "friction"): "friction",
     ("dof_properties", "damping"): "damping",
 }
-POSITION_SERVO_TASKS = ("ShadowHand",)  # dof stiffness is the PD servo's kp -> actuator_gain
+
+
+@dataclass(frozen=True)
+class IsaacGymEnvsTranslation:
+    """What one task's IsaacGymEnvs YAML holds beyond the keys every task shares, declared by the task's config class
+    (`TaskConfig.isaacgymenvs`) so that `translate_task` never branches on a task's name."""
+
+    dropped_env_keys: tuple[str, ...] = ()  # env keys of IsaacGymEnvs' version that mean nothing here: one note
+    dropped_why: str = ""  # that note's reason
+    stiffness_is_servo_gain: bool = False  # dof_properties.stiffness is a PD servo's kp here -> actuator_gain
 
 
 def is_isaacgymenvs_task(values: dict) -> bool:
@@ -143,11 +150,12 @@ def is_isaacgymenvs_task(values: dict) -> bool:
             or "asset" in env or "randomization_params" in values)
 
 
-def translate_task(values: dict, task_name: str, source: str, env_keys: set[str],
-                   physics_defaults: set[str]) -> tuple[dict, list[str]]:
+def translate_task(values: dict, source: str, env_keys: set[str], physics_defaults: set[str],
+                   task: IsaacGymEnvsTranslation) -> tuple[dict, list[str]]:
     """IsaacGymEnvs' task layout -> ours (a new dict) and the notes to print. `env_keys` are the task schema's env
     fields (a key in both layouts keeps its value), `physics_defaults` the physics parameters our randomization
-    switches on by default (switched off unless the file lists them). A dict in our layout is returned as it is."""
+    switches on by default (switched off unless the file lists them), `task` what the task's own keys become.
+    A dict in our layout is returned as it is."""
     if not is_isaacgymenvs_task(values):
         return values, []
     values = copy.deepcopy(values)
@@ -172,14 +180,12 @@ def translate_task(values: dict, task_name: str, source: str, env_keys: set[str]
                 raise ConfigError(f"task.env.{key}={value} ({source}) is not supported here: only {fixed} ({why}); "
                                   f"see {DOC}")
             note(f"env.{key}", why, value)
-    if task_name == "Humanoid":
-        given = [key for key in HUMANOID_IGE_REWARD_KEYS if key in env and key not in env_keys]
-        for key in given:
-            env.pop(key)
-        if given:
-            notes.append(f"note: task.env.{{{','.join(given)}}} ({source}) are ignored here: IsaacGymEnvs Humanoid's "
-                         f"reward weights; this Humanoid's reward is another function, weighted by task.env.reward.* "
-                         f"(see {DOC})")
+    given = [key for key in task.dropped_env_keys if key in env and key not in env_keys]
+    for key in given:
+        env.pop(key)
+    if given:
+        notes.append(f"note: task.env.{{{','.join(given)}}} ({source}) are ignored here: {task.dropped_why} "
+                     f"(see {DOC})")
     sim = values.get("sim") or {}
     for key, why in IGNORED_SIM_KEYS.items():
         if key in sim:
@@ -195,7 +201,8 @@ def translate_task(values: dict, task_name: str, source: str, env_keys: set[str]
         values["randomize"] = inner["randomize"]
     params = inner.get("randomization_params", values.pop("randomization_params", None))
     if params is not None:
-        values["randomization"] = translate_randomization(params, task_name, source, notes, physics_defaults)
+        values["randomization"] = translate_randomization(params, source, notes, physics_defaults,
+                                                          task.stiffness_is_servo_gain)
     return values, notes
 
 
@@ -247,10 +254,11 @@ def _physics_param(spec: dict, where: str, source: str, notes: list[str], interv
     return param
 
 
-def translate_randomization(params: dict, task_name: str, source: str, notes: list[str],
-                            physics_defaults: set[str]) -> dict:
+def translate_randomization(params: dict, source: str, notes: list[str], physics_defaults: set[str],
+                            stiffness_is_servo_gain: bool = False) -> dict:
     """IsaacGymEnvs' `randomization_params` -> our `randomization`: exactly what it lists, nothing of our defaults
-    (physics entries, pushes, latency and noise not listed are switched off)."""
+    (physics entries, pushes, latency and noise not listed are switched off). `stiffness_is_servo_gain`: the task's
+    dof stiffness is a PD servo's kp, randomized as actuator_gain."""
     root = "task.task.randomization_params"
     out: dict[str, Any] = {
         "physics": {name: {"enabled": False} for name in sorted(physics_defaults)},
@@ -277,13 +285,13 @@ def translate_randomization(params: dict, task_name: str, source: str, notes: li
                     continue
                 out["physics"]["gravity"] = _physics_param(sub, f"{where}.gravity", source, notes, frequency)
         elif key == "actor_params":
-            _translate_actors(spec, task_name, f"{where}", source, notes, out["physics"])
+            _translate_actors(spec, stiffness_is_servo_gain, f"{where}", source, notes, out["physics"])
         else:
             notes.append(f"note: {where} ({source}) is ignored here: no equivalent in task.randomization")
     return out
 
 
-def _translate_actors(actors: dict, task_name: str, root: str, source: str, notes: list[str],
+def _translate_actors(actors: dict, stiffness_is_servo_gain: bool, root: str, source: str, notes: list[str],
                       physics: dict) -> None:
     """actor_params.<actor>.<section>.<property> -> physics.<name>. Ours applies one range to every body / geom /
     dof of the model, so the first actor that lists a property sets it; another actor's different range is noted."""
@@ -303,7 +311,7 @@ def _translate_actors(actors: dict, task_name: str, root: str, source: str, note
             for prop, spec in props.items():
                 name = PHYSICS_PROPERTIES.get((section, prop))
                 if section == "dof_properties" and prop == "stiffness":
-                    if task_name in POSITION_SERVO_TASKS:
+                    if stiffness_is_servo_gain:
                         name = "actuator_gain"
                     else:
                         notes.append(f"note: {where}.{prop} ({source}) is ignored here: the joints are torque-driven "

@@ -40,7 +40,7 @@ def mutate_discount(x: float, rng: Rng = random, **kwargs: float) -> float:
     return 1.0 - mutate_float(1.0 - x, change_min=1.1, change_max=1.2, rng=rng)
 
 
-FUNCTIONS: dict[str, Callable[..., Any]] = {  # by name, as `pbt.mutation` entries (config.MUTATION_FUNCTIONS)
+FUNCTIONS: dict[str, Callable[..., Any]] = {  # by name, as `pbt.mutation` entries (config/pbt.py allows these)
     "mutate_float": mutate_float,
     "mutate_float_min_1": mutate_float_min_1,
     "mutate_eps_clip": mutate_eps_clip,

@@ -14,7 +14,7 @@ import mujoco
 import torch
 
 from isaacgym_envs import ASSETS_DIR
-from isaacgym_envs.config import EnvConfig, SimConfig, TaskConfig
+from isaacgym_envs.config import EnvConfig, IsaacGymEnvsTranslation, SimConfig, TaskConfig
 from isaacgym_envs.tasks.base.vec_task import VecTask
 from isaacgym_envs.utils.errors import ConfigError
 from isaacgym_envs.utils.rotations import quat_rotate_inverse
@@ -85,6 +85,13 @@ class HumanoidTaskConfig(TaskConfig):
     name: str = "Humanoid"
     env: HumanoidEnvConfig = field(default_factory=HumanoidEnvConfig)
     sim: HumanoidSimConfig = field(default_factory=HumanoidSimConfig)
+    # IsaacGymEnvs Humanoid's reward keys: dropped with one note, this reward being another function
+    isaacgymenvs = IsaacGymEnvsTranslation(
+        dropped_env_keys=("headingWeight", "upWeight", "actionsCost", "energyCost", "dofVelocityScale",
+                          "angularVelocityScale", "contactForceScale", "jointsAtLimitCost", "deathCost",
+                          "terminationHeight"),
+        dropped_why="IsaacGymEnvs Humanoid's reward weights; this Humanoid's reward is another function, weighted by "
+                    "task.env.reward.*")
 
 
 def compute_locomotion_reward(

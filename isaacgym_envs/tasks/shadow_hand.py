@@ -23,7 +23,7 @@ from dataclasses import dataclass, field, replace
 import mujoco
 import torch
 
-from isaacgym_envs.config import EnvConfig, SimConfig, TaskConfig
+from isaacgym_envs.config import EnvConfig, IsaacGymEnvsTranslation, SimConfig, TaskConfig
 from isaacgym_envs.tasks.base.vec_task import VecTask
 from isaacgym_envs.tasks.shadow_hand_model import FINGERTIPS, shadow_hand_buffer_sizes, shadow_hand_spec
 from isaacgym_envs.utils.errors import ConfigError
@@ -130,6 +130,8 @@ class ShadowHandTaskConfig(TaskConfig):
     name: str = "ShadowHand"
     env: ShadowHandEnvConfig = field(default_factory=ShadowHandEnvConfig)
     sim: ShadowHandSimConfig = field(default_factory=ShadowHandSimConfig)
+    # IsaacGymEnvs' dof stiffness is the PD servo's kp here: its randomization randomizes actuator_gain
+    isaacgymenvs = IsaacGymEnvsTranslation(stiffness_is_servo_gain=True)
 
 
 # -- reward ------------------------------------------------------------------------------------------------------
