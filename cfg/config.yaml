@@ -1,4 +1,4 @@
-# Top-level run options (schema: isaacgym_envs/config.py TopLevelConfig). Task and train groups below.
+# Top-level run options (schema: isaacgym_envs/config/top_level.py TopLevelConfig). Task and train groups below.
 defaults:
   - task: Cartpole
   - train: ${task}PPO

@@ -509,7 +509,7 @@ def top_level_keys() -> list[tuple[str, str, str]]:
 
 
 def schema_fields(what: str) -> list[tuple[str, str]]:
-    """(key, default) of the shared schema of `task.sim` or `task.env` (isaacgym_envs/config.py)."""
+    """(key, default) of the shared schema of `task.sim` or `task.env` (isaacgym_envs/config/task.py, config/sim.py)."""
     import dataclasses
 
     from isaacgym_envs.config import EnvConfig, SimConfig

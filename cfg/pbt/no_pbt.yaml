@@ -1,2 +1,2 @@
-# Population-based training off (the default). docs/pbt.md; schema: isaacgym_envs/config.py PbtConfig.
+# Population-based training off (the default). docs/pbt.md; schema: isaacgym_envs/config/pbt.py PbtConfig.
 enabled: false

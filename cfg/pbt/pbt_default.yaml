@@ -1,7 +1,7 @@
 # Decentralized population-based training, IsaacGymEnvs' keys and values (its cfg/pbt/pbt_default.yaml); docs/pbt.md.
 # One learner:      python train.py pbt=pbt_default pbt.num_policies=4 pbt.policy_idx=0 task=Ant
 # Whole population: python train.py -m pbt=pbt_default pbt.num_policies=4 pbt.policy_idx=0,1,2,3 task=Ant
-# Schema: isaacgym_envs/config.py PbtConfig (a misspelled key or an out-of-range value is a one-line error).
+# Schema: isaacgym_envs/config/pbt.py PbtConfig (a misspelled key or an out-of-range value is a one-line error).
 defaults:
   - mutation: default_mutation
   - override /hydra/launcher@_global_.hydra.launcher: population  # -m: every learner at once, each in its own process (docs/pbt.md)

@@ -33,7 +33,7 @@ sim:
   njmax: null
   max_unstable_fraction: 0.01  # stop when more world-steps than this blow up or overflow per epoch
 randomize: false                # true (or top-level randomize=True): apply `randomization` below; see README "Domain randomization"
-randomization:                  # schema: isaacgym_envs/config.py RandomizationConfig; only the physics named are batched
+randomization:                  # schema: isaacgym_envs/config/randomization.py; only the physics named are batched
   physics:                      # name: {enabled: true, range: [low, high], distribution: uniform|loguniform|gaussian,
                                 #        operation: scaling|additive, resample_interval: 0 (on reset) | N steps,
                                 #        schedule_steps: 0 | N (widen from nominal to range over N control steps)}
@@ -59,7 +59,7 @@ randomization:                  # schema: isaacgym_envs/config.py RandomizationC
   action_latency: 1             # control steps
   terrain:                      # ground slopes: gravity tilted per world, drawn on reset (docs/randomization.md)
     slope_deg: [0.0, 0.0]       # [low, high] degrees; [0, 0]: flat
-terrain:                        # the ground (schema: isaacgym_envs/config.py TerrainConfig; docs/terrain.md)
+terrain:                        # the ground (schema: isaacgym_envs/config/terrain.py; docs/terrain.md)
   type: flat                    # flat: the floor plane; rough: a heightfield of levels x tiles tiles
   levels: 10                    # rows of tiles, difficulty rising linearly from difficulty[0] to difficulty[1]
   tiles: 4                      # tiles per level, each its own random ground

@@ -36,7 +36,7 @@ sim:
   njmax: null
   max_unstable_fraction: 0.01
 randomize: false             # true (or top-level randomize=True): apply `randomization` below: appearance only
-randomization:               # schema: isaacgym_envs/config.py RandomizationConfig (docs/randomization.md)
+randomization:               # schema: isaacgym_envs/config/randomization.py (docs/randomization.md)
   physics:                   # Cartpole's physics stays nominal: each default entry switched off
     friction: {enabled: false}       # override
     mass: {enabled: false}           # override

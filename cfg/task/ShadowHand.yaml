@@ -44,7 +44,7 @@ sim:
   njmax: null                   # null: the model's worst case (512 constraint rows per world)
   max_unstable_fraction: 0.01  # stop when more world-steps than this blow up or overflow per epoch
 randomize: false                # true (or top-level randomize=True): apply `randomization` below; see README "Domain randomization"
-randomization:                  # schema: isaacgym_envs/config.py RandomizationConfig; only the physics named are batched
+randomization:                  # schema: isaacgym_envs/config/randomization.py; only the physics named are batched
   physics:                      # name: {enabled: true, range: [low, high], distribution: uniform|loguniform|gaussian,
                                 #        operation: scaling|additive, resample_interval: 0 (on reset) | N steps,
                                 #        schedule_steps: 0 | N (widen from nominal to range over N control steps)}
