@@ -91,3 +91,15 @@ def test_a_task_registered_from_outside_the_package_is_built_by_name(tmp_path, m
                               "isaacgym_envs.tasks.cartpole has no NoSuchClass")
     else:
         raise AssertionError("an unknown class must be a ConfigError")
+
+
+def test_the_config_package_and_the_engine_choices_import_no_torch_and_no_simulator():
+    """config/ and the engine choices it shares with sim/ (utils/engines.py) stay torch-free, so a config mistake is
+    one line before the heavy imports."""
+    code = """
+import sys
+import isaacgym_envs.config, isaacgym_envs.utils.engines
+print(sorted(m for m in ("torch", "mujoco", "mujoco_warp", "warp", "numpy") if m in sys.modules))
+"""
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.splitlines()
+    assert out == ["[]"], out
