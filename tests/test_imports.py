@@ -101,3 +101,15 @@ def test_randomization_sees_no_task():
                 [node.module or ""] if isinstance(node, ast.ImportFrom) else []
             found += [f"{path.name}: {name}" for name in names if name.startswith("isaacgym_envs.tasks")]
     assert found == []
+
+
+def test_the_config_package_and_the_engine_choices_import_no_torch_and_no_simulator():
+    """config/ and the engine choices it shares with sim/ (utils/engines.py) stay torch-free, so a config mistake is
+    one line before the heavy imports."""
+    code = """
+import sys
+import isaacgym_envs.config, isaacgym_envs.utils.engines
+print(sorted(m for m in ("torch", "mujoco", "mujoco_warp", "warp", "numpy") if m in sys.modules))
+"""
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.splitlines()
+    assert out == ["[]"], out
