@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
+
 import pytest
 
 from isaacgym_envs.api import compose_config
-from isaacgym_envs.config import validate_config
+from isaacgym_envs.config import EnvConfig, TaskConfig, validate_config
+from isaacgym_envs.config.validation import merge_into_schema
 from isaacgym_envs.rl.rlgames import derive_minibatch_size
 from isaacgym_envs.utils.errors import ConfigError
 
@@ -119,3 +122,44 @@ def test_minibatch_auto_matches_isaacgymenvs_at_4096():
 def test_explicit_minibatch_that_does_not_divide_is_rejected():
     with pytest.raises(ConfigError, match="minibatch_size=1000 must divide num_envs \\* horizon_length = 1024"):
         derive_minibatch_size(64, 16, 1000, 2)
+
+
+@dataclass
+class _MyEnvConfig(EnvConfig):
+    """A task's env schema with its own check, which forgets super().__post_init__()."""
+
+    weight: float = 1.0
+
+    def __post_init__(self) -> None:
+        if self.weight < 0:
+            raise ValueError(f"task.env.weight={self.weight} must be >= 0")  # a plain exception, not a ConfigError
+
+
+@dataclass
+class _MyTaskConfig(TaskConfig):
+    name: str = "MyTask"
+    env: _MyEnvConfig = field(default_factory=_MyEnvConfig)
+
+
+def test_a_plain_exception_in_a_task_schemas_check_is_one_line():
+    with pytest.raises(ConfigError) as info:
+        merge_into_schema(_MyTaskConfig, {"env": {"weight": -1}}, "task", "cfg/task/MyTask.yaml")
+    assert str(info.value) == "task (cfg/task/MyTask.yaml): task.env.weight=-1.0 must be >= 0"
+
+
+def test_the_shared_env_checks_run_even_when_a_task_forgets_super_post_init():
+    with pytest.raises(ConfigError, match=r"^task.env.episodeLength=0 is not allowed: it must be > 0"):
+        merge_into_schema(_MyTaskConfig, {"env": {"episodeLength": 0}}, "task", "cfg/task/MyTask.yaml")
+    assert merge_into_schema(_MyTaskConfig, {"env": {"weight": 2}}, "task", "x.yaml").env.weight == 2.0
+
+
+def test_a_range_check_of_ones_own_task_stops_train_py_with_one_line(tmp_path):
+    from conftest import ROOT
+
+    cfg = ROOT / "examples" / "pendulum" / "cfg"
+    done = run_train("task=Pendulum", "task.env.angleWeight=-1", f"hydra.run.dir={tmp_path / 'run'}",
+                     flags=("-cd", str(cfg)), timeout=120)
+    assert done.returncode == 2, done.stderr
+    assert done.stderr.strip().splitlines() == ["error: task.env.angleWeight=-1.0 is not allowed: it must be >= 0 "
+                                                "(examples/pendulum/cfg/task/Pendulum.yaml)"]
+    assert not (tmp_path / "run").exists()

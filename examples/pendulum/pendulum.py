@@ -15,6 +15,7 @@ import torch
 
 from isaacgym_envs.config import EnvConfig, SimConfig, TaskConfig
 from isaacgym_envs.tasks.base.vec_task import VecTask
+from isaacgym_envs.utils.errors import ConfigError
 
 
 @dataclass
@@ -26,6 +27,11 @@ class PendulumEnvConfig(EnvConfig):
     velocityWeight: float = 0.1  # x angular velocity^2
     effortWeight: float = 0.001  # x action^2
     resetVelocityNoise: float = 1.0  # reset angular velocity ~ U(-noise, noise) rad/s (the angle is U(-pi, pi))
+
+    def __post_init__(self) -> None:  # EnvConfig's own checks run first, with or without super().__post_init__()
+        for name in ("angleWeight", "velocityWeight", "effortWeight", "resetVelocityNoise"):
+            if getattr(self, name) < 0:
+                raise ConfigError(f"task.env.{name}={getattr(self, name)} is not allowed: it must be >= 0")
 
 
 @dataclass

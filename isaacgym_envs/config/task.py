@@ -27,10 +27,29 @@ class EnvConfig:
     observations: List[str] = field(default_factory=lambda: ["state"])
 
     def __post_init__(self) -> None:
+        self.check_shared_keys()
+
+    def check_shared_keys(self) -> None:
         require_positive("task.env", numEnvs=self.numEnvs, numActions=self.numActions, episodeLength=self.episodeLength,
                          controlFrequencyInv=self.controlFrequencyInv, clipObservations=self.clipObservations,
                          clipActions=self.clipActions)
         check_cameras(self.cameras, self.observations)
+
+    def __init_subclass__(cls, **kwargs) -> None:
+        """A task's own `__post_init__` (its range checks) runs after these shared checks whether or not it calls
+        `super().__post_init__()`: forgetting it must not let `task.env.episodeLength=0` train."""
+        super().__init_subclass__(**kwargs)
+        own = cls.__dict__.get("__post_init__")
+        if own is None or getattr(own, "runs_shared_checks", False):
+            return
+
+        def post_init(self) -> None:
+            EnvConfig.check_shared_keys(self)
+            own(self)
+
+        post_init.runs_shared_checks = True
+        post_init.__doc__ = own.__doc__
+        cls.__post_init__ = post_init
 
 
 @dataclass

@@ -58,6 +58,9 @@ def merge_into_schema(schema: type, values: DictConfig | dict, prefix: str, sour
         if prefix != "task" or source in str(error):
             raise
         raise ConfigError(f"{error} ({source})") from None
+    except (ValueError, TypeError, AssertionError) as error:  # a schema's own check that raised a plain exception
+        where = f"{prefix} ({source})" if source else prefix
+        raise ConfigError(f"{where}: {error or type(error).__name__}") from None
 
 
 def check_train_config(train: dict, task_name: str, source: str | None = None) -> None:
