@@ -276,10 +276,13 @@ def test_bad_terrain_values_are_one_line_errors(values, message):
 
 
 def test_rough_ground_on_a_task_without_a_floor_is_one_line_through_train_py():
-    result = run_train("task=Cartpole", "num_envs=2", "max_iterations=1", "physics=mujoco",
-                       "+task.terrain.type=rough")
+    """The same override as on Ant (no `+`: the task's YAML has a terrain block), answered by its schema before the
+    model is built, in words a user knows (not VecTask internals)."""
+    result = run_train("task=Cartpole", "num_envs=2", "max_iterations=1", "physics=mujoco", "task.terrain.type=rough")
     assert result.returncode == 2
-    assert "task.terrain.type='rough' is not allowed for Cartpole" in result.stderr.strip().splitlines()[-1]
+    assert result.stderr.strip().splitlines() == [
+        "error: task.terrain.type='rough' is not allowed for Cartpole: its model has no floor for the ground to "
+        "replace; allowed: flat (cfg/task/Cartpole.yaml)"]
 
 
 @pytest.mark.parametrize("physics", ["mujoco", "warp"])

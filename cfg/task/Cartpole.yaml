@@ -26,3 +26,5 @@ sim:
   nconmax: null
   njmax: null
   max_unstable_fraction: 0.01  # stop when more world-steps than this blow up or overflow per epoch
+terrain:                     # the ground: flat only (this model has no floor for task.terrain to replace; docs/terrain.md)
+  type: flat

@@ -57,3 +57,5 @@ randomization:               # schema: isaacgym_envs/config/randomization.py (do
     light_direction: {enabled: true, range: [-20.0, 20.0], operation: additive}  # degrees, rotation vector per axis
     light_position: {enabled: true, range: [-0.5, 0.5], operation: additive}     # m, each axis
     textures: {enabled: false}  # the model has no textured material
+terrain:                     # the ground: flat only (this model has no floor for task.terrain to replace; docs/terrain.md)
+  type: flat

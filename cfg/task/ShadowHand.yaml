@@ -70,3 +70,5 @@ randomization:                  # schema: isaacgym_envs/config/randomization.py;
   action_latency: 1             # control steps
   terrain:                      # ground slopes: gravity tilted per world, drawn on reset (docs/randomization.md)
     slope_deg: [0.0, 0.0]       # [low, high] degrees; [0, 0]: flat
+terrain:                     # the ground: flat only (this model has no floor for task.terrain to replace; docs/terrain.md)
+  type: flat

@@ -11,6 +11,7 @@ from isaacgym_envs.config.sim import SimConfig
 from isaacgym_envs.config.terrain import TerrainConfig
 from isaacgym_envs.config.values import require_positive
 from isaacgym_envs.ige_compat import IsaacGymEnvsTranslation
+from isaacgym_envs.utils.errors import ConfigError
 
 
 @dataclass
@@ -63,3 +64,11 @@ class TaskConfig:
     # What an IsaacGymEnvs YAML of this task holds beyond the shared keys (ige_compat.translate_task reads it);
     # a task whose IsaacGymEnvs version has keys of its own sets its own.
     isaacgymenvs: ClassVar[IsaacGymEnvsTranslation] = IsaacGymEnvsTranslation()
+    # Whether the task's MJCF has a floor plane that `task.terrain` may replace (its create_model loads it with
+    # VecTask.load_model); a task without one is flat only, and says so before anything is built.
+    has_floor: ClassVar[bool] = False
+
+    def __post_init__(self) -> None:
+        if self.terrain.type != "flat" and not self.has_floor:
+            raise ConfigError(f"task.terrain.type={self.terrain.type!r} is not allowed for {self.name}: its model has "
+                              f"no floor for the ground to replace; allowed: flat")

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 import mujoco
 import torch
@@ -77,6 +78,7 @@ class AntEnvConfig(EnvConfig):
 
 @dataclass
 class AntTaskConfig(TaskConfig):
+    has_floor: ClassVar[bool] = True  # assets/*.xml floor: task.terrain may replace it
     name: str = "Ant"
     env: AntEnvConfig = field(default_factory=AntEnvConfig)
     sim: SimConfig = field(default_factory=SimConfig)

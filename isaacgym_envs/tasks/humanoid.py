@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 import mujoco
 import torch
@@ -82,6 +83,7 @@ class HumanoidSimConfig(SimConfig):
 
 @dataclass
 class HumanoidTaskConfig(TaskConfig):
+    has_floor: ClassVar[bool] = True  # assets/*.xml floor: task.terrain may replace it
     name: str = "Humanoid"
     env: HumanoidEnvConfig = field(default_factory=HumanoidEnvConfig)
     sim: HumanoidSimConfig = field(default_factory=HumanoidSimConfig)
