@@ -302,3 +302,25 @@ def test_task_yaml_examples_are_off_by_default_and_validate(task):
         assert "body_mass" in batch_sizes(cfg, model, N)
         body = cfg.randomization.push.body
         assert not body or mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, body) > 0
+
+
+@pytest.mark.parametrize("overrides, randomize, note", [
+    (["task.randomization.terrain.slope_deg=[0,15]"], False,
+     "note: task.randomization.terrain.slope_deg has no effect while domain randomization is off: add randomize=True "
+     "to apply it"),
+    (["task.randomization.push.interval=50"], True, None),  # Ant's push is on
+    (["task.randomization.camera.position.range=[0,1]"], True,
+     "note: task.randomization.camera.position.range has no effect while task.randomization.camera.enabled=false: "
+     "add task.randomization.camera.enabled=true to apply it"),
+    (["task.randomization.physics.restitution.range=[0.1,0.2]"], True,
+     "note: task.randomization.physics.restitution.range has no effect while "
+     "task.randomization.physics.restitution.enabled=false: add task.randomization.physics.restitution.enabled=true "
+     "to apply it"),
+    (["task.randomization.camera.enabled=true", "num_envs=4"], True, None),  # the switch itself
+])
+def test_a_randomization_override_that_changes_nothing_says_what_turns_it_on(overrides, randomize, note):
+    from isaacgym_envs import compose
+    from isaacgym_envs.config.validation import inert_randomization_overrides
+
+    config = compose(["task=Ant"])  # camera jitter off by default
+    assert inert_randomization_overrides(config.task, randomize, overrides) == ([note] if note else [])

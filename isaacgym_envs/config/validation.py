@@ -8,6 +8,7 @@ allowed (Hydra's own messages for schema errors span several lines and end in a 
 from __future__ import annotations
 
 import difflib
+from collections.abc import Sequence
 from dataclasses import dataclass, field, fields, is_dataclass
 from typing import Any, Dict, List
 
@@ -156,3 +157,28 @@ def validate_config(cfg: DictConfig, files: Dict[str, str] | None = None) -> Val
     task = merge_into_schema(schema, task_values, "task", task_source)
     return ValidatedConfig(top=top, task=task, train=train, task_class=cls, resolved=resolved, files=files,
                            notes=[*task_notes, *notes], pbt=pbt)
+
+
+def inert_randomization_overrides(task: Any, randomize: bool, overrides: Sequence[str]) -> list[str]:
+    """One note per `task.randomization.*` override that changes nothing, with what turns it on: randomization is
+    off (`randomize`), or the entry it sets is switched off (an `enabled: false` on the way to the key)."""
+    notes = []
+    for override in overrides:
+        key = override.split("=", 1)[0].lstrip("+~")
+        if not key.startswith("task.randomization."):
+            continue
+        if not randomize:
+            notes.append(f"note: {key} has no effect while domain randomization is off: add randomize=True to "
+                         f"apply it")
+            continue
+        node, path = task.randomization, "task.randomization"
+        for part in key.split(".")[2:-1]:
+            node = node.get(part) if isinstance(node, dict) else getattr(node, part, None)
+            path = f"{path}.{part}"
+            if node is None:
+                break
+            if getattr(node, "enabled", True) is False:
+                notes.append(f"note: {key} has no effect while {path}.enabled=false: add {path}.enabled=true to "
+                             f"apply it")
+                break
+    return notes
