@@ -177,7 +177,7 @@ def inert_randomization_overrides(task: Any, randomize: bool, overrides: Sequenc
             path = f"{path}.{part}"
             if node is None:
                 break
-            if getattr(node, "enabled", True) is False:
+            if getattr(node, "enabled", True) is False and key != f"{path}.enabled":
                 notes.append(f"note: {key} has no effect while {path}.enabled=false: add {path}.enabled=true to "
                              f"apply it")
                 break
