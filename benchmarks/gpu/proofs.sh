@@ -15,12 +15,13 @@ train_to() {  # name seconds thresholds... -- overrides...
   local name="$1" seconds="$2"; shift 2
   local thresholds=(); while [ "$1" != "--" ]; do thresholds+=("$1"); shift; done; shift
   local dir="$OUT/$name"
-  local start; start=$(date +%s.%N)
+  local start; start=$(date +%s)
   timeout -s INT "$seconds" "$PY" train.py headless=True verbose=True "hydra.run.dir=$dir" "$@" > "$OUT/$name.log" 2>&1
-  echo "rc=$? wall_s=$(echo "$(date +%s.%N) - $start" | bc)" >> "$OUT/$name.log"
+  echo "rc=$? wall_s=$(( $(date +%s) - start ))" >> "$OUT/$name.log"
   "$PY" -m benchmarks summarize "$dir/metrics.jsonl" "${thresholds[@]}" --log "$OUT/$name.log" \
     --out "$OUT/$name.summary.json" > "$OUT/$name.summary.txt" 2>&1
-  rm -f "$dir"/nn/last_*.pth  # the best checkpoint stays; the periodic ones are not needed here
+  cp "$dir/metrics.jsonl" "$OUT/$name.metrics.jsonl" 2>/dev/null
+  rm -rf "$dir"  # the device tool returns only a few files per call: keep the summary, log and metrics
 }
 
 for part in "$@"; do
