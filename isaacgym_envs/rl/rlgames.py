@@ -227,9 +227,9 @@ class A2CAgent(a2c_continuous.A2CAgent):
 
     def __init__(self, base_name, params) -> None:
         super().__init__(base_name, params)
-        if self.config.get("fused_adam", False) and self.ppo_device != "cpu":
-            # rl_games builds a for-each Adam; the fused one updates every parameter in one kernel. Same optimizer
-            # state layout, so checkpoints resume either way.
+        if self.config.get("fused_adam", True) and self.ppo_device != "cpu":
+            # rl_games builds a for-each Adam; the fused one updates every parameter in one kernel (Ant PPO +17.5% on
+            # an H200, benchmarks/RESULTS.md). Same optimizer state layout, so checkpoints resume either way.
             group = self.optimizer.param_groups[0]
             self.optimizer = torch.optim.Adam(self.model.parameters(), group["lr"], eps=group["eps"],
                                               weight_decay=group["weight_decay"], fused=True)
