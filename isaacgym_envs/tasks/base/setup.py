@@ -18,10 +18,10 @@ from isaacgym_envs.utils.errors import ConfigError
 def fit_model_to_config(mj_model: mujoco.MjModel, cfg: TaskConfig) -> None:
     """Set the physics timestep (`sim.dt / sim.substeps`) and check the model has what the config asks of it."""
     mj_model.opt.timestep = cfg.sim.dt / cfg.sim.substeps
-    if cfg.terrain.type == "rough" and mujoco.mj_name2id(mj_model, mujoco.mjtObj.mjOBJ_HFIELD,
-                                                         terrain.HFIELD_NAME) < 0:
-        raise ConfigError(f"task.terrain.type='rough' is not allowed for {cfg.name}: its create_model does not "
-                          f"load its MJCF with VecTask.load_model, which adds the heightfield; allowed: flat")
+    if cfg.terrain.type != "flat" and mujoco.mj_name2id(mj_model, mujoco.mjtObj.mjOBJ_HFIELD,
+                                                        terrain.HFIELD_NAME) < 0:
+        raise ConfigError(f"task.terrain.type={cfg.terrain.type!r} is not allowed for {cfg.name}: its create_model "
+                          f"does not load its MJCF with VecTask.load_model, which adds the heightfield; allowed: flat")
     if cfg.env.numActions != mj_model.nu:
         raise ConfigError(
             f"task.env.numActions={cfg.env.numActions} does not match the {mj_model.nu} actuators of the "

@@ -118,9 +118,9 @@ class VecTask:
         self.step_graphs = StepGraphs(self._step_parts(), self.generator, self.sim,
                                       whole_step_graph=cfg.sim.whole_step_graph,
                                       capture_render=cfg.sim.capture_render)
-        # Rough ground (`task.terrain`): each world's tile and level; None on flat ground (no extra work).
+        # Rough or mixed ground (`task.terrain`): each world's tile and level; None on flat ground (no extra work).
         self.terrain = terrain.Terrain(cfg.terrain, self.mj_model, self.sim.qpos, self.generator,
-                                       cfg.name) if cfg.terrain.type == "rough" else None
+                                       cfg.name) if cfg.terrain.type != "flat" else None
         # Domain randomization (`task.randomize`): None when off, so the plain step does no extra work.
         push = cfg.randomization.push
         self.randomizer = randomization.Randomizer(
@@ -176,6 +176,11 @@ class VecTask:
 
     def reset_idx(self, env_mask: torch.Tensor) -> None:
         raise NotImplementedError
+
+    def commanded_distance(self) -> torch.Tensor | None:
+        """(N,) m, what each world's command asked it to walk in its episode (legged tasks: |command_xy| x the
+        episode length in s), read by the terrain curriculum on reset; None (default): tasks without commands."""
+        return None
 
     def pre_physics_step(self, actions: torch.Tensor) -> None:
         """Default: actions in [-1, 1] are the actuator controls (gear and ctrlrange live in the MJCF)."""
@@ -277,7 +282,8 @@ class VecTask:
         """Start new episodes in the given worlds (bool mask (N,) or indices) without touching the others."""
         mask = self._as_mask(env_ids)
         if self.terrain is not None:  # the curriculum reads where the episode ended, before the state is reset
-            self.terrain.reset(mask, self.progress_buf > 0, self.reset_buf & ~self.timeout_buf)
+            self.terrain.reset(mask, self.progress_buf > 0, self.reset_buf & ~self.timeout_buf,
+                               self.commanded_distance())
         self.sim.reset_worlds(mask)
         if self.randomizer is not None:  # physics drawn on reset, push timers, action history
             self.randomizer.reset(mask)
