@@ -5,8 +5,10 @@
 - `translate_task(values, ...)`: a task YAML in IsaacGymEnvs' layout (`physics_engine`, `sim.physx`, `env.asset`,
   `task.randomization_params`, ...) -> our schema's layout, with one note for each key that means nothing here, and
   a one-line error for a value whose meaning would be lost (`useRelativeControl: True`, `sim.gravity` other than the
-  MJCF's, ...). A YAML in our layout passes unchanged. What one task's YAML holds beyond the shared keys, its config
-  class declares (`TaskConfig.isaacgymenvs`, an `IsaacGymEnvsTranslation`): nothing here branches on a task's name.
+  MJCF's, ...). A YAML in our layout passes unchanged, but for an `env.terrain` block (IsaacGymEnvs' place for
+  AnymalTerrain's terrain keys), which moves to `terrain` in either layout (`translate_terrain`). What one task's
+  YAML holds beyond the shared keys, its config class declares (`TaskConfig.isaacgymenvs`, an
+  `IsaacGymEnvsTranslation`): nothing here branches on a task's name.
 - `train_notes(train, checkpoint)`: `train.params.load_checkpoint` / `load_path`, which rl_games 1.6 never reads
   (IsaacGymEnvs derives both from `checkpoint`): popped, and a note when they name something `checkpoint` does not.
 - `make_notes(...)`: the `make()` arguments of IsaacGymEnvs' signature that do nothing here.
@@ -157,9 +159,16 @@ def translate_task(values: dict, source: str, env_keys: set[str], physics_defaul
     switches on by default (switched off unless the file lists them), `task` what the task's own keys become.
     A dict in our layout is returned as it is."""
     if not is_isaacgymenvs_task(values):
+        if "terrain" in (values.get("env") or {}) and "terrain" not in env_keys:  # its terrain block, where it puts it
+            values = copy.deepcopy(values)
+            notes = []
+            _move_terrain_block(values, source, notes)
+            return values, notes
         return values, []
     values = copy.deepcopy(values)
     notes: list[str] = []
+    if "terrain" in (values.get("env") or {}) and "terrain" not in env_keys:
+        _move_terrain_block(values, source, notes)
 
     def note(key: str, why: str, value: Any = None) -> None:
         shown = f"{key}={value}" if value is not None and not isinstance(value, dict) else key
@@ -204,6 +213,53 @@ def translate_task(values: dict, source: str, env_keys: set[str], physics_defaul
         values["randomization"] = translate_randomization(params, source, notes, physics_defaults,
                                                           task.stiffness_is_servo_gain)
     return values, notes
+
+
+# -- the terrain block (AnymalTerrain.yaml's task.env.terrain) -> task.terrain ---------------------------------------
+TERRAIN_TYPES = {"plane": "flat", "trimesh": "mixed"}  # terrainType -> task.terrain.type
+TERRAIN_NOTES = {
+    "slopeTreshold": "IsaacGymEnvs' triangle mesh turns steeper slopes into vertical faces; MuJoCo's heightfield "
+                     "keeps each cell's two triangles (a step rises over one horizontalScale cell)",
+}
+
+
+def translate_terrain(block: dict, source: str, notes: list[str]) -> dict:
+    """IsaacGymEnvs' `env.terrain` block -> our `task.terrain` (docs/terrain.md): `terrainType` becomes `type`
+    (plane: flat, trimesh: mixed), the keys of the mixed map keep their names, and what MuJoCo has no equivalent
+    for is noted, or one line when its value would be lost (a dynamicFriction other than staticFriction, a
+    restitution other than 0)."""
+    block = dict(block)
+    where = "task.env.terrain"
+    if "terrainType" in block:
+        kind = str(block.pop("terrainType"))
+        if kind not in TERRAIN_TYPES:
+            raise ConfigError(f"{where}.terrainType={kind!r} ({source}) is not supported here; allowed: "
+                              f"{', '.join(TERRAIN_TYPES)} (a task needs a ground)")
+        block["type"] = TERRAIN_TYPES[kind]
+    static = block.get("staticFriction")
+    if "dynamicFriction" in block:
+        dynamic = block.pop("dynamicFriction")
+        if static is not None and float(dynamic) != float(static):
+            raise ConfigError(f"{where}.dynamicFriction={dynamic} ({source}) is not supported here: MuJoCo has one "
+                              f"sliding friction coefficient, staticFriction={static}; set both to one value")
+        notes.append(f"note: {where}.dynamicFriction={dynamic} ({source}) is ignored here: MuJoCo's one sliding "
+                     f"friction is staticFriction")
+    if "restitution" in block:
+        restitution = block.pop("restitution")
+        if float(restitution) != 0.0:
+            raise ConfigError(f"{where}.restitution={restitution} ({source}) is not supported here: only 0 (MuJoCo's "
+                              f"contacts do not bounce); randomize task.randomization.physics.restitution instead")
+        notes.append(f"note: {where}.restitution=0 ({source}) is ignored here: MuJoCo's contacts do not bounce")
+    for key, why in TERRAIN_NOTES.items():
+        if key in block:
+            notes.append(f"note: {where}.{key}={block.pop(key)} ({source}) is ignored here: {why}")
+    return block
+
+
+def _move_terrain_block(values: dict, source: str, notes: list[str]) -> None:
+    """`env.terrain` (IsaacGymEnvs' place) -> `terrain` (ours), translated; keys already under `terrain` yield."""
+    block = translate_terrain(values["env"].pop("terrain") or {}, source, notes)
+    values["terrain"] = {**block, **(values.get("terrain") or {})}
 
 
 def _range(spec: dict, where: str, source: str) -> tuple[list[float], str]:
