@@ -218,9 +218,9 @@ def test_the_picture_script_draws_the_map(tmp_path, capsys):
     from isaacgym_envs.terrain import plot
 
     out = tmp_path / "map.png"
-    plot.main(["--out", str(out), "numLevels=3", "numTerrains=6", "borderSize=1.0",
+    plot.main([f"out={out}", "numLevels=3", "numTerrains=6", "borderSize=1.0",
                "terrainProportions=[0.2,0.2,0.2,0.1,0.2,0.1]"])
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and out.stat().st_size > 10_000
     assert f"wrote {out}" in capsys.readouterr().out
     with pytest.raises(SystemExit, match="error: task.terrain.numLevels=0 is not allowed"):
-        plot.main(["--out", str(out), "numLevels=0"])
+        plot.main([f"out={out}", "numLevels=0"])

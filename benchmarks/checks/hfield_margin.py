@@ -1,7 +1,8 @@
 """Does MuJoCo Warp add a geom's contact margin twice on a heightfield (as 4.1.0 did)? `python
 benchmarks/checks/hfield_margin.py`: a sphere (r 0.1 m) dropped on a flat heightfield, with a margin on one geom, the
 other or both; its rest height above the ground on MuJoCo C and on MuJoCo Warp (Warp's CPU device), and Warp's
-jitter over the last 100 steps. docs/terrain.md quotes the figures; isaacgym_envs/terrain.py zeroes the margins."""
+jitter over the last 100 steps. docs/terrain.md quotes the figures; isaacgym_envs/terrain/hfield.py zeroes the
+margins."""
 
 from __future__ import annotations
 
