@@ -30,7 +30,7 @@ VARIANTS = {
     "compile_whole": ("task.sim.compile_step=true", "task.sim.whole_step_graph=true"),
     # rl_games' own rollout, with its host sync per step (dones.nonzero()): what our sync-free rollout buys.
     "rl_games_rollout": ("train.params.config.sync_free_rollout=false",),
-    "fused_adam": ("+train.params.config.fused_adam=true",),  # one-kernel Adam step (the default on CUDA since the H200 run)
+    "fused_adam": ("+train.params.config.fused_adam=true",),  # one-kernel Adam step (CUDA default since the H200 run)
     "foreach_adam": ("+train.params.config.fused_adam=false",),  # rl_games' own for-each Adam
     # One torch intra-op thread (rl_games' own key; its default is min(4, cores)): on a CPU the physics may want them.
     "torch_threads_1": ("+train.params.torch_threads=1",),
