@@ -16,6 +16,7 @@ from omegaconf import DictConfig
 
 from isaacgym_envs import sweep
 from isaacgym_envs.api import compose_with_run_dir
+from isaacgym_envs.checkpoints import expected_num_obs
 from isaacgym_envs.config import ValidatedConfig
 from isaacgym_envs.run_dirs import remove_unused_run_dir
 from isaacgym_envs.utils.errors import ConfigError
@@ -47,7 +48,7 @@ def check_before_build(config: ValidatedConfig) -> None:
     """Before the simulator loads: a checkpoint made for another observation/action size, and more worlds than the
     GPU's free memory holds (the CPU's RAM was checked before the task module loaded), one line each."""
     from isaacgym_envs.memory import check_gpu_worlds_fit  # torch: loaded by now, with the task module
-    from isaacgym_envs.rl.checkpoints import expected_num_obs, preflight_checkpoint
+    from isaacgym_envs.rl.checkpoints import preflight_checkpoint
 
     top = config.top
     if not top.multi_gpu:

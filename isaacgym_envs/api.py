@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING, Any
 import isaacgym_envs.rl  # noqa: F401  (registers the shipped RL libraries' train-config checks)
 import isaacgym_envs.tasks  # noqa: F401  (registers the shipped tasks)
 from isaacgym_envs import ige_compat
+from isaacgym_envs.checkpoints import Checkpoint
 from isaacgym_envs.config import TopLevelConfig, ValidatedConfig, pick_seed, validate_config
 from isaacgym_envs.config_files import chosen_files
 from isaacgym_envs.utils.errors import ConfigError, did_you_mean
@@ -176,15 +177,14 @@ def compose_with_run_dir(overrides: Sequence[str] = (),
 
     from isaacgym_envs.config import camera_tensor_bytes
     from isaacgym_envs.memory import check_cpu_worlds_fit
-    from isaacgym_envs.run_dirs import check_checkpoint_path, check_checkpoint_task
 
     hydra: dict = {}
     cfg, files = _compose_with_files(overrides, config_dirs, hydra)
     checkpoint = cfg.get("checkpoint")
-    if isinstance(checkpoint, str) and checkpoint not in ("", "auto"):
-        check_checkpoint_path(checkpoint)  # a missing file: one line before the task module (torch) loads
-        check_checkpoint_task(checkpoint, str(cfg.task.name), OmegaConf.select(cfg, "task.env.numActions"),
-                              lambda key: plain_select(cfg, f"task.env.{key}", resolve=True))
+    if isinstance(checkpoint, str) and checkpoint not in ("", "auto"):  # one line before the task module (torch) loads
+        Checkpoint.read(checkpoint).check_task(str(cfg.task.name),
+                                               num_actions=OmegaConf.select(cfg, "task.env.numActions"),
+                                               env_value=lambda key: plain_select(cfg, f"task.env.{key}", resolve=True))
     num_envs = cfg.get("num_envs") or OmegaConf.select(cfg, "task.env.numEnvs")
     if isinstance(num_envs, int) and isinstance(cfg.get("sim_device"), str):
         check_cpu_worlds_fit(str(cfg.task.name), num_envs, cfg.sim_device, cfg.get("physics"),  # for the RAM

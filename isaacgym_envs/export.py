@@ -181,15 +181,12 @@ def export_policy(checkpoint: str, overrides: list[str] | None = None, export_di
                   check_samples: int = 256) -> ExportResult:
     """Write `<name>.onnx`, `<name>.pt` (TorchScript) and `<name>.json` for `checkpoint`; returns the paths and the
     largest action difference against rl_games' player on `check_samples` random observations."""
-    from isaacgym_envs.rl.checkpoints import read_checkpoint_info
+    from isaacgym_envs.rl.checkpoints import load_checkpoint
 
-    read_checkpoint_info(checkpoint)  # one-line errors for missing / truncated / foreign files
-    state = torch.load(checkpoint, map_location="cpu", weights_only=False)
-    num_obs, num_actions = sizes_from_checkpoint(state)
-    info = state.get("task_info") or {}
-    config = load_config(checkpoint, list(overrides or []), info.get("name"))
-    if info.get("name") and info["name"] != config.task.name:
-        raise ConfigError(f"checkpoint={checkpoint!r} was made for task {info['name']}, not {config.task.name}")
+    loaded = load_checkpoint(checkpoint)  # one-line errors for missing / truncated / foreign files
+    num_obs, num_actions = sizes_from_checkpoint(loaded.state)
+    config = load_config(checkpoint, list(overrides or []), (loaded.identity or {}).get("name"))
+    loaded.check_task(config.task.name)
     if list(config.task.env.observations) != ["state"]:
         raise ConfigError(f"export handles policies of state vectors; task {config.task.name} observes "
                           f"{', '.join(config.task.env.observations)} (task.env.observations)")

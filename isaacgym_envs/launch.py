@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import contextlib
-import glob
 import os
 import signal
 import sys
@@ -16,11 +15,12 @@ from omegaconf import DictConfig, OmegaConf
 from rl_games.common import env_configurations, vecenv
 
 from isaacgym_envs.api import build_task, resolve_devices
+from isaacgym_envs.checkpoints import Checkpoint
 from isaacgym_envs.config import ValidatedConfig, pick_seed, validate_config
 from isaacgym_envs.config_files import job_files
 from isaacgym_envs.distributed import assign_rank
 from isaacgym_envs.render import RunDisplays
-from isaacgym_envs.rl.checkpoints import check_checkpoint_matches, read_checkpoint_info
+from isaacgym_envs.rl.checkpoints import load_checkpoint
 from isaacgym_envs.rl.playback import PlaybackResult, play
 from isaacgym_envs.rl.results import TrainResult, print_training_summary, seed_everything, summarize_training
 from isaacgym_envs.rl.rlgames import (
@@ -33,7 +33,6 @@ from isaacgym_envs.rl.rlgames import (
     make_runner,
     register_task,
 )
-from isaacgym_envs.rl.sac import check_checkpoint_algo
 from isaacgym_envs.rl.summary_plot import plot_summary
 from isaacgym_envs.rl.wandb_logger import start_from_config as start_wandb
 from isaacgym_envs.run_dirs import is_storage_error, make_run_dir, storage_error, write_text_atomic
@@ -43,13 +42,6 @@ from isaacgym_envs.utils.errors import ConfigError
 def run_dir_of_job() -> str:
     """This job's output folder (Hydra's run dir, or sweep dir / job subdir in a multirun)."""
     return HydraConfig.get().runtime.output_dir
-
-
-def latest_checkpoint(runs_dir: str, experiment: str, exclude: str) -> str | None:
-    """The newest .pth under <runs_dir>/<experiment>_*/nn/ (runs other than `exclude`), for `checkpoint=auto`."""
-    pattern = os.path.join(runs_dir, glob.escape(experiment) + "_*", "nn", "*.pth")
-    found = [p for p in glob.glob(pattern) if os.path.abspath(os.path.dirname(os.path.dirname(p))) != exclude]
-    return max(found, key=os.path.getmtime) if found else None
 
 
 @contextlib.contextmanager
@@ -183,18 +175,11 @@ def _run(config: ValidatedConfig, run_dir: str, save_config: bool,
         sim_device = rl_device = ranks.device
     else:
         sim_device, rl_device = resolve_devices(top)
-    if top.checkpoint == "auto":  # resume the newest checkpoint of this experiment, or start fresh
-        found = latest_checkpoint(os.path.dirname(os.path.abspath(run_dir)), top.experiment, os.path.abspath(run_dir))
-        if found is None and top.test:
-            raise ConfigError(f"checkpoint=auto found no checkpoint of experiment '{top.experiment}' under runs/")
-        print(f"checkpoint=auto: {'resuming ' + found if found else 'no earlier checkpoint, starting fresh'}")
-        checkpoint = found or ""
-    else:
-        checkpoint = top.checkpoint
-    checkpoint_info = read_checkpoint_info(checkpoint) if checkpoint else None
+    checkpoint = Checkpoint.resolve(top.checkpoint, run_dir=run_dir, experiment=top.experiment, test=top.test)
     algo = config.train["params"]["algo"]["name"]
-    if checkpoint:
-        check_checkpoint_algo(checkpoint, checkpoint_info, algo)
+    if checkpoint is not None:
+        checkpoint = load_checkpoint(checkpoint.path)  # with torch: readable, and rl_games' weights
+        checkpoint.check_algo(algo)
     seed_everything(ranks.seed, top.torch_deterministic)
     resolved = config.resolved
     if not top.test:
@@ -218,8 +203,8 @@ def _run(config: ValidatedConfig, run_dir: str, save_config: bool,
                 learner.wandb = wandb_run
         observer.wandb = wandb_run
         displays = RunDisplays.open(task, top, run_dir, wandb_run)  # capture_video clips, headless=False viewer
-        if checkpoint:
-            check_checkpoint_matches(checkpoint, checkpoint_info, task.cfg.name, task.num_obs, task.num_actions)
+        if checkpoint is not None:
+            checkpoint.check_task(task.cfg.name, task.num_obs, task.num_actions)
         register_task(task, displays.on_step)
         check_observation_network(task, config.train, config.files.get("train"))
         build_params = build_sac_params if algo == "sac" else build_rlgames_params
@@ -229,13 +214,14 @@ def _run(config: ValidatedConfig, run_dir: str, save_config: bool,
         )
         runner = make_runner(params, observer, verbose=top.verbose)
         if top.test:
-            result = play(runner, RlGamesVecEnv(task, displays.on_step), checkpoint, top.test_steps, top.verbose)
+            result = play(runner, RlGamesVecEnv(task, displays.on_step), checkpoint.path, top.test_steps, top.verbose)
             print(result.summary_line(top.test_steps, task.num_envs))
             return result
         interrupted = False
         try:
             with stop_on_first_interrupt(observer):
-                runner.run({"train": True, "play": False, "checkpoint": checkpoint or None, "sigma": top.sigma})
+                runner.run({"train": True, "play": False, "checkpoint": checkpoint.path if checkpoint else None,
+                            "sigma": top.sigma})
         except TrainingInterrupted as stop:
             print(f"interrupted: saved checkpoint {stop.checkpoint}")
             interrupted = True

@@ -4,21 +4,16 @@
   names the path and the cause (train.py prints it and exits 2); no traceback, no partial file left behind.
 - `runs/<experiment>` is a symlink to the newest run of that experiment that saved a checkpoint, replaced
   atomically, so `checkpoint=runs/Humanoid/nn/Humanoid.pth` (the IsaacGymEnvs habit) finds it while every run keeps
-  its own timestamped dir.
-- `checkpoint=` paths that are directories or missing get a one-line answer listing the checkpoints there are.
+  its own timestamped dir (`isaacgym_envs.checkpoints` finds checkpoints in them).
 """
 
 from __future__ import annotations
 
 import errno
 import functools
-import glob
-import io
 import os
-import pickle
 import sys
 import tempfile
-import zipfile
 from collections.abc import Callable
 from typing import Any
 
@@ -221,159 +216,6 @@ def update_latest_link(run_dir: str, experiment: str) -> str | None:
         print(f"note: could not point {link} at this run ({error.strerror or error})", file=sys.stderr)
         return None
     return link
-
-
-def _pth_files(folder: str) -> list[str]:
-    """The .pth files in `folder` (or in its nn/, for a run dir), newest first."""
-    found = glob.glob(os.path.join(glob.escape(folder), "*.pth"))
-    found += glob.glob(os.path.join(glob.escape(folder), "nn", "*.pth"))
-    return sorted(found, key=os.path.getmtime, reverse=True)
-
-
-def _listing(paths: list[str], limit: int = 6) -> str:
-    names = ", ".join(paths[:limit])
-    return names + (f" and {len(paths) - limit} more" if len(paths) > limit else "")
-
-
-def check_checkpoint_path(path: str) -> None:
-    """One line if `checkpoint=path` is a directory or missing, saying which checkpoints there are instead."""
-    if os.path.isdir(path):
-        found = _pth_files(path)
-        inside = f"the checkpoints in it: {_listing(found)}" if found else "it holds no .pth file"
-        raise ConfigError(f"checkpoint={path!r} is a directory, not a checkpoint file; {inside}")
-    if os.path.isfile(path):
-        return
-    no_best = _no_best_checkpoint_yet(path)
-    if no_best:
-        raise ConfigError(f"checkpoint={path!r} not found: {no_best}")
-    hint = _newest_run_hint(path)
-    raise ConfigError(f"checkpoint={path!r} not found" + (f"; {hint}" if hint else ""))
-
-
-class _Stub:
-    """Stands in for any class of a checkpoint's pickle other than plain containers (tensors, NumPy scalars)."""
-
-    def __init__(self, *args: Any, **kwargs: Any) -> None:
-        pass
-
-    def __setstate__(self, state: Any) -> None:
-        pass
-
-    def __call__(self, *args: Any, **kwargs: Any) -> _Stub:
-        return _Stub()
-
-
-class _IdentityUnpickler(pickle.Unpickler):
-    """Unpickles a torch zip checkpoint's data.pkl with every tensor and foreign object stubbed: the plain dicts,
-    lists, strings and numbers (the task identity) come back as they are, and nothing is imported."""
-
-    def find_class(self, module: str, name: str) -> Any:
-        if module in ("collections", "builtins") and name in ("OrderedDict", "set", "frozenset", "slice"):
-            return super().find_class(module, name)
-        return _Stub()
-
-    def persistent_load(self, pid: Any) -> Any:
-        return None
-
-
-def read_task_identity(path: str) -> dict | None:
-    """The task identity a checkpoint of this project records (`task_info`, or rsl_rl's `infos`: name, num_obs,
-    num_actions), read without torch (~ms: the zip's data.pkl with tensors stubbed); None when there is none or the
-    file is not a torch zip checkpoint (torch.load judges it later)."""
-    try:
-        with zipfile.ZipFile(path) as archive:
-            name = next((n for n in archive.namelist() if n.endswith("/data.pkl") or n == "data.pkl"), None)
-            if name is None:
-                return None
-            state = _IdentityUnpickler(io.BytesIO(archive.read(name))).load()
-    except Exception:  # not a zip, a damaged pickle: left to torch.load's own message
-        return None
-    info = (state.get("task_info") or state.get("infos")) if isinstance(state, dict) else None
-    return info if isinstance(info, dict) and isinstance(info.get("name"), str) else None
-
-
-def check_checkpoint_task(path: str, task_name: str, num_actions: Any,
-                          env_value: Callable[[str], Any] | None = None) -> None:
-    """One line if `checkpoint=path` was made for another task or action count, or with other values of the task.env
-    keys that decide the observation (its `observation_config`; `env_value(key)`: this run's value, None where the
-    config does not set it), before the task module loads."""
-    info = read_task_identity(path)
-    if info is None:
-        return
-    if info["name"] != task_name:
-        raise ConfigError(f"checkpoint={path!r} was made for task {info['name']}, not {task_name}")
-    if isinstance(num_actions, int) and info.get("num_actions") not in (None, num_actions):
-        raise ConfigError(f"checkpoint={path!r} expects {info['num_actions']} actions; task {task_name} has "
-                          f"{num_actions} (task.env.numActions)")
-    recorded = info.get("observation_config")
-    if not isinstance(recorded, dict) or env_value is None:
-        return
-    state_only = recorded.get("observations", ["state"]) == ["state"]  # num_obs is the policy's input size
-    size = f" ({info['num_obs']} observations)" if state_only and isinstance(info.get("num_obs"), int) else ""
-    for key, saved in recorded.items():
-        current = env_value(key)
-        if current is not None and current != saved:
-            raise ConfigError(
-                f"checkpoint={path!r} was trained with task.env.{key}={override_value(saved)}{size}; this run has "
-                f"task.env.{key}={override_value(current)}: add task.env.{key}={override_value(saved)} to load it")
-
-
-def override_value(value: Any) -> str:
-    """A plain value as a Hydra command-line override writes it: [a,b] for lists, true/false, null."""
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if value is None:
-        return "null"
-    if isinstance(value, (list, tuple)):
-        return "[" + ",".join(override_value(v) for v in value) + "]"
-    return str(value)
-
-
-def _no_best_checkpoint_yet(path: str) -> str:
-    """For `<run>/nn/<name>.pth` (the best checkpoint) in a run dir that holds other checkpoints but not that one:
-    why (rl_games writes it only once the mean reward improves at or after epoch `save_best_after`) and what it has.
-    Never an older run's file: `runs/<experiment>` names the newest run, and the user asked for that one."""
-    folder = os.path.dirname(path) or "."
-    if os.path.basename(os.path.normpath(folder)) != "nn" or os.path.basename(path).startswith("last_"):
-        return ""
-    found = _pth_files(folder)
-    if not found:
-        return ""
-    run_dir = os.path.dirname(os.path.normpath(folder))
-    real = os.path.basename(os.path.realpath(run_dir))
-    which = f"run {real}" + (f" (the newest of experiment '{os.path.basename(run_dir)}', {run_dir} links to it)"
-                             if os.path.islink(run_dir) else "")
-    after = _saved_value(os.path.join(run_dir, "config.yaml"), "train.params.config.save_best_after")
-    when = (f"from epoch save_best_after={after} on (train.params.config.save_best_after)" if after is not None
-            else "after train.params.config.save_best_after epochs")
-    return (f"{which} has no best checkpoint yet: rl_games writes {os.path.basename(path)} when the mean episode "
-            f"reward improves, {when}; its checkpoints: {_listing(found)}")
-
-
-def _saved_value(config_yaml: str, key: str) -> Any:
-    """`key` of a run's saved config.yaml, or None (no file, or no such key)."""
-    if not os.path.isfile(config_yaml):
-        return None
-    from omegaconf import OmegaConf
-
-    try:
-        return OmegaConf.select(OmegaConf.load(config_yaml), key, default=None)
-    except Exception:  # a damaged config.yaml only loses the hint
-        return None
-
-
-def _newest_run_hint(path: str) -> str:
-    """For `runs/<experiment>/nn/<file>` (no link yet, e.g. runs made before there was one): the newest
-    `runs/<experiment>_*/nn/<file>` there is."""
-    parts = os.path.normpath(path).split(os.sep)
-    if len(parts) < 3 or parts[-2] != "nn":
-        return ""
-    runs, experiment, name = os.sep.join(parts[:-3]) or ".", parts[-3], parts[-1]
-    candidates = glob.glob(os.path.join(glob.escape(runs), glob.escape(experiment) + "_*", "nn", glob.escape(name)))
-    if not candidates:
-        return ""
-    newest = max(candidates, key=os.path.getmtime)
-    return f"the newest run of experiment '{experiment}' has {newest}"
 
 
 class RunDirCheck(Callback):

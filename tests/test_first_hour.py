@@ -155,10 +155,10 @@ def test_checkpoint_of_another_task_is_found_before_the_task_loads(tmp_path):
 
 
 def test_task_identity_is_read_without_torch():
-    from isaacgym_envs.run_dirs import read_task_identity
+    from isaacgym_envs.checkpoints import read_task_identity
 
     assert read_task_identity(str(HUMANOID_POLICY)) == {"name": "Humanoid", "num_obs": 76, "num_actions": 21}
-    code = (f"import sys; from isaacgym_envs.run_dirs import read_task_identity; "
+    code = (f"import sys; from isaacgym_envs.checkpoints import read_task_identity; "
             f"print(read_task_identity({str(HUMANOID_POLICY)!r})['name'], 'torch' in sys.modules)")
     proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=60)
     assert proc.stdout.split() == ["Humanoid", "False"], proc.stderr
@@ -182,7 +182,7 @@ def shadow_hand_identity(observation_type: str) -> dict:
     """What a ShadowHand run of `observation_type` records in its checkpoints (no simulator: a stand-in task)."""
     from types import SimpleNamespace
 
-    from isaacgym_envs.rl.checkpoints import task_identity
+    from isaacgym_envs.checkpoints import task_identity
     from isaacgym_envs.tasks.shadow_hand import ShadowHand, ShadowHandEnvConfig, observation_size
 
     env = ShadowHandEnvConfig(observationType=observation_type)
@@ -192,7 +192,7 @@ def shadow_hand_identity(observation_type: str) -> dict:
 
 
 def test_checkpoints_record_the_config_that_decides_the_observation(tmp_path):
-    from isaacgym_envs.run_dirs import read_task_identity
+    from isaacgym_envs.checkpoints import read_task_identity
 
     identity = shadow_hand_identity("openai")
     assert identity["observation_config"] == {"observations": ["state"], "observationType": "openai",
@@ -204,8 +204,8 @@ def test_any_recorded_config_value_is_plain():
     """A task's own obs_config_keys may name any value: saving a checkpoint never fails on it."""
     from pathlib import PurePosixPath
 
+    from isaacgym_envs.checkpoints import plain_value
     from isaacgym_envs.config import CameraConfig
-    from isaacgym_envs.rl.checkpoints import plain_value
 
     assert plain_value([CameraConfig(name="front")])[0]["width"] == 64
     assert plain_value({"path": PurePosixPath("a/b"), "sizes": (1, 2)}) == {"path": "a/b", "sizes": [1, 2]}
@@ -277,7 +277,7 @@ def test_checkpoint_without_task_identity_is_judged_by_its_weight_shapes(tmp_pat
 
 
 def test_expected_observation_size_follows_the_config():
-    from isaacgym_envs.rl.checkpoints import expected_num_obs
+    from isaacgym_envs.checkpoints import expected_num_obs
 
     for overrides, size in ((["task=Ant"], 60), (["task=ShadowHand", "task.env.observationType=openai"], 42),
                             (["task=CartpoleCamera"], None)):

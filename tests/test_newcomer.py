@@ -293,16 +293,16 @@ def test_checkpoint_directory_lists_its_checkpoints(tmp_path):
     nn.mkdir(parents=True)
     for name in ("Cartpole.pth", "last_Cartpole_ep_3.pth"):
         torch.save({"model": {}}, nn / name)
-    from isaacgym_envs.rl.checkpoints import read_checkpoint_info
+    from isaacgym_envs.rl.checkpoints import load_checkpoint
     from isaacgym_envs.utils.errors import ConfigError
 
     with pytest.raises(ConfigError) as error:  # train.py prints it as one line, exit 2 (test_train.py checks that)
-        read_checkpoint_info(str(nn))
+        load_checkpoint(str(nn))
     message = str(error.value)
     assert message.startswith(f"checkpoint='{nn}' is a directory, not a checkpoint file; the checkpoints in it: ")
     assert f"{nn}/Cartpole.pth" in message and f"{nn}/last_Cartpole_ep_3.pth" in message and "\n" not in message
     with pytest.raises(ConfigError, match="the checkpoints in it: .*nn/Cartpole.pth"):
-        read_checkpoint_info(str(tmp_path / "run"))  # a run dir: its nn/
+        load_checkpoint(str(tmp_path / "run"))  # a run dir: its nn/
     for day in (1, 2):  # runs made before runs/<experiment> was a link: the error names the newest
         older = tmp_path / "runs" / f"Cartpole_2026-01-0{day}" / "nn" / "Cartpole.pth"
         older.parent.mkdir(parents=True)
@@ -310,7 +310,7 @@ def test_checkpoint_directory_lists_its_checkpoints(tmp_path):
         os.utime(older, (day * 1000, day * 1000))
     missing = str(tmp_path / "runs" / "Cartpole" / "nn" / "Cartpole.pth")
     with pytest.raises(ConfigError, match="not found; the newest run of experiment 'Cartpole' has .*_2026-01-02"):
-        read_checkpoint_info(missing)
+        load_checkpoint(missing)
 
 
 def test_check_with_unknown_task_lists_the_tasks(capsys):

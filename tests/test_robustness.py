@@ -9,7 +9,7 @@ import sys
 import numpy as np
 import torch
 
-from isaacgym_envs.rl.checkpoints import atomic_torch_save, read_checkpoint_info
+from isaacgym_envs.rl.checkpoints import atomic_torch_save, load_checkpoint
 
 from conftest import ROOT, run_train
 
@@ -34,7 +34,7 @@ def test_kill_during_save_leaves_previous_checkpoint_loadable(tmp_path):
     assert proc.returncode == -9
     state = torch.load(path, weights_only=False)
     assert state["epoch"] == 1 and torch.equal(state["model"]["w"], torch.ones(3))
-    assert read_checkpoint_info(str(path)) is None  # readable, and an rl_games-shaped dict
+    assert load_checkpoint(str(path)).identity is None  # readable, and an rl_games-shaped dict
 
 
 def test_atomic_save_replaces_whole_file(tmp_path):

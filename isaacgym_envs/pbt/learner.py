@@ -257,7 +257,8 @@ class Learner:
     # -- files ------------------------------------------------------------------------------------------------------
     def _save(self, algo, iteration: int) -> dict[str, Any]:
         """The weights, then the record that points to them (IsaacGymEnvs' fields), both atomically."""
-        from isaacgym_envs.rl.checkpoints import atomic_torch_save, task_identity
+        from isaacgym_envs.checkpoints import task_identity
+        from isaacgym_envs.rl.checkpoints import atomic_torch_save
 
         path = ws.checkpoint_path(self.workspace, self.idx, iteration)
         state = algo.get_full_state_weights()

@@ -19,8 +19,9 @@ from rl_games.common import a2c_common, env_configurations, vecenv
 from rl_games.common.algo_observer import AlgoObserver
 from rl_games.torch_runner import Runner
 
+from isaacgym_envs.checkpoints import task_identity
 from isaacgym_envs.rl import networks  # noqa: F401  (registers network actor_critic_dict for dict observations)
-from isaacgym_envs.rl.checkpoints import atomic_torch_save, install_cpu_loading, task_identity, weights_fit
+from isaacgym_envs.rl.checkpoints import atomic_torch_save, install_cpu_loading, weights_fit
 from isaacgym_envs.rl.progress import CpuRun, TrainingProgress
 from isaacgym_envs.rl.sac import SACAgent
 from isaacgym_envs.rl.wandb_logger import ScalarTee, WandbLogger

@@ -19,8 +19,9 @@ from rsl_rl.runners import OnPolicyRunner
 from rsl_rl.utils import resolve_callable
 from tensordict import TensorDict
 
+from isaacgym_envs.checkpoints import task_identity
 from isaacgym_envs.config import annotation_type, check_value_types
-from isaacgym_envs.rl.checkpoints import check_checkpoint_matches, load_checkpoint_state, task_identity
+from isaacgym_envs.rl.checkpoints import load_checkpoint
 from isaacgym_envs.rl.libraries import EpisodeLog, numbered_files
 from isaacgym_envs.rl.playback import PlaybackResult, play_policy
 from isaacgym_envs.run_dirs import write_atomic
@@ -132,11 +133,7 @@ def check_runner_config(runner: dict, source: str) -> None:
 
 
 def _check_checkpoint(path: str, task: VecTask) -> None:
-    state = load_checkpoint_state(path)
-    if "actor_state_dict" not in state:
-        raise ConfigError(f"checkpoint={path!r} is not an rsl_rl checkpoint (no 'actor_state_dict')")
-    info = state.get("infos") or None
-    check_checkpoint_matches(path, info, task.cfg.name, task.num_obs, task.num_actions)
+    load_checkpoint(path, "rsl_rl").check_task(task.cfg.name, task.num_obs, task.num_actions)
 
 
 def _runner(task: VecTask, runner_cfg: dict, log: EpisodeLog | None, run_dir: str | None, device: str):

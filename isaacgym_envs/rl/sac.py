@@ -24,10 +24,9 @@ import numpy as np
 from rl_games.algos_torch import sac_agent, torch_ext
 from rl_games.common.a2c_common import print_statistics
 
-from isaacgym_envs.rl.checkpoints import atomic_torch_save, task_identity, weights_fit
-from isaacgym_envs.utils.errors import ConfigError
+from isaacgym_envs.checkpoints import SAC, task_identity
+from isaacgym_envs.rl.checkpoints import atomic_torch_save, weights_fit
 
-ALGO_NAME = "sac"
 
 class _EpisodeMeter(torch_ext.AverageMeter):
     """rl_games' meter with the mean shape (1,) of PPO's reward meter (SAC's episode sums are (N,), PPO's (N, 1))."""
@@ -49,7 +48,7 @@ class SACAgent(sac_agent.SACAgent):
         state = self.get_full_state_weights()
         state["last_mean_rewards"] = self.last_mean_rewards
         task = self.vec_env.task
-        state["task_info"] = task_identity(task, algo=ALGO_NAME)
+        state["task_info"] = task_identity(task, algo=SAC)  # a PPO job refuses it (`Checkpoint.check_algo`)
         atomic_torch_save(state, fn + ".pth")
         notify = getattr(self.algo_observer, "checkpoint_saved", None)  # the end-of-run `checkpoints:` line, as PPO's
         if notify is not None:
@@ -130,10 +129,3 @@ class SACAgent(sac_agent.SACAgent):
                 self._checkpoint("last_", mean_reward)
                 return self.last_mean_rewards, self.epoch_num
 
-
-def check_checkpoint_algo(path: str, info: dict | None, algo: str) -> None:
-    """Fail with one line if the checkpoint was made by the other rl_games agent (PPO <-> SAC)."""
-    made_by = (info or {}).get("algo", "a2c_continuous")
-    if made_by != algo:
-        train = "<Task>SAC" if made_by == ALGO_NAME else "<Task>PPO"
-        raise ConfigError(f"checkpoint={path!r} was made by rl_games' {made_by} agent, not {algo}: pass train={train}")

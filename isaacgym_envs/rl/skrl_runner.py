@@ -20,8 +20,9 @@ import torch
 from skrl.envs.wrappers.torch import wrap_env
 from skrl.utils.runner.torch import Runner
 
+from isaacgym_envs.checkpoints import task_identity
 from isaacgym_envs.config import annotation_type, check_value_types
-from isaacgym_envs.rl.checkpoints import check_checkpoint_matches, load_checkpoint_state, task_identity
+from isaacgym_envs.rl.checkpoints import load_checkpoint
 from isaacgym_envs.rl.libraries import EpisodeLog, numbered_files
 from isaacgym_envs.rl.playback import PlaybackResult, play_policy
 from isaacgym_envs.tasks.base.vec_task import VecTask
@@ -143,10 +144,7 @@ def _runner(task: VecTask, runner_cfg: dict, *, run_dir: str, seed: int, timeste
 
 
 def _load(runner: Runner, path: str, task: VecTask) -> None:
-    state = load_checkpoint_state(path)
-    if "policy" not in state:
-        raise ConfigError(f"checkpoint={path!r} is not an skrl agent checkpoint (no 'policy' module)")
-    check_checkpoint_matches(path, state.get("task_info"), task.cfg.name, task.num_obs, task.num_actions)
+    load_checkpoint(path, "skrl").check_task(task.cfg.name, task.num_obs, task.num_actions)
     runner.agent.load(path)
 
 
