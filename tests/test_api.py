@@ -198,8 +198,8 @@ def test_sigma_reaches_rl_games_and_is_noted_unused_in_playback():
     assert TopLevelConfig(sigma=0.5).notes() == []
     assert TopLevelConfig(sigma=0.5, test=True, checkpoint="x.pth").notes() == [
         "note: sigma=0.5 is ignored by test=True: playback uses the policy's mean action"]
-    launch = (ROOT / "isaacgym_envs" / "launch.py").read_text()
-    assert '"sigma": top.sigma' in launch  # rl_games' Runner.run applies it (override_sigma) before training
+    job = (ROOT / "isaacgym_envs" / "job.py").read_text()
+    assert '"sigma": top.sigma' in job  # rl_games' Runner.run applies it (override_sigma) before training
 
 
 def test_wandb_tags_and_logcode_dir_reach_wandb(tmp_path, monkeypatch):

@@ -210,7 +210,7 @@ def test_dict_network_builds_from_rl_games_parts_and_normalizes_the_state(cam):
 
 
 def test_train_configs_that_cannot_take_the_observations_are_refused(cam):
-    from isaacgym_envs.launch import check_observation_network
+    from isaacgym_envs.job import check_observation_network
 
     def train(**config):
         network = {"name": config.pop("network", "actor_critic_dict")}
