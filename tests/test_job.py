@@ -1,5 +1,5 @@
 """`isaacgym_envs.job.TrainingJob`: what a job opens is closed again however it ends, and a Ctrl-C outside training
-is one line and exit status 130 (a Ctrl-C during training is tests/test_robustness.py's and test_newcomer.py's)."""
+is one line and exit status 130 (a Ctrl-C during training is tests/test_robustness.py's and test_run_output.py's)."""
 
 from __future__ import annotations
 

@@ -421,6 +421,79 @@ def test_cartpole_population_exchanges_weights_and_survives_a_killed_learner(tmp
     assert math.isfinite(records[0]["final_reward"])
 
 
+def _population(sweep: Path, *extra: str) -> list[str]:
+    return [sys.executable, "train.py", "-m", "pbt=pbt_default", "pbt.num_policies=3", "pbt.policy_idx=0,1,2",
+            "task=Cartpole", "num_envs=16", "max_iterations=16", "sim_device=cpu", "rl_device=cpu", "headless=True",
+            "pbt.interval_steps=1024", "pbt.start_after=0", "pbt.initial_delay=0",
+            "+train.params.config.games_to_track=16", f"hydra.sweep.dir={sweep}", *extra]
+
+
+def test_learners_differ_and_one_restarted_by_hand_stays_in_the_population_record(tmp_path):
+    """#37: with the default seed, three learners log three different objective curves (each trains with seed + its
+    index); learner 2, killed after its first record and started again with the command the population summary
+    prints, resumes, keeps writing workspace records, and the summary counts them: its env steps past its death, the
+    death at the env steps it had reached, and its initial mutations."""
+    sweep = tmp_path / "sweep"
+    env = dict(os.environ, PYTHONUNBUFFERED="1", OMP_NUM_THREADS="1")
+    proc = subprocess.Popen(_population(sweep, "pbt.mutation_rate=0"), cwd=ROOT, env=env, stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True)
+    lines, pids, killed = [], {}, None
+    reader = threading.Thread(target=lambda: lines.extend(proc.stdout), daemon=True)
+    reader.start()
+    workspace = sweep / "pbt_workspace"
+    deadline = time.monotonic() + 600
+    while proc.poll() is None and time.monotonic() < deadline:
+        for line in list(lines):
+            match = re.search(r"job (\d) \[.*\] started, pid (\d+)", line)
+            if match:
+                pids.setdefault(int(match.group(1)), int(match.group(2)))
+        if killed is None and 2 in pids and (workspace / "002" / "000001.yaml").exists():
+            os.kill(pids[2], signal.SIGKILL)
+            killed = pids[2]
+        time.sleep(0.2)
+    if proc.poll() is None:
+        proc.kill()
+    proc.wait()
+    reader.join(timeout=10)
+    out = "".join(lines)
+    assert killed is not None, out
+    assert "seed 43" in out and "seed 44" in out, out  # learners 1 and 2: 42 + their index
+
+    learners = {lr.policy: lr for lr in read_population(str(workspace))}
+    curves = [tuple(v for _, v in learners[i].curve) for i in range(3)]
+    assert len(set(curves)) == 3, curves  # no mutation drawn (mutation_rate=0), yet three different learners
+    died = [e for e in learners[2].events if e["event"] == "died"]
+    assert died and died[0]["frame"] >= 1024, learners[2].events  # at the env steps it had reached, not 0
+    summary = (workspace / "summary.md").read_text()
+    command = re.search(r"- learner 2: `(.+)`", summary).group(1)
+
+    done = subprocess.run(command, shell=True, cwd=ROOT, env=env, capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
+    assert "pbt: learner 2 resumes from its workspace record" in done.stdout
+    assert "objective not known yet" not in done.stdout  # the resumed weights carry the objective they earned
+    from isaacgym_envs.pbt.summary import write_summary
+
+    _, after = write_summary(str(workspace))
+    learner = {lr.policy: lr for lr in after}[2]
+    assert learner.status == "finished", learner.events
+    assert learner.env_steps > died[0]["frame"], (learner.env_steps, died)
+    records = sorted(p.name for p in (workspace / "002").glob("*.yaml"))
+    iterations_after = [e["iteration"] for e in learner.events[learner.events.index(died[0]):] if "iteration" in e]
+    assert max(iterations_after) > 1, (records, learner.events)  # it kept writing records after its restart
+    row = next(line for line in (workspace / "summary.md").read_text().splitlines() if line.startswith("| 2 |"))
+    assert f"| {learner.env_steps:,} |" in row, row
+
+
+def test_initial_mutations_are_counted_in_the_population_summary(tmp_path):
+    from isaacgym_envs.pbt.summary import LearnerSummary
+
+    learner = LearnerSummary(policy=0, events=[
+        {"event": "start", "params": {"a": 2.0, "b": 1.0, "c": 3}, "previous_params": {"a": 1.0, "b": 1.0, "c": 4}},
+        {"event": "mutate", "params": {"a": 2.5, "b": 1.0, "c": 3}, "previous_params": {"a": 2.0, "b": 1.0, "c": 3}},
+        {"event": "keep"}])
+    assert learner.mutations == 3  # two values at the start, one at the restart
+
+
 def test_a_learner_keeps_one_wandb_run_across_its_restarts(tmp_path):
     """dbg_mode: a single learner mutates at every PBT iteration and restarts in-process; its wandb run (offline
     here) goes on across the restarts instead of a new run per segment."""

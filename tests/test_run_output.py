@@ -1,5 +1,5 @@
-"""A newcomer's first hour (issue #21, items 4-11): each mistake or mishap is one line with its exit status, no
-traceback and no litter; logs are one line per epoch; runs/<experiment> finds the newest run."""
+"""What a run writes and prints: run dirs and the runs/<experiment> link, storage mishaps (a file in the way, a
+read-only or full disk) as one line with no litter, one console line per epoch, progress, checkpoint names."""
 
 from __future__ import annotations
 
