@@ -102,10 +102,11 @@ def rl_games_job(config: ValidatedConfig, run_dir: str, save_config: bool, start
 def run_pbt_learner(config: ValidatedConfig, run_dir: str, save_config: bool) -> TrainResult:
     """One learner of a population (`pbt=pbt_default`): train, and at each PBT restart (isaacgym_envs/pbt/learner.py)
     build the task and the agent again from the chosen checkpoint, in this run dir, with the new hyperparameters."""
-    from isaacgym_envs.pbt.learner import Learner, PbtRestart
+    from isaacgym_envs.pbt.learner import Learner, PbtRestart, learner_seed, seed_on_command_line
 
     start = time.perf_counter()
-    learner = Learner(with_seed(config, pick_seed(config.top.seed)), run_dir)  # one seed for all its restarts
+    seed = learner_seed(config.top.seed, config.pbt.policy_idx, seed_on_command_line(run_dir))
+    learner = Learner(with_seed(config, pick_seed(seed)), run_dir)  # one seed for all its restarts
     job = None
     try:  # a Ctrl-C between segments: the line of the last segment's progress
         config = learner.start()

@@ -457,7 +457,8 @@ def test_learners_differ_and_one_restarted_by_hand_stays_in_the_population_recor
     reader.join(timeout=10)
     out = "".join(lines)
     assert killed is not None, out
-    assert "seed 43" in out and "seed 44" in out, out  # learners 1 and 2: 42 + their index
+    logs = {i: next(sweep.glob(f"{i}_*/train.log")).read_text() for i in range(3)}
+    assert "trains with seed 43" in logs[1] and "trains with seed 44" in logs[2], logs[1][-2000:]  # 42 + the index
 
     learners = {lr.policy: lr for lr in read_population(str(workspace))}
     curves = [tuple(v for _, v in learners[i].curve) for i in range(3)]

@@ -35,6 +35,29 @@ from isaacgym_envs.pbt.mutation import mutate
 UNKNOWN = -1e9  # IsaacGymEnvs' _UNINITIALIZED_VALUE: the objective of a learner with no record yet
 
 
+def learner_seed(seed: int, policy_idx: int, pinned: bool) -> int:
+    """Learner `policy_idx`'s seed: `seed + policy_idx`, so that learners which draw no initial mutation do not
+    train as exact copies (IsaacGymEnvs' population launch gives each its own seed too). A seed given on the command
+    line (`pinned`) is used as given; -1 stays -1 (each learner then draws its own)."""
+    if pinned or seed == -1:
+        return seed
+    print(f"pbt: learner {policy_idx} trains with seed {seed + policy_idx} (seed {seed} + pbt.policy_idx; a seed= "
+          f"on the command line is used as given)")
+    return seed + policy_idx
+
+
+def seed_on_command_line(run_dir: str) -> bool:
+    """Whether this job's command line set `seed` (Hydra's record of it in <run_dir>/.hydra/overrides.yaml)."""
+    import yaml
+
+    try:
+        with open(os.path.join(run_dir, ".hydra", "overrides.yaml")) as f:
+            overrides = yaml.safe_load(f) or []
+    except (OSError, yaml.YAMLError):
+        return False
+    return any(str(o).lstrip("+~").startswith("seed=") for o in overrides)
+
+
 class PbtRestart(Exception):
     """Raised at the end of an epoch: train on from `checkpoint` with `config` (the mutated hyperparameters)."""
 
