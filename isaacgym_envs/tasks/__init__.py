@@ -12,6 +12,7 @@ __all__ = ["task_class"]
 
 for _name, _entry_point in {
     "Ant": "isaacgym_envs.tasks.ant:Ant",
+    "Anymal": "isaacgym_envs.tasks.anymal:Anymal",
     "Cartpole": "isaacgym_envs.tasks.cartpole:Cartpole",
     "CartpoleCamera": "isaacgym_envs.tasks.cartpole_camera:CartpoleCamera",
     "Humanoid": "isaacgym_envs.tasks.humanoid:Humanoid",

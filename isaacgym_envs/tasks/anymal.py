@@ -1,0 +1,335 @@
+"""Anymal: ANYmal C walks to per-world velocity commands on flat ground (IsaacGymEnvs' `Anymal`).
+
+The model is assets/anymal_c/anymal_c.xml (MuJoCo Menagerie's ANYmal C with simple colliders, see its PROVENANCE.md).
+Actions (12, `JOINT_NAMES` order) are joint-position targets around the default pose, target = actionScale x action +
+defaultJointAngles, which the MJCF's position servos track in every physics step: torque = stiffness x (target - q) -
+damping x dq, limited to +-80 N m. That is IsaacGym's PD drive, which IsaacGymEnvs' Anymal uses (DOF_MODE_POS), at no
+cost in Python; with `implicitfast` the damping is integrated implicitly, as PhysX's drive is.
+
+Faithful to IsaacGymEnvs' anymal.py (compute_anymal_observations / compute_anymal_reward; tests/test_anymal.py writes
+both out), with these differences, each deliberate:
+- `projected_gravity_b` is the gravity direction in the base frame (quat_rotate_inverse, as AnymalTerrain, legged_gym
+  and any robot's IMU have it). Anymal's `quat_rotate(base_quat, gravity)` rotates gravity the other way: the x and y
+  components of a pitch or roll change sign.
+- The reward's terms sum to the reward: `clip` (>= 0) is what IsaacGymEnvs' clip of the total at 0 adds.
+- An episode times out after episodeLength control steps (IsaacGymEnvs: one step later, `progress > max`), and a
+  time-out is reported as one, so PPO bootstraps its value (IsaacGymEnvs' Anymal reports none).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import ClassVar, Dict, List
+
+import mujoco
+import torch
+
+from isaacgym_envs import ASSETS_DIR
+from isaacgym_envs.config import EnvConfig, IsaacGymEnvsTranslation, SimConfig, TaskConfig
+from isaacgym_envs.tasks.base.commands import CommandsConfig, VelocityCommands, check_ranges
+from isaacgym_envs.tasks.base.contacts import ContactSensors
+from isaacgym_envs.tasks.base.vec_task import VecTask
+from isaacgym_envs.utils.errors import ConfigError
+from isaacgym_envs.utils.rotations import quat_rotate_inverse
+
+# IsaacGym's dof order for ANYmal C (legs LF, LH, RF, RH; each hip abduction, hip flexion, knee); the MJCF's too.
+JOINT_NAMES = ["LF_HAA", "LF_HFE", "LF_KFE", "LH_HAA", "LH_HFE", "LH_KFE",
+               "RF_HAA", "RF_HFE", "RF_KFE", "RH_HAA", "RH_HFE", "RH_KFE"]
+# Contacts that end an episode: the base and the thighs (IsaacGymEnvs' `knee_indices` are the THIGH bodies).
+TERMINATION_SENSORS = ["base_contact", "LF_THIGH_contact", "LH_THIGH_contact", "RF_THIGH_contact", "RH_THIGH_contact"]
+CONTACT_FORCE_THRESHOLD = 1.0  # N, net contact force (IsaacGymEnvs: `norm(contact_forces) > 1.`)
+TRACKING_SIGMA = 0.25  # (m/s)^2 and (rad/s)^2: the tracking rewards are exp(-error^2 / TRACKING_SIGMA)
+RESET_DOF_POS_SCALE = (0.5, 1.5)  # joint positions at reset: default x U(0.5, 1.5) (IsaacGymEnvs)
+RESET_DOF_VEL = 0.1  # rad/s: joint velocities at reset: U(-0.1, 0.1) (IsaacGymEnvs)
+
+
+def _default_joint_angles() -> Dict[str, float]:
+    """IsaacGymEnvs Anymal.yaml's standing pose (rad), the targets when the action is 0."""
+    return {"LF_HAA": 0.03, "LH_HAA": 0.03, "RF_HAA": -0.03, "RH_HAA": -0.03,
+            "LF_HFE": 0.4, "LH_HFE": -0.4, "RF_HFE": 0.4, "RH_HFE": -0.4,
+            "LF_KFE": -0.8, "LH_KFE": 0.8, "RF_KFE": -0.8, "RH_KFE": 0.8}
+
+
+@dataclass
+class BaseInitStateConfig:
+    """The base's pose at the start of each episode (IsaacGymEnvs' keys). On rough ground (`task.terrain`) x and y
+    are each world's tile centre and z is the height above the ground there."""
+
+    pos: List[float] = field(default_factory=lambda: [0.0, 0.0, 0.62])  # m, world frame
+    rot: List[float] = field(default_factory=lambda: [0.0, 0.0, 0.0, 1.0])  # quaternion x, y, z, w (IsaacGym order)
+    vLinear: List[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])  # m/s: episodes start at rest, only zeros
+    vAngular: List[float] = field(default_factory=lambda: [0.0, 0.0, 0.0])  # rad/s: only zeros
+
+    def __post_init__(self) -> None:
+        key = "task.env.baseInitState"
+        if len(self.pos) != 3 or len(self.rot) != 4 or math.hypot(*self.rot) < 1e-6:
+            raise ConfigError(f"{key}: pos={list(self.pos)} must be [x, y, z] m and rot={list(self.rot)} a nonzero "
+                              f"quaternion [x, y, z, w]")
+        for name in ("vLinear", "vAngular"):
+            if list(getattr(self, name)) != [0.0, 0.0, 0.0]:
+                raise ConfigError(f"{key}.{name}={list(getattr(self, name))} is not supported: episodes start at "
+                                  f"rest; allowed: [0.0, 0.0, 0.0]")
+
+
+@dataclass
+class CommandRangesConfig:
+    """Each world's command is drawn uniformly from these [low, high] ranges (IsaacGymEnvs' keys)."""
+
+    linear_x: List[float] = field(default_factory=lambda: [-2.0, 2.0])  # m/s, forward (base frame)
+    linear_y: List[float] = field(default_factory=lambda: [-1.0, 1.0])  # m/s, to the left
+    yaw: List[float] = field(default_factory=lambda: [-1.0, 1.0])  # rad/s, counter-clockwise
+
+    def __post_init__(self) -> None:
+        check_ranges({"linear_x": self.linear_x, "linear_y": self.linear_y, "yaw": self.yaw},
+                     "task.env.randomCommandVelocityRanges")
+
+
+@dataclass
+class ControlConfig:
+    """The joint PD drive (IsaacGymEnvs' keys): the MJCF position servos get these gains."""
+
+    stiffness: float = 85.0  # N m/rad (the servos' kp)
+    damping: float = 2.0  # N m s/rad (the servos' kv)
+    actionScale: float = 0.5  # rad of target per unit of action
+    # IsaacGymEnvs Anymal's key for env.controlFrequencyInv (which it never reads); either may be set here
+    controlFrequencyInv: int = 1
+
+    def __post_init__(self) -> None:
+        if self.stiffness <= 0 or self.damping < 0 or self.actionScale <= 0 or self.controlFrequencyInv <= 0:
+            raise ConfigError(f"task.env.control: stiffness={self.stiffness}, actionScale={self.actionScale} and "
+                              f"controlFrequencyInv={self.controlFrequencyInv} must be > 0, damping={self.damping} "
+                              f">= 0")
+
+
+@dataclass
+class LearnConfig:
+    """Reward scales (each multiplied by the control period, as IsaacGymEnvs does), observation scales and the
+    episode length (IsaacGymEnvs' keys)."""
+
+    linearVelocityXYRewardScale: float = 1.0
+    angularVelocityZRewardScale: float = 0.5
+    torqueRewardScale: float = -0.000025  # per (N m)^2 summed over the joints
+    linearVelocityScale: float = 2.0  # observation scale of the base velocity and the xy command
+    angularVelocityScale: float = 0.25  # of the base angular velocity and the yaw-rate command
+    dofPositionScale: float = 1.0
+    dofVelocityScale: float = 0.05
+    episodeLength_s: float = 50.0  # s; task.env.episodeLength (control steps) follows from it unless given
+
+    def __post_init__(self) -> None:
+        if self.episodeLength_s <= 0:
+            raise ConfigError(f"task.env.learn.episodeLength_s={self.episodeLength_s} is not allowed: it must be > 0")
+
+
+@dataclass
+class AnymalEnvConfig(EnvConfig):
+    numEnvs: int = 4096
+    numActions: int = 12
+    # control steps; follows learn.episodeLength_s (50 s: 2500 at 50 Hz) unless given a value other than this one
+    episodeLength: int = 2500
+    clipObservations: float = 5.0
+    clipActions: float = 1.0
+    baseInitState: BaseInitStateConfig = field(default_factory=BaseInitStateConfig)
+    randomCommandVelocityRanges: CommandRangesConfig = field(default_factory=CommandRangesConfig)
+    commands: CommandsConfig = field(default_factory=CommandsConfig)  # when and how commands are drawn; playback
+    control: ControlConfig = field(default_factory=ControlConfig)
+    defaultJointAngles: Dict[str, float] = field(default_factory=_default_joint_angles)  # rad, every joint
+    learn: LearnConfig = field(default_factory=LearnConfig)
+
+    def __post_init__(self) -> None:
+        missing = [name for name in JOINT_NAMES if name not in self.defaultJointAngles]
+        unknown = [name for name in self.defaultJointAngles if name not in JOINT_NAMES]
+        if missing or unknown:
+            raise ConfigError(f"task.env.defaultJointAngles must give every joint of ANYmal C "
+                              f"({', '.join(JOINT_NAMES)}); missing: {missing}, unknown: {unknown}")
+        inv, control_inv = self.controlFrequencyInv, self.control.controlFrequencyInv
+        if inv != control_inv:
+            if inv != 1 and control_inv != 1:
+                raise ConfigError(f"task.env.controlFrequencyInv={inv} and task.env.control.controlFrequencyInv="
+                                  f"{control_inv} disagree; set one of them")
+            self.controlFrequencyInv = self.control.controlFrequencyInv = max(inv, control_inv)
+
+
+@dataclass
+class AnymalSimConfig(SimConfig):
+    dt: float = 0.02  # s per sim.step(): 50 Hz control (IsaacGymEnvs' value)
+    substeps: int = 2  # 100 Hz physics
+
+
+@dataclass
+class AnymalTaskConfig(TaskConfig):
+    name: str = "Anymal"
+    env: AnymalEnvConfig = field(default_factory=AnymalEnvConfig)
+    sim: AnymalSimConfig = field(default_factory=AnymalSimConfig)
+    has_floor: ClassVar[bool] = True  # anymal_c.xml's floor: task.terrain may replace it
+    isaacgymenvs = IsaacGymEnvsTranslation(
+        dropped_env_keys=("urdfAsset", "viewer"),
+        dropped_why="IsaacGym's URDF import options and viewer camera; the model is assets/anymal_c/anymal_c.xml, "
+                    "its joints driven by the MJCF's position servos",
+        stiffness_is_servo_gain=True)  # its dof stiffness is the servos' kp
+
+    def __post_init__(self) -> None:
+        """The episode length in control steps: IsaacGymEnvs' int(episodeLength_s / dt + 0.5), unless
+        task.env.episodeLength was given a value other than its default (then episodeLength_s must be left)."""
+        super().__post_init__()
+        env, default = self.env, AnymalEnvConfig.episodeLength
+        derived = max(1, int(env.learn.episodeLength_s / (self.sim.dt * env.controlFrequencyInv) + 0.5))
+        if env.episodeLength == default:
+            env.episodeLength = derived
+        elif env.learn.episodeLength_s != LearnConfig.episodeLength_s and env.episodeLength != derived:
+            raise ConfigError(f"task.env.episodeLength={env.episodeLength} and task.env.learn.episodeLength_s="
+                              f"{env.learn.episodeLength_s} ({derived} steps) disagree; set one of them")
+
+
+def anymal_reward(lin_vel_b: torch.Tensor, ang_vel_b: torch.Tensor, commands: torch.Tensor, torques: torch.Tensor, *,
+                  lin_vel_xy_scale: float, ang_vel_z_scale: float, torque_scale: float) -> dict[str, torch.Tensor]:
+    """IsaacGymEnvs' Anymal reward as named (N,) terms that sum to it.
+
+    lin_vel_b, ang_vel_b: (N, 3) base velocity (m/s) and angular velocity (rad/s), base frame; commands: (N, 3)
+    [vx, vy, yaw rate]; torques: (N, 12) N m applied. The scales already include the control period (IsaacGymEnvs
+    multiplies its YAML scales by dt). `clip` lifts a negative total to 0, as IsaacGymEnvs clips it.
+    """
+    lin_vel_error = (commands[:, :2] - lin_vel_b[:, :2]).square().sum(-1)
+    ang_vel_error = (commands[:, 2] - ang_vel_b[:, 2]).square()
+    terms = {
+        "lin_vel_xy": torch.exp(-lin_vel_error / TRACKING_SIGMA) * lin_vel_xy_scale,
+        "ang_vel_z": torch.exp(-ang_vel_error / TRACKING_SIGMA) * ang_vel_z_scale,
+        "torque": torques.square().sum(-1) * torque_scale,
+    }
+    total = torch.stack(list(terms.values())).sum(0)
+    terms["clip"] = total.clamp(min=0.0) - total
+    return terms
+
+
+class Anymal(VecTask):
+    """Track each world's velocity command (`self.commands.command`). Observations follow `obs_layout` (48 values,
+    IsaacGymEnvs' order); actions (12) are joint-position targets, see the module docstring.
+    """
+
+    config_class = AnymalTaskConfig
+    refresh_after_physics = "none"  # qpos, qvel, actuator forces and the step's contact sensors suffice
+    joint_names = JOINT_NAMES
+    # (name, size) in observation order (VecTask.obs_layout): per-term noise and export names use these names.
+    obs_layout: tuple[tuple[str, int], ...] = (
+        ("root_lin_vel_b", 3),  # m/s, base frame, x linearVelocityScale
+        ("root_ang_vel_b", 3),  # rad/s, base frame, x angularVelocityScale
+        ("projected_gravity_b", 3),  # unit gravity direction in the base frame ((0, 0, -1) standing level)
+        ("commands", 3),  # [vx, vy] x linearVelocityScale, yaw rate x angularVelocityScale
+        ("dof_pos", 12),  # rad, joint position - defaultJointAngles, x dofPositionScale, `joint_names` order
+        ("dof_vel", 12),  # rad/s x dofVelocityScale
+        ("prev_actions", 12),  # the clipped actions of the last step (0 after a reset)
+    )
+
+    def __init__(self, cfg: AnymalTaskConfig, sim_device: str, rl_device: str, seed: int = 0) -> None:
+        super().__init__(cfg, sim_device, rl_device, seed)
+        self.env_cfg: AnymalEnvConfig = cfg.env
+        if self.actuated_joint_names() != self.joint_names:
+            raise ValueError(f"anymal_c.xml actuators drive {self.actuated_joint_names()}, expected {self.joint_names}")
+        env, dev = cfg.env, self.device
+        init = env.baseInitState
+        self.bind_floating_base("root", self.joint_names, init.pos[2])  # self.robot: 12 joints
+        x, y, z, w = init.rot
+        start_quat = torch.nn.functional.normalize(torch.tensor([w, x, y, z], device=dev), dim=0)
+        self.robot.start_quat_w = start_quat.expand(self.num_envs, 4)
+        if self.terrain is None:
+            self.robot.start_pos_w = torch.tensor(init.pos, device=dev).expand(self.num_envs, 3)
+        self.default_dof_pos = torch.tensor([env.defaultJointAngles[name] for name in self.joint_names], device=dev)
+        self.robot.default_dof_pos = self.default_dof_pos
+        self.action_scale = env.control.actionScale
+        ranges = env.randomCommandVelocityRanges
+        self.commands = VelocityCommands(env.commands, [ranges.linear_x, ranges.linear_y, ranges.yaw],
+                                         self.num_envs, self.generator, self.dt)
+        learn = env.learn
+        self._command_scale = torch.tensor([learn.linearVelocityScale, learn.linearVelocityScale,
+                                            learn.angularVelocityScale], device=dev)
+        self._reward_scales = {"lin_vel_xy_scale": learn.linearVelocityXYRewardScale * self.dt,
+                               "ang_vel_z_scale": learn.angularVelocityZRewardScale * self.dt,
+                               "torque_scale": learn.torqueRewardScale * self.dt}
+        self.termination_contacts = ContactSensors(self.mj_model, self.sim.sensordata, TERMINATION_SENSORS,
+                                                   type(self).__name__)
+        # Sums over steps of the batch-mean |v_xy - command_xy| and |yaw rate - command|, and the step count.
+        self._tracking_sums = torch.zeros(2, device=dev)
+        self._tracking_steps = torch.zeros((), device=dev)
+
+    def create_model(self) -> mujoco.MjModel:
+        """The MJCF with task.terrain's ground, its servos given `task.env.control`'s gains and, as control range,
+        the targets the clipped actions reach (default +- actionScale x clipActions): clamping never binds in
+        training, and the buffer-size rollout (`estimate_buffer_sizes`) draws targets a policy can give."""
+        mj_model = self.load_model(ASSETS_DIR / "anymal_c" / "anymal_c.xml")
+        env = self.cfg.env
+        mj_model.actuator_gainprm[:, 0] = env.control.stiffness
+        mj_model.actuator_biasprm[:, 1] = -env.control.stiffness
+        mj_model.actuator_biasprm[:, 2] = -env.control.damping
+        reach = env.control.actionScale * env.clipActions
+        for i in range(mj_model.nu):
+            joint = mujoco.mj_id2name(mj_model, mujoco.mjtObj.mjOBJ_JOINT, mj_model.actuator_trnid[i, 0])
+            default = env.defaultJointAngles[joint]
+            mj_model.actuator_ctrlrange[i] = [default - reach, default + reach]
+        mj_model.actuator_ctrllimited[:] = 1
+        return mj_model
+
+    # -- named quantities ------------------------------------------------------------------------------------------
+    def base_lin_vel_b(self) -> torch.Tensor:
+        """(N, 3) m/s, the base's linear velocity in the base frame."""
+        return quat_rotate_inverse(self.robot.root_quat_w, self.robot.root_lin_vel_w)
+
+    def joint_torques(self) -> torch.Tensor:
+        """(N, 12) N m: the servos' torques of the last physics step (unit gear, so actuator force is torque)."""
+        return self.sim.actuator_force
+
+    def observation_terms(self) -> dict[str, torch.Tensor]:
+        """The observation's named parts, each (N, size) as in `obs_layout`."""
+        learn, robot = self.env_cfg.learn, self.robot
+        return {
+            "root_lin_vel_b": self.base_lin_vel_b() * learn.linearVelocityScale,
+            "root_ang_vel_b": robot.root_ang_vel_b * learn.angularVelocityScale,
+            "projected_gravity_b": quat_rotate_inverse(robot.root_quat_w, self.gravity_dir_w()),
+            "commands": self.commands.command * self._command_scale,
+            "dof_pos": (robot.dof_pos - self.default_dof_pos) * learn.dofPositionScale,
+            "dof_vel": robot.dof_vel * learn.dofVelocityScale,
+            "prev_actions": self.actions,
+        }
+
+    # -- hooks -------------------------------------------------------------------------------------------------------
+    def pre_physics_step(self, actions: torch.Tensor) -> None:
+        """Joint-position targets (rad) for the servos: actionScale x action + the default pose."""
+        self.sim.ctrl.copy_(torch.add(self.default_dof_pos, actions, alpha=self.action_scale))
+
+    def compute_observations(self) -> None:
+        self.write_observations(self.observation_terms())
+
+    def compute_reward(self) -> None:
+        """The reward terms, base/thigh-contact terminations and the tracking errors of the command the policy was
+        given; then the commands whose resampling time is up are drawn again (observed next)."""
+        lin_vel_b, ang_vel_b, command = self.base_lin_vel_b(), self.robot.root_ang_vel_b, self.commands.command
+        self.reward_terms = anymal_reward(lin_vel_b, ang_vel_b, command, self.joint_torques(), **self._reward_scales)
+        torch.sum(torch.stack(list(self.reward_terms.values())), 0, out=self.rew_buf)
+        self.reset_buf.copy_(self.termination_contacts.any_above(CONTACT_FORCE_THRESHOLD))
+        errors = torch.stack([torch.linalg.vector_norm(lin_vel_b[:, :2] - command[:, :2], dim=-1),
+                              (ang_vel_b[:, 2] - command[:, 2]).abs()])
+        self._tracking_sums += errors.mean(-1)
+        self._tracking_steps += 1
+        self.commands.step(self.progress_buf)
+
+    def reset_idx(self, env_mask: torch.Tensor) -> None:
+        """The base at its start pose at rest, joints at default x U(0.5, 1.5) moving at U(-0.1, 0.1) rad/s (clamped
+        to the limits), and a new command, in the worlds where `env_mask` is True (IsaacGymEnvs' reset)."""
+        robot = self.robot
+        robot.reset(env_mask, 0.0, RESET_DOF_VEL, self.generator)
+        scale = self.uniform(*RESET_DOF_POS_SCALE, (self.num_envs, len(self.joint_names)))
+        dof_pos = torch.clamp(self.default_dof_pos * scale, robot.dof_lower, robot.dof_upper)
+        robot.dof_pos.copy_(torch.where(env_mask.unsqueeze(-1), dof_pos, robot.dof_pos))
+        self.commands.resample(env_mask)
+
+    def pop_log_scalars(self) -> dict[str, float]:
+        """The base's scalars, `commands/*`, and `tracking/lin_vel_error` (mean |v_xy - command_xy|, m/s, base frame)
+        and `tracking/yaw_rate_error` (mean |yaw rate - command|, rad/s) over the world-steps since the last call."""
+        scalars = super().pop_log_scalars()
+        scalars.update(self.commands.log_scalars())
+        lin, yaw = (self._tracking_sums / self._tracking_steps.clamp(min=1)).tolist()
+        self._tracking_sums.zero_()
+        self._tracking_steps.zero_()
+        scalars["tracking/lin_vel_error"] = lin
+        scalars["tracking/yaw_rate_error"] = yaw
+        return scalars
+
