@@ -17,8 +17,8 @@ from conftest import ROOT, run_train
 
 IGE = ROOT / "tests" / "isaacgymenvs_1_5_1"
 IGE_TRAIN = ["AntPPO", "HumanoidPPO", "ShadowHandPPO", "ShadowHandPPOLSTM", "ShadowHandPPOAsymm",
-             "ShadowHandPPOAsymmLSTM", "CartpolePPO"]
-IGE_TASKS = ["Ant", "Humanoid", "ShadowHand"]
+             "ShadowHandPPOAsymmLSTM", "CartpolePPO", "AnymalPPO"]
+IGE_TASKS = ["Ant", "Humanoid", "ShadowHand", "Anymal"]  # Anymal's two: tests/test_anymal.py trains with them
 
 
 def ige_config_dir(tmp_path: Path) -> Path:
