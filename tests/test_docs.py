@@ -464,12 +464,13 @@ def docstring_layout(cls: type) -> list[tuple[str, int]]:
 def observation_layouts() -> dict[str, list[tuple[str, int]]]:
     """Each task's observation terms in order, from its named layout (its docstring's list where it has none)."""
     from isaacgym_envs.tasks.ant import Ant
+    from isaacgym_envs.tasks.anymal import Anymal
     from isaacgym_envs.tasks.cartpole import Cartpole
     from isaacgym_envs.tasks.humanoid import Humanoid
     from isaacgym_envs.tasks.shadow_hand import OBSERVATION_TERMS
 
     layouts = {}
-    for cls in (Cartpole, Ant, Humanoid):
+    for cls in (Cartpole, Ant, Humanoid, Anymal):
         layout = getattr(cls, "obs_layout", None)
         layouts[cls.__name__] = list(layout) if layout else docstring_layout(cls)
     layouts["ShadowHand"] = list(OBSERVATION_TERMS.items())
@@ -480,7 +481,7 @@ def reward_terms() -> dict[str, list[str]]:
     """Each task's reward term names, from its reward function called on tiny tensors (logged as rewards/<name>)."""
     import torch
 
-    from isaacgym_envs.tasks import ant, cartpole, humanoid, shadow_hand
+    from isaacgym_envs.tasks import ant, anymal, cartpole, humanoid, shadow_hand
 
     n, z = 2, torch.zeros
     quat = torch.tensor([[1.0, 0.0, 0.0, 0.0]] * n)
@@ -490,7 +491,10 @@ def reward_terms() -> dict[str, list[str]]:
     assert [k for k in walk if k not in ("total_reward", "fallen", "done")] == list(humanoid.REWARD_COMPONENTS)
     hand, _, _ = shadow_hand.shadow_hand_reward(z(n, 3), quat, z(n, 3), quat, z(n, 20),
                                                 shadow_hand.ShadowHandEnvConfig())
+    legged = anymal.anymal_reward(z(n, 3), z(n, 3), z(n, 3), z(n, 12), lin_vel_xy_scale=1.0, ang_vel_z_scale=1.0,
+                                  torque_scale=-1.0)
     return {
+        "Anymal": list(legged),
         "Cartpole": list(cart),
         "Ant": list(ant_terms),
         "Humanoid": [*humanoid.REWARD_COMPONENTS, "fall"],  # Humanoid.compute_reward adds `fall` (-10 on a fall)
@@ -580,7 +584,7 @@ def regenerated(text: str) -> str:
 
 def test_generated_tables_match_the_code():
     tasks = [m["what"] for m in GENERATED.finditer(GENERATED_PAGES[0].read_text())]
-    for task in ("Cartpole", "Ant", "Humanoid", "ShadowHand"):
+    for task in ("Cartpole", "Ant", "Humanoid", "ShadowHand", "Anymal"):
         assert f"observations {task}" in tasks and f"rewards {task}" in tasks, task
     for page in GENERATED_PAGES:
         text = page.read_text()
