@@ -269,6 +269,7 @@ def test_config_derives_episode_length_and_checks_its_keys():
     env = compose(["task=Anymal", "task.env.learn.episodeLength_s=20", "task.env.control.controlFrequencyInv=2"]).task
     assert (env.env.episodeLength, env.env.controlFrequencyInv) == (500, 2)
     assert compose(["task=Anymal", "task.env.episodeLength=40"]).task.env.episodeLength == 40
+    assert compose(["task=Anymal", "task.sim.dt=0.01"]).task.env.episodeLength == 5000  # still 50 s
     for override, message in (
             ("task.env.defaultJointAngles.LF_KNEE=0.1", r"'task.env.defaultJointAngles.LF_KNEE' .*'LF_KFE'\?"),
             ("task.env.baseInitState.vLinear=[1.0,0.0,0.0]", r"vLinear=\[1.0, 0.0, 0.0\] is not supported"),
@@ -277,6 +278,9 @@ def test_config_derives_episode_length_and_checks_its_keys():
             ("task.env.commands.standing_fraction=1.5", "standing_fraction=1.5 is not allowed")):
         with pytest.raises(ConfigError, match=message):
             compose(["task=Anymal", override])
+    with pytest.raises(ConfigError, match=r"episodeLength=40 and task.env.learn.episodeLength_s=20.0 \(1000 steps\) "
+                                          r"disagree"):
+        compose(["task=Anymal", "task.env.episodeLength=40", "task.env.learn.episodeLength_s=20"])
     from isaacgym_envs.tasks.anymal import AnymalEnvConfig, _default_joint_angles
 
     angles = _default_joint_angles()
@@ -303,5 +307,5 @@ def test_isaacgymenvs_anymal_files_train_unchanged(tmp_path):
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-3000:]
     assert "training finished: 2 epochs" in proc.stdout
     task_file = str(cfg / "task" / "IgeAnymal.yaml")
-    assert f"note: task.env.urdfAsset ({task_file}) is ignored here" in proc.stdout
+    assert f"note: task.env.{{urdfAsset,viewer}} ({task_file}) are ignored here: IsaacGym's URDF import" in proc.stdout
     assert "dof_properties.stiffness" not in proc.stdout  # the servos' kp: randomized as actuator_gain when on
