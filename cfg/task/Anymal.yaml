@@ -63,7 +63,7 @@ sim:
   njmax: null
   max_unstable_fraction: 0.01  # stop when more world-steps than this blow up or overflow per epoch
 randomize: false                # true (or top-level randomize=True): apply `randomization` below; see README "Domain randomization"
-randomization:                  # schema: isaacgym_envs/config.py RandomizationConfig; only the physics named are batched
+randomization:                  # schema: isaacgym_envs/config/randomization.py; only the physics named are batched
   physics:                      # name: {enabled: true, range: [low, high], distribution: uniform|loguniform|gaussian,
                                 #        operation: scaling|additive, resample_interval: 0 (on reset) | N steps,
                                 #        schedule_steps: 0 | N (widen from nominal to range over N control steps)}
@@ -89,17 +89,28 @@ randomization:                  # schema: isaacgym_envs/config.py RandomizationC
   action_latency: 1             # control steps
   terrain:                      # ground slopes: gravity tilted per world, drawn on reset (docs/randomization.md)
     slope_deg: [0.0, 0.0]       # [low, high] degrees; [0, 0]: flat
-terrain:                        # the ground (schema: isaacgym_envs/config.py TerrainConfig; docs/terrain.md)
-  type: flat                    # flat: the floor plane; rough: a heightfield of levels x tiles tiles
-  levels: 10                    # rows of tiles, difficulty rising linearly from difficulty[0] to difficulty[1]
-  tiles: 4                      # tiles per level, each its own random ground
-  tile_size: [8.0, 8.0]         # m, [x, y]
-  difficulty: [0.0, 1.0]        # of the first and the last level
-  max_height: 0.1               # m, bump height at difficulty 1
-  bump_size: 0.4                # m between random heights
-  resolution: 0.1               # m per heightfield cell
-  border: 1.0                   # m: the episode ends (time-out) when the root gets this close to its tile's edge
+terrain:                        # the ground (schema: isaacgym_envs/config/terrain.py; docs/terrain.md)
+  type: flat                    # flat: the floor plane; rough: levels x tiles tiles of bumps; mixed: IsaacGymEnvs' map
+  levels: 10                    # rough: rows of tiles, difficulty rising linearly from difficulty[0] to difficulty[1]
+  tiles: 4                      # rough: tiles per level, each its own random ground
+  tile_size: [8.0, 8.0]         # rough: m, [x, y]
+  difficulty: [0.0, 1.0]        # rough: of the first and the last level
+  max_height: 0.1               # rough: m, bump height at difficulty 1
+  bump_size: 0.4                # rough: m between random heights
+  resolution: 0.1               # rough: m per heightfield cell
+  border: 1.0                   # m: the episode ends (time-out) when the root gets this close to its patch's edge
   curriculum: true              # up a level after getting promote_distance from the spawn point, down after a fall
-  start_level: 0                # worlds start at levels 0..start_level
+  start_level: 0                # rough: worlds start at levels 0..start_level
   promote_distance: 3.0         # m
+  demote_fraction: 0.25         # with a commanded distance: down a level short of this fraction of it
   seed: 0                       # the heightfield's random heights
+  staticFriction: null          # the heightfield's sliding friction; null: the floor's
+  numLevels: 10                 # mixed: rows of tiles, level k at difficulty k / numLevels
+  numTerrains: 20               # mixed: columns of tiles, each of one type
+  mapLength: 8.0                # mixed: m, a tile along y (the levels)
+  mapWidth: 8.0                 # mixed: m, a tile along x
+  terrainProportions: [0.1, 0.1, 0.35, 0.25, 0.2]  # mixed: smooth, rough slope, stairs up, down, discrete(, stones)
+  maxInitMapLevel: 0            # mixed: worlds start at levels 0..maxInitMapLevel
+  horizontalScale: 0.1          # mixed: m between heightfield samples
+  verticalScale: 0.005          # mixed: m, the heights' quantum
+  borderSize: 20.0              # mixed: m of flat ground around the tiles

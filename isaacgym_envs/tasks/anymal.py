@@ -273,6 +273,11 @@ class Anymal(VecTask):
         """(N, 3) m/s, the base's linear velocity in the base frame."""
         return quat_rotate_inverse(self.robot.root_quat_w, self.robot.root_lin_vel_w)
 
+    def commanded_distance(self) -> torch.Tensor:
+        """(N,) m, |command_xy| x the episode length in s: the terrain curriculum's yardstick (IsaacGymEnvs'
+        AnymalTerrain demotes a world that walked less than a quarter of it)."""
+        return torch.linalg.vector_norm(self.commands.command[:, :2], dim=-1) * (self.max_episode_length * self.dt)
+
     def joint_torques(self) -> torch.Tensor:
         """(N, 12) N m: the servos' torques of the last physics step (unit gear, so actuator force is torque)."""
         return self.sim.actuator_force
