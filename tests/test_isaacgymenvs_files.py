@@ -17,8 +17,9 @@ from conftest import ROOT, run_train
 
 IGE = ROOT / "tests" / "isaacgymenvs_1_5_1"
 IGE_TRAIN = ["AntPPO", "HumanoidPPO", "ShadowHandPPO", "ShadowHandPPOLSTM", "ShadowHandPPOAsymm",
-             "ShadowHandPPOAsymmLSTM", "CartpolePPO"]
+             "ShadowHandPPOAsymmLSTM", "CartpolePPO", "FrankaCabinetPPO"]
 IGE_TASKS = ["Ant", "Humanoid", "ShadowHand"]
+IGE_TASKS_UNRANDOMIZED = ["FrankaCabinet"]  # their YAML has no randomization_params (tests/test_franka.py runs it)
 
 
 def ige_config_dir(tmp_path: Path) -> Path:
@@ -33,7 +34,7 @@ def test_the_copies_are_isaacgymenvs_1_5_1_files():
     import hashlib
 
     sums = dict(reversed(line.split()) for line in (IGE / "SHA256SUMS").read_text().splitlines())
-    assert len(sums) == len(IGE_TRAIN) + len(IGE_TASKS) + 1
+    assert len(sums) == len(IGE_TRAIN) + len(IGE_TASKS) + len(IGE_TASKS_UNRANDOMIZED) + 1
     for path, digest in sums.items():  # unchanged since they were compared with IsaacGymEnvs' own
         assert hashlib.sha256((IGE / path).read_bytes()).hexdigest() == digest, path
     readme = (IGE / "README.md").read_text()
@@ -45,6 +46,9 @@ def test_the_copies_are_isaacgymenvs_1_5_1_files():
     for name in IGE_TASKS:
         text = (IGE / "cfg" / "task" / f"Ige{name}.yaml").read_text()
         assert "numEnvs: ${resolve_default:" in text and "physx:" in text and "randomization_params:" in text, name
+    for name in IGE_TASKS_UNRANDOMIZED:
+        text = (IGE / "cfg" / "task" / f"Ige{name}.yaml").read_text()
+        assert "numEnvs: ${resolve_default:" in text and "physx:" in text, name
 
 
 # -- train YAMLs, task YAMLs, experiment names: train, play back ------------------------------------------------------

@@ -14,6 +14,7 @@ for _name, _entry_point in {
     "Ant": "isaacgym_envs.tasks.ant:Ant",
     "Cartpole": "isaacgym_envs.tasks.cartpole:Cartpole",
     "CartpoleCamera": "isaacgym_envs.tasks.cartpole_camera:CartpoleCamera",
+    "FrankaCabinet": "isaacgym_envs.tasks.franka_cabinet:FrankaCabinet",
     "Humanoid": "isaacgym_envs.tasks.humanoid:Humanoid",
     "ShadowHand": "isaacgym_envs.tasks.shadow_hand:ShadowHand",
 }.items():
