@@ -142,6 +142,15 @@ class Simulation:
         """A per-world view of a Model field ("gravity": `opt.gravity`) that domain randomization writes into."""
         raise NotImplementedError
 
+    def site_jacobian(self, site_id: int) -> torch.Tensor:
+        """(N, 6, nv) Jacobian of site `site_id` at the current qpos, world frame: rows 0-2 map qvel to the site's
+        linear velocity, rows 3-5 to its angular velocity (what an end-effector controller needs)."""
+        raise NotImplementedError
+
+    def mass_matrix(self) -> torch.Tensor:
+        """(N, nv, nv) joint-space inertia matrix at the current qpos, armature included, dense."""
+        raise NotImplementedError
+
     def close(self) -> None:
         """Release the engine's memory and threads now instead of at garbage collection."""
         raise NotImplementedError

@@ -374,6 +374,40 @@ class MujocoSimulation(Simulation):
             self._forces_from(self._force_state)
         return self._actuator_force
 
+    # -- Jacobians and mass matrix (end-effector controllers) --------------------------------------------------------
+    def _each_world(self, compute) -> None:
+        """`compute(world, model, data)` after mj_kinematics and mj_comPos of each world's current qpos (and mocap
+        poses), in the first thread's MjData as scratch, with the world's own model where fields are randomized."""
+        if self._fields:
+            self._sync_fields()
+        data, qpos = self._datas[0], self.qpos.double().numpy()
+        mocap = (self.mocap_pos.double().numpy(), self.mocap_quat.double().numpy()) if self.mj_model.nmocap else None
+        for world, model in enumerate(self._models):
+            data.qpos[:] = qpos[world]
+            if mocap is not None:
+                data.mocap_pos[:], data.mocap_quat[:] = mocap[0][world], mocap[1][world]
+            mujoco.mj_kinematics(model, data)
+            mujoco.mj_comPos(model, data)
+            compute(world, model, data)
+
+    def site_jacobian(self, site_id: int) -> torch.Tensor:
+        """(N, 6, nv) Jacobian of site `site_id` at the current qpos (`mj_jacSite` per world), world frame."""
+        out = np.zeros((self.num_worlds, 6, self.mj_model.nv))
+        self._each_world(lambda world, model, data: mujoco.mj_jacSite(model, data, out[world, :3], out[world, 3:],
+                                                                      site_id))
+        return torch.from_numpy(out).float()
+
+    def mass_matrix(self) -> torch.Tensor:
+        """(N, nv, nv) joint-space inertia at the current qpos (`mj_crb`, `mj_fullM` per world)."""
+        out = np.zeros((self.num_worlds, self.mj_model.nv, self.mj_model.nv))
+
+        def full(world: int, model: mujoco.MjModel, data: mujoco.MjData) -> None:
+            mujoco.mj_crb(model, data)
+            mujoco.mj_fullM(model, data, out[world])
+
+        self._each_world(full)
+        return torch.from_numpy(out).float()
+
     def reset_worlds(self, mask: torch.Tensor) -> None:
         """Reset the worlds where `mask` (num_worlds,) is True: time 0, qpos0, at rest, no controls or pushes."""
         rows = mask.unsqueeze(-1)

@@ -176,6 +176,13 @@ def _reset_worlds_kernel(
     overflow[world] = 0
 
 
+@wp.kernel(enable_backward=False)
+def _site_point_kernel(site_xpos: wp.array2d[wp.vec3], site: int, point: wp.array[wp.vec3]):
+    """Each world's position of one site, the point `mjw.jac` takes."""
+    world = wp.tid()
+    point[world] = site_xpos[world, site]
+
+
 class WarpSimulation(Simulation):
     """Owns MuJoCo Warp `Model`/`Data` for `num_worlds` worlds on one Warp device.
 
@@ -244,6 +251,11 @@ class WarpSimulation(Simulation):
         self.mocap_pos = wp.to_torch(self.data.mocap_pos)
         self.mocap_quat = wp.to_torch(self.data.mocap_quat)
         self.overflow = wp.to_torch(self.data.overflow)
+        self._site_jacobians: dict[int, tuple] = {}  # site id -> the arrays `site_jacobian` fills (made on first use)
+        m = mj_model  # the dense mass matrix's (row, column) of each entry of MuJoCo Warp's CSR lower triangle
+        rows = np.repeat(np.arange(m.nv), m.M_rownnz)
+        self._mass_index = (torch.as_tensor(rows, device=self.torch_device),
+                            torch.as_tensor(m.M_colind.astype(np.int64), device=self.torch_device))
 
     def model_field(self, name: str) -> torch.Tensor:
         """Zero-copy torch view of a Model field ("gravity": `opt.gravity`), (batch, ...) with batch 1 if shared.
@@ -291,6 +303,53 @@ class WarpSimulation(Simulation):
         with wp.ScopedDevice(self.wp_device):
             mjw.forward(self.model, self.data)
 
+    # -- Jacobians and mass matrix (end-effector controllers) --------------------------------------------------------
+    def _launch_now(self, launch: Callable[[], None]) -> None:
+        """Run Warp launches eagerly, or on torch's stream while torch captures the step."""
+        with wp.ScopedDevice(self.wp_device):
+            if self._torch_capturing():
+                with self._torch_stream():
+                    launch()
+            else:
+                launch()
+
+    def site_jacobian(self, site_id: int) -> torch.Tensor:
+        """(N, 6, nv) Jacobian of site `site_id` at the current qpos (`mjw.jac` after kinematics), world frame."""
+        if site_id not in self._site_jacobians:
+            n, nv = self.num_worlds, self.mj_model.nv
+            with wp.ScopedDevice(self.wp_device):
+                body = wp.array(np.full(n, self.mj_model.site_bodyid[site_id], dtype=np.int32), dtype=int)
+                arrays = (wp.zeros(n, dtype=wp.vec3), body, wp.zeros((n, 3, nv), dtype=float),
+                          wp.zeros((n, 3, nv), dtype=float))
+            self._site_jacobians[site_id] = (*arrays, *(wp.to_torch(a) for a in arrays[2:]))
+        point, body, jacp, jacr, jacp_t, jacr_t = self._site_jacobians[site_id]
+
+        def launch() -> None:
+            mjw.kinematics(self.model, self.data)
+            mjw.com_pos(self.model, self.data)
+            wp.launch(_site_point_kernel, dim=self.num_worlds, inputs=[self.data.site_xpos, site_id], outputs=[point])
+            mjw.jac(self.model, self.data, jacp, jacr, point, body)
+
+        self._launch_now(launch)
+        return torch.cat([jacp_t, jacr_t], dim=1)
+
+    def mass_matrix(self) -> torch.Tensor:
+        """(N, nv, nv) joint-space inertia at the current qpos (`mjw.crb` after kinematics), from its CSR form."""
+
+        def launch() -> None:
+            mjw.kinematics(self.model, self.data)
+            mjw.com_pos(self.model, self.data)
+            mjw.crb(self.model, self.data)
+
+        self._launch_now(launch)
+        nv = self.mj_model.nv
+        lower = wp.to_torch(self.data.M)  # (N, nC): row by row, the lower triangle with the diagonal
+        dense = torch.zeros(self.num_worlds, nv, nv, device=self.torch_device)
+        rows, cols = self._mass_index
+        dense[:, cols, rows] = lower
+        dense[:, rows, cols] = lower
+        return dense
+
     def reset_worlds(self, mask: torch.Tensor) -> None:
         """Reset the worlds where `mask` (num_worlds,) is True to the model defaults (qpos0, zero velocity, ...).
 
@@ -319,6 +378,7 @@ class WarpSimulation(Simulation):
         for name in ("qpos", "qvel", "ctrl", "actuator_force", "sensordata", "xpos", "xquat", "xfrc_applied",
                      "mocap_pos", "mocap_quat", "overflow", "_reset_mask"):
             setattr(self, name, None)
+        self._site_jacobians = {}
         self.model = None
         self.data = None
         self._reset_mask_wp = None
