@@ -5,6 +5,7 @@ engines, and IsaacGymEnvs' own FrankaCabinet files through train.py."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import re
 
@@ -22,14 +23,14 @@ ARM = [f"panda_joint{i}" for i in range(1, 8)]
 
 @pytest.fixture(scope="module")
 def cabinet():
-    task = make_task("FrankaCabinet", 8, "physics=mujoco")
+    task = make_task("FrankaCabinet", 8, "physics=mujoco", numProps=16)  # IsaacGymEnvs' props
     yield task
     task.close()
 
 
 @pytest.fixture(scope="module")
 def cabinet_warp():
-    task = make_task("FrankaCabinet", 4, "physics=warp")
+    task = make_task("FrankaCabinet", 4, "physics=warp", numProps=16)
     yield task
     task.close()
 
@@ -375,5 +376,6 @@ def test_isaacgymenvs_task_yaml_keys_map_onto_the_schema():
                                                                                                      7.5)
     assert (task.sim.dt, task.sim.substeps, task.randomize) == (0.0166, 1, False)
     ours = compose(["task=FrankaCabinet"]).task
-    assert ours.env == compose(["task=IgeFrankaCabinet"], [IGE_CFG]).task.env  # the same values, our layout
+    theirs = compose(["task=IgeFrankaCabinet"], [IGE_CFG]).task.env
+    assert ours.env == dataclasses.replace(theirs, numProps=0)  # the same values in our layout, but no props
     assert math.isclose(ours.sim.dt, 0.0166) and ours.sim.substeps == 2  # ours: two substeps (the handle holds)

@@ -1,5 +1,6 @@
 # FrankaCabinet (schema: isaacgym_envs/tasks/franka_cabinet.py FrankaCabinetTaskConfig). Control at 60 Hz, 2 physics
 # substeps (120 Hz): the handle holds through the whole pull at 8.3 ms, it slips at IsaacGymEnvs' 16.6 ms single step.
+# No props in the drawer (IsaacGymEnvs has 16: task.env.numProps=16), so that it trains on a CPU.
 name: FrankaCabinet
 env:
   numEnvs: 4096
@@ -9,7 +10,7 @@ env:
   clipObservations: 5.0
   clipActions: 1.0
   startPositionNoise: 0.0     # m: each world's cabinet moves by x, y ~ U(-n/2, n/2), z ~ U(0, n/2), once
-  numProps: 16                # loose 8 cm boxes in the drawer (IsaacGymEnvs' props); 0: none
+  numProps: 0                 # override: IsaacGymEnvs puts 16 loose 8 cm boxes in the drawer, 8x the physics cost here
   actionScale: 7.5
   dofVelocityScale: 0.1
   distRewardScale: 2.0
