@@ -17,9 +17,9 @@ from conftest import ROOT, run_train
 
 IGE = ROOT / "tests" / "isaacgymenvs_1_5_1"
 IGE_TRAIN = ["AntPPO", "HumanoidPPO", "ShadowHandPPO", "ShadowHandPPOLSTM", "ShadowHandPPOAsymm",
-             "ShadowHandPPOAsymmLSTM", "CartpolePPO", "FrankaCabinetPPO"]
+             "ShadowHandPPOAsymmLSTM", "CartpolePPO", "FrankaCabinetPPO", "FrankaCubeStackPPO"]
 IGE_TASKS = ["Ant", "Humanoid", "ShadowHand"]
-IGE_TASKS_UNRANDOMIZED = ["FrankaCabinet"]  # their YAML has no randomization_params (tests/test_franka.py runs it)
+IGE_TASKS_UNRANDOMIZED = ["FrankaCabinet", "FrankaCubeStack"]  # no randomization_params; tests/test_franka*.py run them
 
 
 def ige_config_dir(tmp_path: Path) -> Path:

@@ -4,7 +4,8 @@
      positions mean the same pose; inertials are franka_ros' inertial.yaml values (as MuJoCo Menagerie's panda).
      gravcomp="1" on every moving body: IsaacGymEnvs loads its Franka with disable_gravity=True.
      Colliders are primitives: one capsule per link fitted by MuJoCo to franka_ros' collision mesh of the link, a box
-     for the hand and two boxes per finger (base and pad). Visual meshes: panda_defaults.xml. -->
+     for the hand and two boxes per finger (base and pad). Visual meshes: panda_defaults.xml. Sites: FrankaCabinet's
+     grasp frame, and franka_panda_gripper.urdf's grip site and fingertips (FrankaCubeStack). -->
 <mujoco>
   <body name="panda_link0" childclass="panda">
     <inertial mass="0.629769" pos="-0.041018 -0.00014 0.049974"
@@ -75,6 +76,7 @@
                       <geom class="panda_visual" mesh="finger" rgba="0.25 0.25 0.25 1"/>
                       <geom class="panda_collision" type="box" size="0.0105 0.009 0.014" pos="0 0.0175 0.014"/>
                       <geom class="panda_collision" type="box" size="0.009 0.0085 0.013" pos="0 0.0085 0.041"/>
+                      <site name="panda_leftfinger_tip" pos="0 0.0015 0.0441" size="0.004" group="4"/>
                     </body>
                     <body name="panda_rightfinger" pos="0 0 0.0584" gravcomp="1">
                       <inertial mass="0.015" pos="0 0 0" diaginertia="2.375e-6 2.375e-6 7.5e-7"/>
@@ -82,6 +84,7 @@
                       <geom class="panda_visual" mesh="finger" quat="0 0 0 1" rgba="0.25 0.25 0.25 1"/>
                       <geom class="panda_collision" type="box" size="0.0105 0.009 0.014" pos="0 -0.0175 0.014"/>
                       <geom class="panda_collision" type="box" size="0.009 0.0085 0.013" pos="0 -0.0085 0.041"/>
+                      <site name="panda_rightfinger_tip" pos="0 -0.0015 0.0441" size="0.004" group="4"/>
                     </body>
                   </body>
                 </body>

@@ -15,6 +15,7 @@ for _name, _entry_point in {
     "Cartpole": "isaacgym_envs.tasks.cartpole:Cartpole",
     "CartpoleCamera": "isaacgym_envs.tasks.cartpole_camera:CartpoleCamera",
     "FrankaCabinet": "isaacgym_envs.tasks.franka_cabinet:FrankaCabinet",
+    "FrankaCubeStack": "isaacgym_envs.tasks.franka_cube_stack:FrankaCubeStack",
     "Humanoid": "isaacgym_envs.tasks.humanoid:Humanoid",
     "ShadowHand": "isaacgym_envs.tasks.shadow_hand:ShadowHand",
 }.items():

@@ -15,14 +15,19 @@ from isaacgym_envs.sim import BufferSizes, Simulation, estimate_buffer_sizes, ma
 from isaacgym_envs.utils.errors import ConfigError
 
 
-def fit_model_to_config(mj_model: mujoco.MjModel, cfg: TaskConfig) -> None:
-    """Set the physics timestep (`sim.dt / sim.substeps`) and check the model has what the config asks of it."""
+def fit_model_to_config(mj_model: mujoco.MjModel, cfg: TaskConfig, num_actions: int | None = None) -> None:
+    """Set the physics timestep (`sim.dt / sim.substeps`) and check the model has what the config asks of it
+    (`num_actions`: the task's action count where it is not the model's actuator count)."""
     mj_model.opt.timestep = cfg.sim.dt / cfg.sim.substeps
     if cfg.terrain.type == "rough" and mujoco.mj_name2id(mj_model, mujoco.mjtObj.mjOBJ_HFIELD,
                                                          terrain.HFIELD_NAME) < 0:
         raise ConfigError(f"task.terrain.type='rough' is not allowed for {cfg.name}: its create_model does not "
                           f"load its MJCF with VecTask.load_model, which adds the heightfield; allowed: flat")
-    if cfg.env.numActions != mj_model.nu:
+    if num_actions is not None and num_actions != mj_model.nu:
+        if cfg.env.numActions != num_actions:
+            raise ConfigError(f"task.env.numActions={cfg.env.numActions} does not match the {num_actions} actions of "
+                              f"the {cfg.name} task; allowed: {num_actions}")
+    elif cfg.env.numActions != mj_model.nu:
         raise ConfigError(
             f"task.env.numActions={cfg.env.numActions} does not match the {mj_model.nu} actuators of the "
             f"{cfg.name} model; allowed: {mj_model.nu}"

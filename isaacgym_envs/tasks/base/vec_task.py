@@ -99,8 +99,8 @@ class VecTask:
         self.generator.manual_seed(seed)
 
         self.mj_model = self.create_model()
-        self.num_actions = self.mj_model.nu
-        setup.fit_model_to_config(self.mj_model, cfg)
+        self.num_actions = self.action_size()
+        setup.fit_model_to_config(self.mj_model, cfg, self.num_actions)
         self.physics, self.sim, render_sizes = setup.make_simulation_for(cfg, self.mj_model, sim_device,
                                                                          self.refresh_after_physics)
         self._allocate_buffers()
@@ -162,6 +162,11 @@ class VecTask:
     # -- hooks a task implements ---------------------------------------------------------------------------------
     def create_model(self) -> mujoco.MjModel:
         raise NotImplementedError
+
+    def action_size(self) -> int:
+        """The policy's action count: the model's actuators, unless the task computes their controls from fewer
+        actions (an end-effector controller: FrankaCubeStack's osc)."""
+        return self.mj_model.nu
 
     def load_model(self, path: str | Path) -> mujoco.MjModel:
         """The MJCF at `path` compiled, with the rough ground of `task.terrain` in place of its floor plane when
