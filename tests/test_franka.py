@@ -268,6 +268,64 @@ def test_an_opened_drawer_ends_the_episode_and_counts_as_a_success(cabinet):
     assert {f"reward_terms/{name}" for name in task.reward_terms} <= set(scalars)
 
 
+def test_a_scripted_policy_opens_the_drawer_through_the_joint_target_actions():
+    """Differential IK on the engine's Jacobian, sent through the task's own actions (joint target deltas): in front
+    of the handle, onto it, close the fingers, pull. The pinch holds through the pull and the episode ends opened."""
+    from isaacgym_envs.tasks.base.osc import orientation_error
+
+    n = 4
+    task = make_task("FrankaCabinet", n, "physics=mujoco")
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        task.reset()
+        m, d = task.mj_model, mujoco.MjData(task.mj_model)
+        site = m.site("panda_grip_site").id
+        facing = np.zeros(4)  # the hand's z axis along -x (into the cabinet), its y axis up (fingers above, below)
+        mujoco.mju_mat2Quat(facing, np.array([[0.0, 0.0, -1.0], [-1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]).flatten())
+        facing = torch.tensor(facing, dtype=torch.float32).expand(n, 4)
+
+        def grip_pose() -> tuple[torch.Tensor, torch.Tensor]:
+            pos, quat = np.zeros((n, 3)), np.zeros((n, 4))
+            for world in range(n):
+                d.qpos[:] = task.sim.qpos[world].double().numpy()
+                mujoco.mj_kinematics(m, d)
+                pos[world] = d.site_xpos[site]
+                mujoco.mju_mat2Quat(quat[world], d.site_xmat[site])
+            return torch.as_tensor(pos, dtype=torch.float32), torch.as_tensor(quat, dtype=torch.float32)
+
+        opened, done_any = [], torch.zeros(n, dtype=torch.bool)
+
+        def go(offset: list[float], steps: int, fingers: float) -> None:
+            nonlocal done_any
+            for _ in range(steps):
+                pos, quat = grip_pose()
+                bar = task.drawer_grasp_pos_w + torch.tensor([0.0, -0.01, 0.0095])  # the handle bar's centre
+                error = torch.cat([bar + torch.tensor(offset) - pos, orientation_error(facing, quat)], -1)
+                jacobian = task.sim.site_jacobian(site)[:, :, :7]
+                solve = jacobian @ jacobian.transpose(1, 2) + 1e-3 * torch.eye(6)
+                dq = (jacobian.transpose(1, 2) @ torch.linalg.solve(solve, error.clamp(-0.05, 0.05).unsqueeze(-1)))
+                actions = torch.full((n, 9), fingers)
+                actions[:, :7] = (task.arm.dof_pos[:, :7] + dq.squeeze(-1) - task.targets[:, :7]) / (task.dt * 7.5)
+                _, _, done, _ = task.step(actions.clamp(-1.0, 1.0))
+                opened.append(task.drawer_pos.clone())
+                done_any |= done
+
+        go([0.12, 0.0, 0.0], 80, 1.0)
+        go([0.0, 0.0, 0.0], 60, 1.0)
+        task.pop_log_scalars()
+        go([0.0, 0.0, 0.0], 40, -1.0)
+        for k in range(8):
+            go([0.05 * (k + 1), 0.0, 0.0], 20, -1.0)
+        assert done_any.sum() >= 2  # 340 steps < episodeLength: only the drawer past 0.39 m ends an episode
+        assert (torch.stack(opened).max(0).values[done_any] > 0.3).all()  # the step before the reset
+        scalars = task.pop_log_scalars()
+        assert scalars["drawer/success_rate"] == 1.0 and scalars["drawer/final_opening_m"] > 0.39
+    finally:
+        torch.set_num_threads(threads)
+        task.close()
+
+
 # -- Jacobians, mass matrices and the operational-space controller ---------------------------------------------------
 @pytest.fixture(scope="module")
 def torque_model():
