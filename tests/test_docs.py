@@ -473,6 +473,12 @@ def observation_layouts() -> dict[str, list[tuple[str, int]]]:
         layout = getattr(cls, "obs_layout", None)
         layouts[cls.__name__] = list(layout) if layout else docstring_layout(cls)
     layouts["ShadowHand"] = list(OBSERVATION_TERMS.items())
+    from isaacgym_envs.tasks.franka_cabinet import FrankaCabinet
+
+    layouts["FrankaCabinet"] = list(FrankaCabinet.obs_layout)
+    # FrankaCubeStack's layout depends on controlType: osc's, with joint_tor's last term (all joints) after it
+    layouts["FrankaCubeStack"] = [("cube_a_quat", 4), ("cube_a_pos", 3), ("cube_a_to_cube_b_pos", 3), ("eef_pos", 3),
+                                  ("eef_quat", 4), ("q_gripper", 2)]
     return layouts
 
 
@@ -490,7 +496,16 @@ def reward_terms() -> dict[str, list[str]]:
     assert [k for k in walk if k not in ("total_reward", "fallen", "done")] == list(humanoid.REWARD_COMPONENTS)
     hand, _, _ = shadow_hand.shadow_hand_reward(z(n, 3), quat, z(n, 3), quat, z(n, 20),
                                                 shadow_hand.ShadowHandEnvConfig())
+    from isaacgym_envs.tasks import franka_cabinet, franka_cube_stack
+
+    v3 = z(n, 3)
+    cabinet, _ = franka_cabinet.franka_cabinet_reward(v3, v3, v3, v3, v3, v3, v3, v3, z(n), z(n, 9),
+                                                      franka_cabinet.FrankaCabinetEnvConfig())
+    stack, _ = franka_cube_stack.franka_cube_stack_reward(v3, v3, v3, v3, v3,
+                                                          franka_cube_stack.FrankaCubeStackEnvConfig())
     return {
+        "FrankaCabinet": list(cabinet),
+        "FrankaCubeStack": list(stack),
         "Cartpole": list(cart),
         "Ant": list(ant_terms),
         "Humanoid": [*humanoid.REWARD_COMPONENTS, "fall"],  # Humanoid.compute_reward adds `fall` (-10 on a fall)
