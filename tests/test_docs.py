@@ -474,6 +474,12 @@ def observation_layouts() -> dict[str, list[tuple[str, int]]]:
         layout = getattr(cls, "obs_layout", None)
         layouts[cls.__name__] = list(layout) if layout else docstring_layout(cls)
     layouts["ShadowHand"] = list(OBSERVATION_TERMS.items())
+    from isaacgym_envs.tasks.franka_cabinet import FrankaCabinet
+
+    layouts["FrankaCabinet"] = list(FrankaCabinet.obs_layout)
+    # FrankaCubeStack's layout depends on controlType: osc's, with joint_tor's last term (all joints) after it
+    layouts["FrankaCubeStack"] = [("cube_a_quat", 4), ("cube_a_pos", 3), ("cube_a_to_cube_b_pos", 3), ("eef_pos", 3),
+                                  ("eef_quat", 4), ("q_gripper", 2)]
     return layouts
 
 
@@ -493,8 +499,17 @@ def reward_terms() -> dict[str, list[str]]:
                                                 shadow_hand.ShadowHandEnvConfig())
     legged = anymal.anymal_reward(z(n, 3), z(n, 3), z(n, 3), z(n, 12), lin_vel_xy_scale=1.0, ang_vel_z_scale=1.0,
                                   torque_scale=-1.0)
+    from isaacgym_envs.tasks import franka_cabinet, franka_cube_stack
+
+    v3 = z(n, 3)
+    cabinet, _ = franka_cabinet.franka_cabinet_reward(v3, v3, v3, v3, v3, v3, v3, v3, z(n), z(n, 9),
+                                                      franka_cabinet.FrankaCabinetEnvConfig())
+    stack, _ = franka_cube_stack.franka_cube_stack_reward(v3, v3, v3, v3, v3,
+                                                          franka_cube_stack.FrankaCubeStackEnvConfig())
     return {
         "Anymal": list(legged),
+        "FrankaCabinet": list(cabinet),
+        "FrankaCubeStack": list(stack),
         "Cartpole": list(cart),
         "Ant": list(ant_terms),
         "Humanoid": [*humanoid.REWARD_COMPONENTS, "fall"],  # Humanoid.compute_reward adds `fall` (-10 on a fall)
