@@ -1,5 +1,5 @@
 """Contact forces of named bodies or geoms, from MuJoCo contact sensors, for any floating-base task (base contact
-that ends an episode, knee collisions, foot contacts).
+that ends an episode, knee collisions, foot contacts), and each foot's air time (`FeetAirTime`).
 
 The model declares one sensor per body or geom, `<contact name=... body1=... data="found force" reduce="netforce"/>`:
 the number of its contacts and their net force. Both engines compute contact sensors inside the physics step (from
@@ -56,3 +56,31 @@ class ContactSensors:
     def any_above(self, threshold: float) -> torch.Tensor:
         """(N,) bool: some sensor's net contact force exceeds `threshold` N (IsaacGymEnvs' base/knee termination)."""
         return (self.force_norm() > threshold).any(-1)
+
+    def force_on_w(self) -> torch.Tensor:
+        """(N, K, 3) N, world frame: the net contact force the rest of the world exerts on each sensor's body or
+        geom, as IsaacGym's net contact forces give it (+z: the ground pushes a foot up). MuJoCo's `netforce` is
+        the subject's force on the others, its negative (its normal points away from the subject)."""
+        return -self.force
+
+
+class FeetAirTime:
+    """Each foot's time in the air since it last touched the ground, for a reward on the first contact after a swing
+    (IsaacGymEnvs' AnymalTerrain, legged_gym): air_time (N, F) s, updated in place once per control step."""
+
+    def __init__(self, num_envs: int, num_feet: int, device: torch.device) -> None:
+        self.air_time = torch.zeros(num_envs, num_feet, device=device)
+
+    def update(self, contact: torch.Tensor, dt: float) -> tuple[torch.Tensor, torch.Tensor]:
+        """One control step of `dt` s with `contact` (N, F) bool (a foot on the ground now). Returns (first_contact
+        (N, F) bool: the foot lands this step after a swing; swing_time (N, F) s: its air time including this
+        step, read where first_contact), then zeroes the air time of the feet on the ground (IsaacGymEnvs' order)."""
+        first_contact = (self.air_time > 0.0) & contact
+        self.air_time += dt
+        swing_time = self.air_time.clone()
+        self.air_time.masked_fill_(contact, 0.0)
+        return first_contact, swing_time
+
+    def reset(self, env_mask: torch.Tensor) -> None:
+        """Every foot of the worlds where `env_mask` (N,) is True starts on the ground (air time 0)."""
+        self.air_time.masked_fill_(env_mask.unsqueeze(-1), 0.0)
