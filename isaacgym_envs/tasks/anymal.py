@@ -172,11 +172,11 @@ class AnymalTaskConfig(TaskConfig):
         """The episode length in control steps: IsaacGymEnvs' int(episodeLength_s / dt + 0.5), unless
         task.env.episodeLength was given a value other than its default (then episodeLength_s must be left)."""
         super().__post_init__()
-        env, default = self.env, AnymalEnvConfig.episodeLength
+        env, default = self.env, type(self.env).episodeLength  # the schema's defaults (AnymalTerrain has its own)
         derived = max(1, int(env.learn.episodeLength_s / (self.sim.dt * env.controlFrequencyInv) + 0.5))
         if env.episodeLength == default:
             env.episodeLength = derived
-        elif env.learn.episodeLength_s != LearnConfig.episodeLength_s and env.episodeLength != derived:
+        elif env.learn.episodeLength_s != type(env.learn).episodeLength_s and env.episodeLength != derived:
             raise ConfigError(f"task.env.episodeLength={env.episodeLength} and task.env.learn.episodeLength_s="
                               f"{env.learn.episodeLength_s} ({derived} steps) disagree; set one of them")
 
@@ -250,6 +250,56 @@ class Anymal(VecTask):
         # Sums over steps of the batch-mean |v_xy - command_xy| and |yaw rate - command|, and the step count.
         self._tracking_sums = torch.zeros(2, device=dev)
         self._tracking_steps = torch.zeros((), device=dev)
+
+    @classmethod
+    def observation_spec(cls, cfg: AnymalTaskConfig) -> dict[str, dict]:
+        """Each observation term's recipe for a robot's controller: obs = clip(raw - offset, clip) x scale, with
+        `raw` the quantity named by `source` (the export writes these into its JSON, in `obs_layout` order)."""
+        env, learn = cfg.env, cfg.env.learn
+        lin, ang = learn.linearVelocityScale, learn.angularVelocityScale
+        return {
+            "root_lin_vel_b": {"source": "base linear velocity, m/s, base frame", "scale": lin},
+            "root_ang_vel_b": {"source": "base angular velocity, rad/s, base frame", "scale": ang},
+            "projected_gravity_b": {"source": "unit gravity direction in the base frame ((0, 0, -1) level)",
+                                    "scale": 1.0},
+            "commands": {"source": "velocity command [vx m/s, vy m/s, yaw rate rad/s], base frame",
+                         "scale": [lin, lin, ang]},
+            "dof_pos": {"source": "joint positions, rad, in joint_names order",
+                        "offset": [env.defaultJointAngles[name] for name in cls.joint_names],
+                        "scale": learn.dofPositionScale},
+            "dof_vel": {"source": "joint velocities, rad/s, in joint_names order", "scale": learn.dofVelocityScale},
+            "prev_actions": {"source": "the policy's previous actions, clipped (0 at an episode's start)",
+                             "scale": 1.0},
+        }
+
+    @classmethod
+    def deployment(cls, cfg: AnymalTaskConfig) -> dict:
+        """What a robot's controller needs besides the network (export.py writes it into the JSON): the
+        observation recipe, the joints and default pose, the PD drive with the MJCF's torque limits, the control
+        period and the physics steps per control step."""
+        env, sim = cfg.env, cfg.sim
+        model = "anymal_c/anymal_c.xml"
+        mj_model = mujoco.MjModel.from_xml_path(str(ASSETS_DIR / model))
+        limits = [float(mj_model.actuator_forcerange[i, 1]) for i in range(mj_model.nu)]
+        layout = cls.obs_slices
+        spec = cls.observation_spec(cfg)
+        return {
+            "model": model,  # relative to isaacgym_envs.ASSETS_DIR
+            "observation": [{"name": name, "start": layout[name].start, "stop": layout[name].stop, **spec[name]}
+                            for name, _ in cls.obs_layout],
+            "joint_names": list(cls.joint_names),
+            "default_joint_angles": [env.defaultJointAngles[name] for name in cls.joint_names],
+            "action_scale": env.control.actionScale,
+            "action_clip": env.clipActions,
+            "pd": {"kp": env.control.stiffness, "kd": env.control.damping, "torque_limit": limits,
+                   "law": "torque = clip(kp (default + action_scale x action - q) - kd dq, +-torque_limit), "
+                          "every physics step"},
+            "control_dt_s": sim.dt * env.controlFrequencyInv,
+            "physics_dt_s": sim.dt / sim.substeps,
+            "decimation": env.controlFrequencyInv * sim.substeps,
+            "base_init_height_m": env.baseInitState.pos[2],
+            "termination_sensors": list(TERMINATION_SENSORS),
+        }
 
     def create_model(self) -> mujoco.MjModel:
         """The MJCF with task.terrain's ground, its servos given `task.env.control`'s gains and, as control range,
