@@ -13,6 +13,7 @@ __all__ = ["task_class"]
 for _name, _entry_point in {
     "Ant": "isaacgym_envs.tasks.ant:Ant",
     "Anymal": "isaacgym_envs.tasks.anymal:Anymal",
+    "AnymalTerrain": "isaacgym_envs.tasks.anymal_terrain:AnymalTerrain",
     "Cartpole": "isaacgym_envs.tasks.cartpole:Cartpole",
     "CartpoleCamera": "isaacgym_envs.tasks.cartpole_camera:CartpoleCamera",
     "FrankaCabinet": "isaacgym_envs.tasks.franka_cabinet:FrankaCabinet",
