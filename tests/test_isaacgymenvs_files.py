@@ -17,9 +17,12 @@ from conftest import ROOT, run_train
 
 IGE = ROOT / "tests" / "isaacgymenvs_1_5_1"
 IGE_TRAIN = ["AntPPO", "HumanoidPPO", "ShadowHandPPO", "ShadowHandPPOLSTM", "ShadowHandPPOAsymm",
-             "ShadowHandPPOAsymmLSTM", "CartpolePPO", "AnymalPPO", "FrankaCabinetPPO", "FrankaCubeStackPPO"]
+             "ShadowHandPPOAsymmLSTM", "CartpolePPO", "AnymalPPO", "FrankaCabinetPPO", "FrankaCubeStackPPO",
+             "AnymalTerrainPPO"]
 IGE_TASKS = ["Ant", "Humanoid", "ShadowHand", "Anymal"]  # Anymal's two: tests/test_anymal.py trains with them
-IGE_TASKS_UNRANDOMIZED = ["FrankaCabinet", "FrankaCubeStack"]  # no randomization_params; tests/test_franka*.py run them
+# no randomization_params (AnymalTerrain: its friction, pushes and noise are env.learn keys); tests/test_franka*.py and
+# tests/test_anymal_terrain.py run them
+IGE_TASKS_UNRANDOMIZED = ["FrankaCabinet", "FrankaCubeStack", "AnymalTerrain"]
 
 
 def ige_config_dir(tmp_path: Path) -> Path:
