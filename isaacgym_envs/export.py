@@ -2,7 +2,10 @@
 
 Writes the deterministic actor (observation normalizer folded in, actions clipped to [-1, 1] as rl_games' player
 does) as ONNX and TorchScript, plus a JSON with the task, sizes and observation/action names, into
-`<run_dir>/exported/` (or `export_dir=DIR`). Input: `obs` (batch, num_obs), the observations the task returns
+`<run_dir>/exported/` (or `export_dir=DIR`). For tasks that declare one (`deployment(cfg)`: Anymal, AnymalTerrain)
+the JSON also holds what a robot's controller needs (observation recipe, default pose, PD gains, control period and
+decimation), and for every task the noise and latency it was trained with: `python -m isaacgym_envs.sim2sim` reads
+both. Input: `obs` (batch, num_obs), the observations the task returns
 (already clipped to +-clipObservations). Output: `actions` (batch, num_actions).
 
 The network comes from the run's own `config.yaml` (beside `nn/`) when there is one, else from `cfg/` composed with
@@ -92,6 +95,25 @@ def action_names(task_cls: type, num_actions: int) -> list[str]:
     if isinstance(names, (list, tuple)) and len(names) == num_actions:
         return list(names)
     return [f"action[{i}]" for i in range(num_actions)]
+
+
+def training_noise(config: ValidatedConfig, task_cls: type, num_obs: int) -> dict:
+    """The observation noise, action noise and latency the policy was trained with, per observation column: the
+    task's own uniform noise (`observation_noise(cfg)`, AnymalTerrain's addNoise) and, with `randomize` on, the
+    randomization's gaussian noise, action noise and latency."""
+    from isaacgym_envs.randomization.perturbations import observation_std
+
+    task = config.task
+    rand = task.randomization
+    uniform = task_cls.observation_noise(task) if hasattr(task_cls, "observation_noise") else [0.0] * num_obs
+    gaussian = observation_std(rand.observation_noise, getattr(task_cls, "obs_slices", {}), num_obs, "cpu") \
+        if task.randomize else None
+    return {
+        "observation_uniform_halfwidth": [float(v) for v in uniform],  # U(-w, w) added to each column
+        "observation_gaussian_std": [0.0] * num_obs if gaussian is None else gaussian.tolist(),
+        "action_latency_steps": rand.action_latency if task.randomize else 0,
+        "action_noise_std": rand.action_noise_std if task.randomize else 0.0,  # gaussian, then clipped again
+    }
 
 
 def sizes_from_checkpoint(state: dict) -> tuple[int, int]:
@@ -231,7 +253,12 @@ def export_policy(checkpoint: str, overrides: list[str] | None = None, export_di
         "normalization": "folded in" if actor.normalize else "none",
         "control_dt_s": config.task.sim.dt * env.controlFrequencyInv,
         "files": {"onnx": os.path.basename(onnx_path), "torchscript": os.path.basename(ts_path)},
+        "observation_slices": {name: [cut.start, cut.stop] for name, cut in getattr(cls, "obs_slices", {}).items()},
+        "training_physics": config.task.sim.physics,
+        "training_noise": training_noise(config, cls, num_obs),
     }
+    if hasattr(cls, "deployment"):
+        meta["deployment"] = cls.deployment(config.task)
     tmp = json_path + ".tmp"
     with open(tmp, "w") as f:
         json.dump(meta, f, indent=2)

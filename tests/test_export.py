@@ -51,6 +51,13 @@ def test_export_writes_onnx_torchscript_and_json(exported):
     assert meta["normalization"] == "folded in" and meta["files"] == {"onnx": "Cartpole.onnx",
                                                                       "torchscript": "Cartpole.pt"}
     assert "max |action difference|" in proc.stdout
+    # every task: its observation's named slices and the noise and latency it was trained with (none here); only
+    # tasks that declare a controller recipe (Anymal, AnymalTerrain: tests/test_sim2sim.py) have `deployment`
+    assert meta["observation_slices"] == {"cart_pos": [0, 1], "cart_vel": [1, 2], "pole_angle": [2, 3],
+                                          "pole_vel": [3, 4]}
+    assert meta["training_noise"] == {"observation_uniform_halfwidth": [0.0] * 4, "observation_gaussian_std": [0.0] * 4,
+                                      "action_latency_steps": 0, "action_noise_std": 0.0}
+    assert "deployment" not in meta and meta["training_physics"] == "auto"
 
 
 @pytest.mark.parametrize("batch", [1, 64])

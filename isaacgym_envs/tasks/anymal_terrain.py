@@ -385,7 +385,8 @@ class AnymalTerrain(Anymal):
     def observation_spec(cls, cfg: AnymalTerrainTaskConfig) -> dict[str, dict]:
         spec = super().observation_spec(cfg)
         spec["height_scan"] = {
-            "source": "base z minus ground z (m) at each point of height_scan.points (base yaw frame, x-major)",
+            "source": "base z minus ground z (m) at each point of height_scan (the points_x x points_y grid, x-major, "
+                      "turned by 2 atan2(qz, qw) of the base quaternion and moved to the base's x, y)",
             "offset": HEIGHT_SCAN_OFFSET, "clip": [-1.0, 1.0], "scale": cfg.env.learn.heightMeasurementScale}
         return spec
 
