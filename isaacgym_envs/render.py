@@ -181,6 +181,19 @@ class WorldMirror:
         return self.data
 
 
+def add_arrows(scene: mujoco.MjvScene, arrows: Callable[[int], list] | None, world: int) -> None:
+    """The task's arrows (`task.render_arrows(world)` -> [(start, end, rgba)], m, world frame; e.g. a legged task's
+    commanded velocity) drawn into a GL frame's scene."""
+    for start, end, rgba in arrows(world) if arrows is not None else []:
+        if scene.ngeom < scene.maxgeom:
+            geom = scene.geoms[scene.ngeom]
+            mujoco.mjv_initGeom(geom, mujoco.mjtGeom.mjGEOM_ARROW, np.zeros(3), np.zeros(3), np.zeros(9),
+                                np.asarray(rgba, dtype=np.float32))
+            mujoco.mjv_connector(geom, mujoco.mjtGeom.mjGEOM_ARROW, 0.02, np.asarray(start, float),
+                                 np.asarray(end, float))
+            scene.ngeom += 1
+
+
 class FrameRenderer:
     """Renders worlds 0..grid-1 of a task to one (H, W, 3) uint8 frame with MuJoCo's offscreen OpenGL renderer."""
 
@@ -206,6 +219,7 @@ class FrameRenderer:
         frames = []
         for mirror in self.mirrors:
             self.renderer.update_scene(mirror.pull(), camera=self.camera)
+            add_arrows(self.renderer.scene, getattr(mirror.task, "render_arrows", None), mirror.world)
             frames.append(self.renderer.render())
         return frames[0] if len(frames) == 1 else tile(np.stack(frames), self.rows, self.cols)
 

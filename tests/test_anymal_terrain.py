@@ -6,6 +6,7 @@ train.py with ours and IsaacGymEnvs' own AnymalTerrain.yaml / AnymalTerrainPPO.y
 from __future__ import annotations
 
 import math
+import re
 import shutil
 
 import numpy as np
@@ -275,10 +276,48 @@ def test_zero_actions_stand_on_the_map_on_both_engines(physics, terrain_task):
 
 
 # -- train.py ------------------------------------------------------------------------------------------------------
-def test_anymal_terrain_ppo_trains_at_a_small_num_envs():
-    proc = run_train("task=AnymalTerrain", "num_envs=8", "max_iterations=2", *SMALL_MAP)
+def test_anymal_terrain_ppo_trains_and_plays_back_with_tracking_per_type(tmp_path):
+    """cfg/train/AnymalTerrainPPO.yaml derives its minibatch (num_envs x 24 / 6); playback's summary line gives the
+    tracking errors next to the reward, overall and per terrain type."""
+    proc = run_train("task=AnymalTerrain", "num_envs=8", "max_iterations=2", *SMALL_MAP,
+                     f"hydra.run.dir={tmp_path / 'run'}")
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-3000:]
     assert "training finished: 2 epochs" in proc.stdout
+    checkpoint = next((tmp_path / "run" / "nn").glob("last_*.pth"))
+    play = run_train("task=AnymalTerrain", "num_envs=8", "test=True", f"checkpoint={checkpoint}", "test_steps=20",
+                     *SMALL_MAP, f"hydra.run.dir={tmp_path / 'play'}")
+    assert play.returncode == 0, play.stdout[-2000:] + play.stderr[-3000:]
+    line = next(line for line in play.stdout.splitlines() if line.startswith("playback:"))
+    assert "running reward" in line and "; tracking/lin_vel_error " in line and "; tracking/yaw_rate_error " in line
+    assert re.search(r"; tracking/lin_vel_error/(stairs_up|stairs_down|discrete|smooth_slope) [\d.]+", line), line
+
+
+def test_video_frames_show_the_commanded_velocity(terrain_task):
+    """render_arrows: the commanded xy velocity (green) and the base's (blue) from 0.3 m above the base, turned by
+    its yaw into the world frame; OpenGL clips draw them."""
+    task = terrain_task
+    task.reset()
+    task.robot.root_quat_w[1] = torch.tensor([math.cos(math.pi / 4), 0.0, 0.0, math.sin(math.pi / 4)])  # yaw 90 deg
+    task.robot.root_lin_vel_w[1] = torch.tensor([0.2, -0.1, 0.0])
+    task.commands.command[1] = torch.tensor([1.0, 0.5, 0.3])
+    pos = task.robot.root_pos_w[1].tolist()
+    (start, commanded, green), (_, actual, blue) = task.render_arrows(1)
+    np.testing.assert_allclose(start, [pos[0], pos[1], pos[2] + 0.3], rtol=1e-6)
+    np.testing.assert_allclose(commanded, [pos[0] - 0.5, pos[1] + 1.0, pos[2] + 0.3], atol=1e-6)
+    np.testing.assert_allclose(actual, [pos[0] + 0.2, pos[1] - 0.1, pos[2] + 0.3], atol=1e-6)
+    assert green[1] > 0.5 and blue[2] > 0.5
+    from isaacgym_envs.render import FrameRenderer, available_gl_backend
+
+    if available_gl_backend()[0] is None:
+        pytest.skip("no offscreen OpenGL here")
+    task.commands.command[0] = torch.tensor([1.0, 0.0, 0.0])  # the clip shows world 0
+    renderer = FrameRenderer(task, camera="track")  # the free camera frames the whole map: the robot is a dot
+    try:
+        frame = renderer.render()
+    finally:
+        renderer.close()
+    commanded_green = (frame[..., 1] > 150) & (frame[..., 0] < 80) & (frame[..., 2] < 80)
+    assert commanded_green.sum() > 20
 
 
 def test_isaacgymenvs_anymal_terrain_files_train_unchanged(tmp_path):

@@ -328,6 +328,20 @@ class Anymal(VecTask):
         AnymalTerrain demotes a world that walked less than a quarter of it)."""
         return torch.linalg.vector_norm(self.commands.command[:, :2], dim=-1) * (self.max_episode_length * self.dt)
 
+    def render_arrows(self, world: int) -> list[tuple[list[float], list[float], tuple[float, ...]]]:
+        """Arrows for a video frame of `world` (render.py, OpenGL clips), m, world frame, from 0.3 m above the
+        base: the commanded xy velocity (green) and the base's own (blue), 1 m per m/s (one host read per frame)."""
+        quat, pos = self.robot.root_quat_w[world].tolist(), self.robot.root_pos_w[world].tolist()
+        w, x, y, z = quat
+        yaw = math.atan2(2 * (x * y + w * z), 1 - 2 * (y * y + z * z))
+        vx, vy = self.commands.command[world, :2].tolist()
+        start = [pos[0], pos[1], pos[2] + 0.3]
+        commanded = [start[0] + math.cos(yaw) * vx - math.sin(yaw) * vy,
+                     start[1] + math.sin(yaw) * vx + math.cos(yaw) * vy, start[2]]
+        actual = [start[0] + float(self.robot.root_lin_vel_w[world, 0]),
+                  start[1] + float(self.robot.root_lin_vel_w[world, 1]), start[2]]
+        return [(start, commanded, (0.1, 0.8, 0.1, 1.0)), (start, actual, (0.1, 0.3, 0.9, 1.0))]
+
     def joint_torques(self) -> torch.Tensor:
         """(N, 12) N m: the servos' torques of the last physics step (unit gear, so actuator force is torque)."""
         return self.sim.actuator_force
