@@ -166,8 +166,8 @@ def test_task_class_errors_are_one_line(tmp_path):
     with pytest.raises(ConfigError, match=r"^task.class='no_such_module:Task' .*: cannot import no_such_module"):
         compose(["task=BadClass", "train=CartpolePPO"], [tmp_path])
     with pytest.raises(ConfigError, match=r"^Unknown task 'Antt'. Did you mean 'Ant'\? Available: Ant, Anymal, "
-                                          r"BadClass, Cartpole, CartpoleCamera, FrankaCabinet, FrankaCubeStack, "
-                                          r"Humanoid, NoClass, ShadowHand$"):
+                                          r"AnymalTerrain, BadClass, Cartpole, CartpoleCamera, FrankaCabinet, "
+                                          r"FrankaCubeStack, Humanoid, NoClass, ShadowHand$"):
         compose(["task=Antt"], [tmp_path])
 
 
@@ -231,8 +231,8 @@ def test_config_errors_are_reported_before_any_run_dir(tmp_path):
         "task.env.episodeLenght=100": "error: Unknown config key 'task.env.episodeLenght' (cfg/task/Cartpole.yaml). "
                                       "Did you mean 'episodeLength'? Allowed here: ",
         "num_envs=-5": "error: num_envs=-5 is not allowed: it must be > 0",
-        "task=Antt": "error: Unknown task 'Antt'. Did you mean 'Ant'? Available: Ant, Anymal, Cartpole, "
-                     "CartpoleCamera, FrankaCabinet, FrankaCubeStack, Humanoid, ShadowHand",
+        "task=Antt": "error: Unknown task 'Antt'. Did you mean 'Ant'? Available: Ant, Anymal, "
+                     "AnymalTerrain, Cartpole, CartpoleCamera, FrankaCabinet, FrankaCubeStack, Humanoid, ShadowHand",
         "test=True": "error: test=True needs checkpoint=PATH",
         "sim_device=gpu0": "error: sim_device='gpu0' is not a device; allowed: auto, cpu, cuda, cuda:N",
     }

@@ -84,7 +84,8 @@ def test_misspelled_train_key():
 def test_unknown_task_lists_available():
     from isaacgym_envs.tasks import task_class
 
-    available = "Ant, Anymal, Cartpole, CartpoleCamera, FrankaCabinet, FrankaCubeStack, Humanoid, ShadowHand"
+    available = ("Ant, Anymal, AnymalTerrain, Cartpole, CartpoleCamera, FrankaCabinet, FrankaCubeStack, Humanoid, "
+                 "ShadowHand")
     with pytest.raises(ConfigError, match=rf"^Unknown task 'Antt'. Did you mean 'Ant'\? Available: {available}$"):
         task_class("Antt")
 
@@ -103,8 +104,8 @@ def test_train_py_prints_one_line_and_exits_2():
 def test_train_py_unknown_task():
     proc = run_train("task=Antt")
     assert proc.returncode == 2
-    expected = ("error: Unknown task 'Antt'. Did you mean 'Ant'? Available: Ant, Anymal, Cartpole, CartpoleCamera, "
-                "FrankaCabinet, FrankaCubeStack, Humanoid, ShadowHand")
+    expected = ("error: Unknown task 'Antt'. Did you mean 'Ant'? Available: Ant, Anymal, AnymalTerrain, Cartpole, "
+                "CartpoleCamera, FrankaCabinet, FrankaCubeStack, Humanoid, ShadowHand")
     assert proc.stderr.strip().splitlines() == [expected]
 
 

@@ -319,5 +319,5 @@ def test_check_with_unknown_task_lists_the_tasks(capsys):
     assert main(["task=Antt"]) == 1  # python -m isaacgym_envs.check task=Antt
     assert capsys.readouterr().out.splitlines() == [
         "PROBLEMS (1):",
-        "  - config: Unknown task 'Antt'. Did you mean 'Ant'? Available: Ant, Anymal, Cartpole, CartpoleCamera, "
-        "FrankaCabinet, FrankaCubeStack, Humanoid, ShadowHand"]
+        "  - config: Unknown task 'Antt'. Did you mean 'Ant'? Available: Ant, Anymal, AnymalTerrain, Cartpole, "
+        "CartpoleCamera, FrankaCabinet, FrankaCubeStack, Humanoid, ShadowHand"]
