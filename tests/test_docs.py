@@ -443,7 +443,7 @@ def test_skipped_train_commands_compose_and_validate(block, line):
 
 # ---- generated tables: docs/tasks.md and docs/configuration.md, from the code -----------------------------------
 
-GENERATED_PAGES = [ROOT / "docs" / "tasks.md", ROOT / "docs" / "configuration.md"]
+GENERATED_PAGES = [ROOT / "docs" / "tasks.md", ROOT / "docs" / "configuration.md", ROOT / "docs" / "legged.md"]
 GENERATED = re.compile(r"<!-- generated: (?P<what>[^>]+?) -->\n(?P<body>.*?)<!-- end generated -->", re.S)
 
 
@@ -465,12 +465,13 @@ def observation_layouts() -> dict[str, list[tuple[str, int]]]:
     """Each task's observation terms in order, from its named layout (its docstring's list where it has none)."""
     from isaacgym_envs.tasks.ant import Ant
     from isaacgym_envs.tasks.anymal import Anymal
+    from isaacgym_envs.tasks.anymal_terrain import AnymalTerrain
     from isaacgym_envs.tasks.cartpole import Cartpole
     from isaacgym_envs.tasks.humanoid import Humanoid
     from isaacgym_envs.tasks.shadow_hand import OBSERVATION_TERMS
 
     layouts = {}
-    for cls in (Cartpole, Ant, Humanoid, Anymal):
+    for cls in (Cartpole, Ant, Humanoid, Anymal, AnymalTerrain):
         layout = getattr(cls, "obs_layout", None)
         layouts[cls.__name__] = list(layout) if layout else docstring_layout(cls)
     layouts["ShadowHand"] = list(OBSERVATION_TERMS.items())
@@ -487,7 +488,7 @@ def reward_terms() -> dict[str, list[str]]:
     """Each task's reward term names, from its reward function called on tiny tensors (logged as rewards/<name>)."""
     import torch
 
-    from isaacgym_envs.tasks import ant, anymal, cartpole, humanoid, shadow_hand
+    from isaacgym_envs.tasks import ant, anymal, anymal_terrain, cartpole, humanoid, shadow_hand
 
     n, z = 2, torch.zeros
     quat = torch.tensor([[1.0, 0.0, 0.0, 0.0]] * n)
@@ -506,8 +507,11 @@ def reward_terms() -> dict[str, list[str]]:
                                                       franka_cabinet.FrankaCabinetEnvConfig())
     stack, _ = franka_cube_stack.franka_cube_stack_reward(v3, v3, v3, v3, v3,
                                                           franka_cube_stack.FrankaCubeStackEnvConfig())
+    rough = anymal_terrain.anymal_terrain_reward(_zero_quantities(n), z(n, dtype=torch.bool),
+                                                 dict.fromkeys([*anymal_terrain.REWARD_TERMS, "termination"], 1.0))
     return {
         "Anymal": list(legged),
+        "AnymalTerrain": list(rough),
         "FrankaCabinet": list(cabinet),
         "FrankaCubeStack": list(stack),
         "Cartpole": list(cart),
@@ -515,6 +519,18 @@ def reward_terms() -> dict[str, list[str]]:
         "Humanoid": [*humanoid.REWARD_COMPONENTS, "fall"],  # Humanoid.compute_reward adds `fall` (-10 on a fall)
         "ShadowHand": list(hand),
     }
+
+
+def _zero_quantities(n: int) -> dict:
+    """AnymalTerrain's reward quantities, all zero, for n worlds (12 joints, 4 feet and thighs)."""
+    import torch
+
+    shapes = {"lin_vel_b": (n, 3), "ang_vel_b": (n, 3), "commands": (n, 3), "projected_gravity_b": (n, 3),
+              "torques": (n, 12), "dof_vel": (n, 12), "last_dof_vel": (n, 12), "base_height": (n,),
+              "swing_time": (n, 4), "thigh_force_norm": (n, 4), "foot_force_w": (n, 4, 3), "actions": (n, 12),
+              "last_actions": (n, 12), "hip_pos": (n, 4), "default_hip_pos": (4,)}
+    return {**{name: torch.zeros(shape) for name, shape in shapes.items()},
+            "first_contact": torch.zeros(n, 4, dtype=torch.bool)}
 
 
 def top_level_keys() -> list[tuple[str, str, str]]:
@@ -599,7 +615,7 @@ def regenerated(text: str) -> str:
 
 def test_generated_tables_match_the_code():
     tasks = [m["what"] for m in GENERATED.finditer(GENERATED_PAGES[0].read_text())]
-    for task in ("Cartpole", "Ant", "Humanoid", "ShadowHand", "Anymal"):
+    for task in ("Cartpole", "Ant", "Humanoid", "ShadowHand", "Anymal", "AnymalTerrain"):
         assert f"observations {task}" in tasks and f"rewards {task}" in tasks, task
     for page in GENERATED_PAGES:
         text = page.read_text()
