@@ -92,21 +92,21 @@ sim:
   nconmax: null
   njmax: null
   max_unstable_fraction: 0.01  # stop when more world-steps than this blow up or overflow per epoch
-randomize: true                 # friction, mass, pushes, action latency and noise below (the observation noise is learn's)
+randomize: true                 # override: friction, mass, pushes, action latency and noise below (the observation noise is learn's)
 randomization:                  # schema: isaacgym_envs/config/randomization.py; only the physics named are batched
   physics:
     friction: {enabled: true, range: [0.5, 1.25], distribution: uniform, operation: scaling}  # follows learn.frictionRange
-    mass: {enabled: true, range: [0.9, 1.1], distribution: uniform, operation: scaling}     # body mass (inertia scaled with it)
-    com: {enabled: false, range: [-0.01, 0.01], distribution: uniform, operation: additive}
-    damping: {enabled: false, range: [0.8, 1.2], distribution: loguniform, operation: scaling}
-    armature: {enabled: false, range: [0.8, 1.2], distribution: uniform, operation: scaling}
-    actuator_gain: {enabled: false, range: [0.9, 1.1], distribution: gaussian, operation: scaling}
-    gravity: {enabled: false, range: [-0.3, 0.3], distribution: uniform, operation: additive, resample_interval: 500}
+    mass: {enabled: true, range: [0.9, 1.1], distribution: uniform, operation: scaling}     # override: body mass (inertia scaled with it)
+    com: {enabled: false, range: [-0.01, 0.01], distribution: uniform, operation: additive}  # override
+    damping: {enabled: false, range: [0.8, 1.2], distribution: loguniform, operation: scaling}  # override
+    armature: {enabled: false, range: [0.8, 1.2], distribution: uniform, operation: scaling}  # override
+    actuator_gain: {enabled: false, range: [0.9, 1.1], distribution: gaussian, operation: scaling}  # override
+    gravity: {enabled: false, range: [-0.3, 0.3], distribution: uniform, operation: additive, resample_interval: 500}  # override
     restitution: {enabled: false, range: [0.0, 0.0], distribution: uniform, operation: absolute}
   push:                         # a horizontal force on the base for `duration` steps every learn.pushInterval_s
     enabled: true               # follows learn.pushRobots
     body: ''                    # empty: the first body below the world (base)
-    force_range: [0.0, 450.0]   # N: up to about 1 m/s for the 45 kg robot over 0.1 s (IsaacGymEnvs kicks the base to U(-1, 1) m/s)
+    force_range: [0.0, 450.0]   # override: N: up to about 1 m/s for the 45 kg robot over 0.1 s (IsaacGymEnvs kicks the base to U(-1, 1) m/s)
     duration: 5
   observation_noise:            # additive gaussian on top of learn's uniform noise
     std: 0.0
@@ -117,12 +117,12 @@ randomization:                  # schema: isaacgym_envs/config/randomization.py;
   terrain:
     slope_deg: [0.0, 0.0]       # tilted gravity: off, the map has its own slopes
 terrain:                        # the ground (schema: isaacgym_envs/config/terrain.py; docs/terrain.md)
-  type: mixed                   # IsaacGymEnvs' map (its terrainType: trimesh); flat: the floor plane
+  type: mixed                   # override: IsaacGymEnvs' map (its terrainType: trimesh); flat: the floor plane
   border: 1.0                   # m: the episode ends (time-out) when the root gets this close to the map's edge
   curriculum: true              # up a level past half a tile, down short of demote_fraction x the commanded distance
   demote_fraction: 0.25
   seed: 0
-  staticFriction: 1.0
+  staticFriction: 1.0  # override
   numLevels: 10                 # rows of tiles, level k at difficulty k / numLevels
   numTerrains: 20               # columns of tiles, each of one type
   mapLength: 8.0                # m, a tile along y (the levels)
