@@ -254,6 +254,22 @@ def test_tracking_errors_are_logged_per_terrain_type(terrain_task):
     assert {"reward_terms/feet_air_time", "reward_terms/collision", "terrain/level_mean"} <= set(logged)
 
 
+def test_step_makes_no_host_sync(terrain_task):
+    """Heading commands, the height scan, contacts, air time, noise, per-type sums, randomization and a reset:
+    no tensor reaches the host in a step (tests/test_no_host_sync.py's guard)."""
+    from test_no_host_sync import host_syncs_forbidden
+
+    task = terrain_task
+    task.reset()
+    actions = torch.rand(task.num_envs, task.num_actions) * 2 - 1
+    task.step(actions)
+    task.progress_buf[0] = task.max_episode_length - 1  # include a reset in the guarded steps
+    with host_syncs_forbidden():
+        for _ in range(3):
+            task.step(actions)
+    assert task.progress_buf[0] == 2
+
+
 @pytest.mark.parametrize("physics", ["mujoco", "warp"])
 def test_zero_actions_stand_on_the_map_on_both_engines(physics, terrain_task):
     """From the reset pose on each tile's flat centre, zero actions keep the base up for 1.5 s, after which (the drop
