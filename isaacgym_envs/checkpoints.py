@@ -15,6 +15,7 @@ from __future__ import annotations
 import dataclasses
 import glob
 import io
+import numbers
 import os
 import pickle
 import zipfile
@@ -33,6 +34,13 @@ LIBRARY_WEIGHTS = {
     "rsl_rl": (("actor_state_dict",), "is not an rsl_rl checkpoint (no 'actor_state_dict')"),
     "skrl": (("policy",), "is not an skrl agent checkpoint (no 'policy' module)"),
 }
+# The train config that loads each library's checkpoints (rl_games' by its agent: `Checkpoint.train_config`).
+LIBRARY_TRAIN = {"rsl_rl": "<Task>RslRl", "skrl": "<Task>Skrl"}
+
+
+class TrainingFinished(ConfigError):
+    """Resuming a checkpoint that is at or past the run's last epoch: nothing to train. train.py prints the line
+    and exits 0 without making a run dir (rl_games would train one epoch more, into a new run dir)."""
 
 
 @dataclass(frozen=True)
@@ -40,27 +48,34 @@ class Checkpoint:
     """One checkpoint file and what it records: the task it was made for and the library (and agent) that made it.
 
     `identity`: `task_identity`'s dict (None for a checkpoint made elsewhere); `keys`: the top-level keys of the
-    saved dict (empty where the file is not a dict or was not readable without torch); `state`: the saved dict as
-    torch loaded it (`rl.checkpoints.load_checkpoint`), None when read without torch.
+    saved dict (empty where the file is not a dict or was not readable without torch); `epoch`: the rl_games
+    epoch it was saved at (its top-level `epoch`), None where it records none; `state`: the saved dict as torch
+    loaded it (`rl.checkpoints.load_checkpoint`), None when read without torch.
     """
 
     path: str
     identity: dict | None = None
     keys: frozenset = frozenset()
     state: dict | None = dataclasses.field(default=None, repr=False, compare=False)
+    epoch: int | None = None
 
     @classmethod
-    def resolve(cls, requested: str, *, run_dir: str, experiment: str, test: bool) -> Checkpoint | None:
+    def resolve(cls, requested: str, *, run_dir: str, experiment: str, test: bool,
+                quiet: bool = False) -> Checkpoint | None:
         """`checkpoint=` of a job in `run_dir`: None for "" (start fresh); "auto": the newest checkpoint of the
         experiment's other runs beside `run_dir` (None and a fresh start if there is none, an error for a
-        playback); any other value a file that must exist (`read`)."""
+        playback), with a line saying which unless `quiet`; any other value a file that must exist (`read`)."""
         if requested != "auto":
             return cls.read(requested) if requested else None
         run_dir = os.path.abspath(run_dir)
         found = latest_checkpoint(os.path.dirname(run_dir), experiment, run_dir)
         if found is None and test:
             raise ConfigError(f"checkpoint=auto found no checkpoint of experiment '{experiment}' under runs/")
-        print(f"checkpoint=auto: {'resuming ' + found if found else 'no earlier checkpoint, starting fresh'}")
+        if not quiet:
+            doing = "no earlier checkpoint, starting fresh"
+            if found:
+                doing = f"{'playing back' if test else 'resuming'} {found}"
+            print(f"checkpoint=auto: {doing}")
         return cls.read(found) if found else None
 
     @classmethod
@@ -68,14 +83,16 @@ class Checkpoint:
         """The checkpoint at `path`, without torch: one line if it is a directory or missing."""
         check_checkpoint_path(path)
         state = _read_outline(path)
-        return cls(path, _identity_of(state), frozenset(state) if isinstance(state, dict) else frozenset())
+        if not isinstance(state, dict):
+            return cls(path)
+        return cls(path, _identity_of(state), frozenset(state), epoch=_epoch_of(state))
 
     @classmethod
     def from_state(cls, path: str, state: Any) -> Checkpoint:
         """The checkpoint whose saved object torch loaded as `state`."""
         if not isinstance(state, dict):
             return cls(path)
-        return cls(path, _identity_of(state), frozenset(state), state)
+        return cls(path, _identity_of(state), frozenset(state), state, _epoch_of(state))
 
     @property
     def library(self) -> str | None:
@@ -87,18 +104,35 @@ class Checkpoint:
         """The rl_games agent that made it: `sac`, or PPO's `a2c_continuous` (checkpoints without an `algo`)."""
         return (self.identity or {}).get("algo", PPO)
 
+    @property
+    def train_config(self) -> str | None:
+        """The `train=` that loads this checkpoint (`<Task>PPO`, `<Task>SAC`, `<Task>RslRl`, `<Task>Skrl`)."""
+        if self.library == "rl_games":
+            return "<Task>SAC" if self.algo == SAC else "<Task>PPO"
+        return LIBRARY_TRAIN.get(self.library)
+
     def check_library(self, library: str) -> None:
-        """One line if the file holds no weights of `library` (another library's checkpoint, or a foreign file)."""
+        """One line if the file holds no weights of `library` (another library's checkpoint, or a foreign file),
+        saying which `train=` loads it where the file is another library's."""
         keys, what = LIBRARY_WEIGHTS[library]
         if not self.keys.intersection(keys):
-            raise ConfigError(f"checkpoint={self.path!r} {what}")
+            other = f"; {self.library} made it: pass train={self.train_config}" if self.library else ""
+            raise ConfigError(f"checkpoint={self.path!r} {what}{other}")
 
     def check_algo(self, algo: str) -> None:
         """One line if the checkpoint was made by the other rl_games agent (PPO <-> SAC)."""
         if self.algo != algo:
-            train = "<Task>SAC" if self.algo == SAC else "<Task>PPO"
             raise ConfigError(f"checkpoint={self.path!r} was made by rl_games' {self.algo} agent, not {algo}: "
-                              f"pass train={train}")
+                              f"pass train={self.train_config}")
+
+    def check_unfinished(self, limit: tuple[int, str] | None) -> None:
+        """Resuming: `TrainingFinished` if the checkpoint is at or past the run's last epoch. `limit`: that epoch
+        and the setting it comes from (`epoch_limit`); None: not bounded by epochs."""
+        if limit is None or self.epoch is None or self.epoch < limit[0]:
+            return
+        epochs, key = limit
+        raise TrainingFinished(f"training is finished: {self.path} is at epoch {self.epoch} of {key}={epochs}; "
+                               f"nothing to do (raise {key} to train on)")
 
     def check_task(self, task_name: str, num_obs: int | None = None, num_actions: Any = None,
                    env_value: Callable[[str], Any] | None = None) -> None:
@@ -205,6 +239,23 @@ def _identity_of(state: Any) -> dict | None:
     """The task identity in a saved dict: `task_info` (rl_games, SAC, skrl) or rsl_rl's `infos`, with a name."""
     info = (state.get("task_info") or state.get("infos")) if isinstance(state, dict) else None
     return info if isinstance(info, dict) and isinstance(info.get("name"), str) else None
+
+
+def _epoch_of(state: dict) -> int | None:
+    """The rl_games epoch a saved dict records (an int, or NumPy's when torch loaded it); None otherwise."""
+    epoch = state.get("epoch")
+    return int(epoch) if isinstance(epoch, numbers.Integral) and not isinstance(epoch, bool) else None
+
+
+def epoch_limit(max_iterations: int | None, train: dict) -> tuple[int, str] | None:
+    """The epoch an rl_games run ends at and the setting that says so (`max_iterations`, else the train config's
+    `max_epochs`); None for another library's run, or one bounded by frames alone (max_epochs -1)."""
+    if train.get("library", "rl_games") != "rl_games":
+        return None
+    if max_iterations is not None:
+        return (max_iterations, "max_iterations") if max_iterations > 0 else None
+    epochs = ((train.get("params") or {}).get("config") or {}).get("max_epochs")
+    return (epochs, "train.params.config.max_epochs") if isinstance(epochs, int) and epochs > 0 else None
 
 
 def read_task_identity(path: str) -> dict | None:

@@ -10,7 +10,7 @@ import sys
 import pytest
 import torch
 
-from isaacgym_envs.checkpoints import Checkpoint
+from isaacgym_envs.checkpoints import Checkpoint, TrainingFinished, epoch_limit
 from isaacgym_envs.rl.checkpoints import load_checkpoint
 from isaacgym_envs.utils.errors import ConfigError
 
@@ -90,9 +90,12 @@ def test_the_library_and_agent_that_made_it(tmp_path):
     with pytest.raises(ConfigError, match="was made by rl_games' a2c_continuous agent, not sac: pass train=<Task>PPO"):
         ppo.check_algo("sac")
     messages = {(path, library): f"checkpoint={path!r} {what}" for path, library, what in (
-        (rsl, "rl_games", "is not an rl_games checkpoint (no 'model' weights)"),
-        (skrl, "rsl_rl", "is not an rsl_rl checkpoint (no 'actor_state_dict')"),
-        (ppo.path, "skrl", "is not an skrl agent checkpoint (no 'policy' module)"))}
+        (rsl, "rl_games", "is not an rl_games checkpoint (no 'model' weights); rsl_rl made it: pass train=<Task>RslRl"),
+        (skrl, "rsl_rl", "is not an rsl_rl checkpoint (no 'actor_state_dict'); skrl made it: pass train=<Task>Skrl"),
+        (ppo.path, "skrl", "is not an skrl agent checkpoint (no 'policy' module); rl_games made it: pass "
+                           "train=<Task>PPO"),
+        (sac.path, "rsl_rl", "is not an rsl_rl checkpoint (no 'actor_state_dict'); rl_games made it: pass "
+                             "train=<Task>SAC"))}
     for (path, library), message in messages.items():
         with pytest.raises(ConfigError) as error:
             load_checkpoint(path, library)
@@ -123,4 +126,53 @@ def test_resolving_and_checking_leave_torch_unloaded(tmp_path):
             f"c = Checkpoint.resolve('auto', run_dir={str(tmp_path / 'runs' / 'exp_2')!r}, experiment='exp', "
             "test=True)\nc.check_task('Cartpole', 4, 1)\nprint(c.library, 'torch' in sys.modules)")
     proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=60)
-    assert proc.stdout.splitlines() == [f"checkpoint=auto: resuming {path}", "rsl_rl False"], proc.stderr
+    assert proc.stdout.splitlines() == [f"checkpoint=auto: playing back {path}", "rsl_rl False"], proc.stderr
+
+
+def test_auto_for_a_playback_says_it_plays_back(tmp_path, capsys):
+    path = saved(tmp_path / "runs" / "exp_1" / "nn" / "exp.pth", model={}, task_info=CARTPOLE)
+    Checkpoint.resolve("auto", run_dir=str(tmp_path / "runs" / "exp_2"), experiment="exp", test=True)
+    assert capsys.readouterr().out == f"checkpoint=auto: playing back {path}\n"
+
+
+def test_a_checkpoint_at_or_past_the_last_epoch_is_a_finished_run(tmp_path):
+    """Resuming it would train one epoch more (`epoch 3/2`) into a new run dir: the epoch is read without torch,
+    and the run says it is finished instead."""
+    path = saved(tmp_path / "last_Cartpole_ep_2.pth", model={}, epoch=2, task_info=CARTPOLE)
+    read = Checkpoint.read(path)
+    assert read.epoch == 2 and load_checkpoint(path).epoch == 2
+    train = {"params": {"config": {"max_epochs": 100}}}
+    assert epoch_limit(None, train) == (100, "train.params.config.max_epochs")
+    assert epoch_limit(2, train) == (2, "max_iterations")
+    assert epoch_limit(None, {"params": {"config": {"max_epochs": -1}}}) is None  # bounded by frames only
+    assert epoch_limit(2, {"library": "rsl_rl"}) is None
+    read.check_unfinished(epoch_limit(3, train))  # one epoch to go
+    read.check_unfinished(None)
+    for limit in (2, 1):
+        with pytest.raises(TrainingFinished) as finished:
+            read.check_unfinished(epoch_limit(limit, train))
+        assert str(finished.value) == (f"training is finished: {path} is at epoch 2 of max_iterations={limit}; "
+                                       f"nothing to do (raise max_iterations to train on)")
+    Checkpoint.read(saved(tmp_path / "no_epoch.pth", model={})).check_unfinished((1, "max_iterations"))
+
+
+def test_another_librarys_checkpoint_is_one_line_before_torch(tmp_path):
+    """An rsl_rl checkpoint given to rl_games (or the reverse) says which train= loads it, before the task module
+    and torch load (it used to come after the task was built: 8-9 s)."""
+    rsl = saved(tmp_path / "model_5.pt", actor_state_dict={}, infos={**CARTPOLE, "library": "rsl_rl"})
+    ppo = saved(tmp_path / "ppo.pth", model={}, task_info=CARTPOLE)
+    code = ("import sys\nfrom isaacgym_envs.api import compose_with_run_dir\n"
+            "from isaacgym_envs.utils.errors import ConfigError\n"
+            f"for args in (['checkpoint={rsl}'], ['train=CartpoleSkrl', 'checkpoint={ppo}'], "
+            f"['train=CartpoleSAC', 'checkpoint={ppo}', 'test=True']):\n"
+            "    try:\n        compose_with_run_dir(['task=Cartpole', *args])\n"
+            "    except ConfigError as error:\n        print(error)\n"
+            "print('torch' in sys.modules)")
+    proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert proc.stdout.splitlines() == [
+        f"checkpoint={rsl!r} is not an rl_games checkpoint (no 'model' weights); rsl_rl made it: pass "
+        f"train=<Task>RslRl",
+        f"checkpoint={ppo!r} is not an skrl agent checkpoint (no 'policy' module); rl_games made it: pass "
+        f"train=<Task>PPO",
+        f"checkpoint={ppo!r} was made by rl_games' a2c_continuous agent, not sac: pass train=<Task>PPO",
+        "False"], proc.stderr
