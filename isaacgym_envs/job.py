@@ -13,7 +13,7 @@ import signal
 import sys
 import threading
 import time
-from typing import TYPE_CHECKING, NoReturn
+from typing import TYPE_CHECKING
 
 from omegaconf import OmegaConf
 from rl_games.common import env_configurations, vecenv
@@ -36,6 +36,7 @@ from isaacgym_envs.rl.summary_plot import plot_summary
 from isaacgym_envs.rl.wandb_logger import start_from_config as start_wandb
 from isaacgym_envs.run_dirs import make_run_dir, write_text_atomic
 from isaacgym_envs.utils.errors import ConfigError
+from isaacgym_envs.utils.interrupts import aborted_line, exit_aborted
 
 if TYPE_CHECKING:
     from isaacgym_envs.checkpoints import Checkpoint
@@ -190,24 +191,6 @@ def stop_on_first_interrupt(observer: TaskObserver):
         yield
     finally:
         signal.signal(signal.SIGINT, previous)
-
-
-def aborted_line(observer: TaskObserver | None) -> str:
-    """The one line a Ctrl-C that aborts (the second one, or one before training) leaves."""
-    epochs = observer.history[-1]["epoch"] if observer is not None and observer.history else 0
-    saved = observer.checkpoints if observer is not None else {}
-    latest = saved.get("last") or saved.get("best")
-    if observer is not None and not observer.show_progress:
-        where = "during playback"
-    else:
-        where = f"during epoch {epochs + 1}, which is not saved" if epochs else "before the first epoch ended"
-    return f"aborted (Ctrl-C) {where}; " + (f"latest checkpoint: {latest}" if latest else "no checkpoint was saved")
-
-
-def exit_aborted(observer: TaskObserver | None) -> NoReturn:
-    """A Ctrl-C outside training (start-up, playback, the end of a job): `aborted_line`, exit status 130."""
-    print("\n" + aborted_line(observer), file=sys.stderr, flush=True)
-    raise SystemExit(130) from None
 
 
 def check_observation_network(task, train: dict, source: str | None = None) -> None:

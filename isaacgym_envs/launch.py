@@ -15,15 +15,16 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig
 
 from isaacgym_envs.api import resolve_devices
-from isaacgym_envs.checkpoints import Checkpoint
+from isaacgym_envs.checkpoints import Checkpoint, epoch_limit
 from isaacgym_envs.config import ValidatedConfig, pick_seed, validate_config
 from isaacgym_envs.config_files import job_files
 from isaacgym_envs.distributed import assign_rank
-from isaacgym_envs.job import TrainingJob, exit_aborted
+from isaacgym_envs.job import TrainingJob
 from isaacgym_envs.rl.checkpoints import load_checkpoint
 from isaacgym_envs.rl.playback import PlaybackResult
 from isaacgym_envs.rl.results import TrainResult
 from isaacgym_envs.run_dirs import is_storage_error, storage_error
+from isaacgym_envs.utils.interrupts import exit_aborted
 
 
 def run_dir_of_job() -> str:
@@ -58,7 +59,7 @@ def run(config: ValidatedConfig, run_dir: str, save_config: bool = False) -> Pla
             return run_pbt_learner(config, run_dir, save_config)
         return train_or_play(config, run_dir, save_config)
     except KeyboardInterrupt:  # before a job opened (one inside a job ends in TrainingJob.__exit__)
-        exit_aborted(None)
+        exit_aborted(None, playback=config.top.test)
     except OSError as error:  # rl_games' mkdirs, tensorboard's event file, ...: name the path, not a traceback
         if is_storage_error(error) and error.filename:
             raise storage_error(str(error.filename), error) from None
@@ -73,7 +74,10 @@ def train_or_play(config: ValidatedConfig, run_dir: str, save_config: bool = Fal
         from isaacgym_envs.rl.libraries import run_library
 
         return run_library(config, run_dir, config.resolved if save_config else None)
-    with rl_games_job(config, run_dir, save_config, start) as job:
+    job = rl_games_job(config, run_dir, save_config, start)
+    if job.checkpoint is not None and not config.top.test:  # at or past the last epoch: TrainingFinished
+        job.checkpoint.check_unfinished(epoch_limit(config.top.max_iterations, config.train))
+    with job:
         return job.play() if config.top.test else job.train()
 
 
