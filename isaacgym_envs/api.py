@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import difflib
 import re
+import sys
 from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -17,7 +18,7 @@ from typing import TYPE_CHECKING, Any
 import isaacgym_envs.rl  # noqa: F401  (registers the shipped RL libraries' train-config checks)
 import isaacgym_envs.tasks  # noqa: F401  (registers the shipped tasks)
 from isaacgym_envs import ige_compat
-from isaacgym_envs.checkpoints import Checkpoint
+from isaacgym_envs.checkpoints import LIBRARY_WEIGHTS, Checkpoint
 from isaacgym_envs.config import TopLevelConfig, ValidatedConfig, pick_seed, validate_config
 from isaacgym_envs.config_files import chosen_files
 from isaacgym_envs.utils.errors import ConfigError, did_you_mean
@@ -134,6 +135,11 @@ def _unknown_key_error(key: str, overrides: list[str]) -> ConfigError:
         hint = difflib.get_close_matches(leaf, keys, n=1)
         suggestion = f" Did you mean '{hint[0]}'?" if hint else ""
         return ConfigError(f"Unknown config key '{key}' ({source}).{suggestion}")
+    elif parent_path.startswith("hydra."):  # Hydra's own settings (hydra.sweeper.n_trials, ...), or a plugin's
+        parent = _hydra_node(parent_path, [o for o in overrides if o.split("=", 1)[0] != key])
+        allowed = [str(k) for k in parent.keys()] if isinstance(parent, DictConfig) else []
+        group = "/".join(parent_path.split(".")[:2])  # hydra/sweeper: the file of hydra/sweeper=optuna_ppo
+        source = files.get(group, "Hydra's config")
     else:  # task.* (or train.* outside params): the keys the composed YAML has there
         parent = OmegaConf.select(cfg, parent_path) if cfg is not None else None
         allowed = [str(k) for k in parent.keys()] if isinstance(parent, DictConfig) else []
@@ -144,6 +150,16 @@ def _unknown_key_error(key: str, overrides: list[str]) -> ConfigError:
     suggestion = f" Did you mean '{hint[0]}'?" if hint else ""
     where = f" Allowed here: {', '.join(sorted(allowed))}" if allowed else " (to add a key, use +KEY=VALUE)"
     return ConfigError(f"Unknown config key '{key}' ({source}).{suggestion}{where}")
+
+
+def _hydra_node(path: str, overrides: list[str]) -> Any:
+    """The node at `path` (hydra.sweeper, ...) of the config composed with its hydra node; None if it fails."""
+    from omegaconf import OmegaConf
+
+    try:
+        return OmegaConf.select(compose_config(overrides, return_hydra_config=True), path)
+    except ConfigError:
+        return None
 
 
 def compose(overrides: Sequence[str] = (), config_dirs: Sequence[str | Path] = ()) -> ValidatedConfig:
@@ -170,26 +186,52 @@ def _compose_with_files(overrides: Sequence[str] = (), config_dirs: Sequence[str
     return cfg, files
 
 
-def compose_with_run_dir(overrides: Sequence[str] = (),
-                         config_dirs: Sequence[str | Path] = ()) -> tuple[ValidatedConfig, str]:
-    """`compose`, and the run dir that Hydra would give this command line (`hydra.run.dir`, its time taken now)."""
+def compose_with_run_dir(overrides: Sequence[str] = (), config_dirs: Sequence[str | Path] = (),
+                         notes: list[str] | None = None) -> tuple[ValidatedConfig, str]:
+    """`compose`, and the run dir that Hydra would give this command line (`hydra.run.dir`, its time taken now).
+
+    A `task.randomization.*` override that changes nothing gets a note saying what turns it on: printed to stderr,
+    or appended to `notes` (a sweep prints each note once for all its points).
+    """
     from omegaconf import OmegaConf
 
     from isaacgym_envs.config import camera_tensor_bytes
+    from isaacgym_envs.config.validation import inert_randomization_overrides
     from isaacgym_envs.memory import check_cpu_worlds_fit
 
     hydra: dict = {}
     cfg, files = _compose_with_files(overrides, config_dirs, hydra)
     checkpoint = cfg.get("checkpoint")
     if isinstance(checkpoint, str) and checkpoint not in ("", "auto"):  # one line before the task module (torch) loads
-        Checkpoint.read(checkpoint).check_task(str(cfg.task.name),
-                                               num_actions=OmegaConf.select(cfg, "task.env.numActions"),
-                                               env_value=lambda key: plain_select(cfg, f"task.env.{key}", resolve=True))
+        read = Checkpoint.read(checkpoint)
+        read.check_task(str(cfg.task.name), num_actions=OmegaConf.select(cfg, "task.env.numActions"),
+                        env_value=lambda key: plain_select(cfg, f"task.env.{key}", resolve=True))
+        check_checkpoint_library(read, plain_select(cfg, "train", resolve=True))
     num_envs = cfg.get("num_envs") or OmegaConf.select(cfg, "task.env.numEnvs")
     if isinstance(num_envs, int) and isinstance(cfg.get("sim_device"), str):
         check_cpu_worlds_fit(str(cfg.task.name), num_envs, cfg.sim_device, cfg.get("physics"),  # for the RAM
                              camera_tensor_bytes(plain_select(cfg, "task.env.cameras", resolve=True)))
-    return validate_config(cfg, files), hydra["run_dir"]
+    config = validate_config(cfg, files)
+    inert = inert_randomization_overrides(config.task, config.task.randomize, overrides)
+    if notes is None:
+        for note in inert:
+            print(note, file=sys.stderr)
+    else:
+        notes.extend(inert)
+    return config, hydra["run_dir"]
+
+
+def check_checkpoint_library(checkpoint: Checkpoint, train: Any) -> None:
+    """Before torch: one line if the checkpoint holds another library's weights than `train.library` (or the other
+    rl_games agent's), saying which `train=` loads it. Only where the file was read without torch (its keys)."""
+    if not checkpoint.keys or not isinstance(train, dict):
+        return
+    library = train.get("library", "rl_games")
+    if library in LIBRARY_WEIGHTS:
+        checkpoint.check_library(library)
+    algo = ((train.get("params") or {}).get("algo") or {}).get("name")
+    if library == "rl_games" and isinstance(algo, str):
+        checkpoint.check_algo(algo)
 
 
 def resolve_device(requested: str, what: str) -> str:

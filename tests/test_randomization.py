@@ -24,6 +24,7 @@ from isaacgym_envs.config import (
 from isaacgym_envs.randomization import batch_sizes
 from isaacgym_envs.utils.errors import ConfigError
 
+from conftest import run_train
 from test_no_host_sync import host_syncs_forbidden
 
 N = 6
@@ -324,3 +325,15 @@ def test_a_randomization_override_that_changes_nothing_says_what_turns_it_on(ove
 
     config = compose(["task=Ant"])  # camera jitter off by default
     assert inert_randomization_overrides(config.task, randomize, overrides) == ([note] if note else [])
+
+
+def test_train_py_notes_a_randomization_override_that_changes_nothing_once(tmp_path):
+    """The note comes from the one place the command line is composed (train.py's validation), on stderr, once,
+    before training starts."""
+    proc = run_train("task=Ant", "num_envs=4", "max_iterations=1", "task.randomization.terrain.slope_deg=[0,15]",
+                     f"hydra.run.dir={tmp_path / 'run'}")
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    note = ("note: task.randomization.terrain.slope_deg has no effect while domain randomization is off: add "
+            "randomize=True to apply it")
+    assert proc.stderr.splitlines().count(note) == 1, proc.stderr[-3000:]
+    assert note not in proc.stdout
