@@ -217,22 +217,23 @@ def test_sequential_jobs_in_one_process_leave_nothing_behind(tmp_path):
 
 
 def test_basic_launcher_runs_every_job_and_reports_the_bad_one(tmp_path):
-    """A 2x2 grid in one process; minibatch_size=512 does not divide 16 envs x 16 steps, so job 1 fails."""
+    """A 2x2 grid in one process; task.env.numActions=2 does not match Cartpole's one actuator, which only the
+    built model shows (the command line itself is valid), so jobs 1 and 3 fail and the sweep goes on."""
     sweep_dir = tmp_path / "grid"
-    proc = run_train_with(["-m"], *TINY_CARTPOLE, "num_envs=16,32", "train.params.config.minibatch_size=auto,512",
+    proc = run_train_with(["-m"], *TINY_CARTPOLE, "num_envs=16,32", "task.env.numActions=1,2",
                           f"hydra.sweep.dir={sweep_dir}")
     assert proc.returncode == 1, proc.stderr[-3000:]  # 1: a job failed; the sweep itself went on
     errors = [line for line in proc.stderr.splitlines() if line.startswith("error: job")]
-    assert len(errors) == 1 and errors[0].startswith("error: job 1 failed: train.params.config.minibatch_size=512")
+    assert len(errors) == 2 and errors[0].startswith("error: job 1 failed: task.env.numActions=2 does not match")
     assert "Traceback" not in proc.stderr
 
     dirs = job_dirs(sweep_dir)
     assert len(dirs) == 4 and len({d.name for d in dirs}) == 4
     records = {r.job: r for r in sweep.read_records(str(sweep_dir))}
     assert sorted(records) == [0, 1, 2, 3]
-    assert [records[n].status for n in range(4)] == ["ok", "failed", "ok", "ok"]
+    assert [records[n].status for n in range(4)] == ["ok", "failed", "ok", "failed"]
     event_files = set()
-    for n in (0, 2, 3):
+    for n in (0, 2):
         run_dir = Path(records[n].run_dir)
         assert run_dir.parent == sweep_dir and run_dir.name.startswith(f"{n}_")
         assert (run_dir / "nn" / "Cartpole.pth").exists() and (run_dir / "metrics.csv").exists()
@@ -240,16 +241,52 @@ def test_basic_launcher_runs_every_job_and_reports_the_bad_one(tmp_path):
         assert own, run_dir  # each job writes its own tensorboard file into its own dir
         event_files |= {p.resolve() for p in own}
         assert records[n].final_reward is not None and records[n].env_steps_per_s > 0
-    assert len(event_files) >= 3  # one per job, none shared (names alone may repeat: they carry the second it began)
+    assert len(event_files) >= 2  # one per job, none shared (names alone may repeat: they carry the second it began)
     assert not list(Path(records[1].run_dir).glob("nn/*.pth"))
 
     rows = csv_rows(sweep_dir / sweep.SUMMARY_CSV)
-    assert [r["status"] for r in rows] == ["ok", "failed", "ok", "ok"]
-    assert "minibatch_size=512 must divide" in rows[1]["error"]
-    assert "num_envs=16 train.params.config.minibatch_size=512" in rows[1]["overrides"]
+    assert [r["status"] for r in rows] == ["ok", "failed", "ok", "failed"]
+    assert "does not match the 1 actuators of the Cartpole model" in rows[1]["error"]
+    assert "num_envs=16 task.env.numActions=2" in rows[1]["overrides"]
     markdown = (sweep_dir / sweep.SUMMARY_MD).read_text()
-    assert "4 jobs: 3 ok, 1 failed." in markdown and markdown.count("\n| ") == 5  # header + 4 jobs
+    assert "4 jobs: 2 ok, 2 failed." in markdown and markdown.count("\n| ") == 5  # header + 4 jobs
     assert (sweep_dir / sweep.REWARD_PLOT).exists() == HAS_MATPLOTLIB
+
+
+def test_sweep_points_are_the_jobs_hydra_launches():
+    from isaacgym_envs.sweep_points import sweep_points
+
+    assert sweep_points(["task=Cartpole", "seed=1,2", "+train.params.config.mini_epochs=range(4,6)"]) == [
+        ["task=Cartpole", "seed=1", "+train.params.config.mini_epochs=4"],
+        ["task=Cartpole", "seed=1", "+train.params.config.mini_epochs=5"],
+        ["task=Cartpole", "seed=2", "+train.params.config.mini_epochs=4"],
+        ["task=Cartpole", "seed=2", "+train.params.config.mini_epochs=5"]]
+    assert sweep_points(["num_envs=16"]) == [["num_envs=16"]]
+    # Optuna picks its points as it goes: its base overrides are what is known; a glob is Hydra's to expand
+    assert sweep_points(["hydra/sweeper=optuna_ppo", "seed=1,2", "num_envs=8"]) == [
+        ["hydra/sweeper=optuna_ppo", "num_envs=8"]]
+    assert sweep_points(["task=glob(Cart*)", "seed=1,2"]) == [["seed=1"], ["seed=2"]]
+    with pytest.raises(ConfigError, match="does not support sweep type : INTERVAL_SWEEP"):
+        sweep_points(["seed=interval(1,2)"])
+
+
+@pytest.mark.parametrize("sweep_args, single_args", [
+    (["task=Cartpole", "max_iteration=2"], ["task=Cartpole", "max_iteration=2"]),
+    (["task=Antt"], ["task=Antt"]),
+    (["task=Cartpole", "num_envs=16,0", "seed=1,2"], ["task=Cartpole", "num_envs=0"]),
+    (["hydra/sweeper=optuna_ppo", "task=Cartpole", "num_envs=0", "seed=1,2"], ["task=Cartpole", "num_envs=0"]),
+])
+def test_every_job_of_a_sweep_is_validated_before_the_first_starts(tmp_path, sweep_args, single_args):
+    """`-m` prints the line the single run would print, exits 2 and leaves no sweep dir: no Hydra error advising
+    `+max_iteration=2`, no option list, no job launched with a bad value."""
+    if "hydra/sweeper=optuna_ppo" in sweep_args:
+        pytest.importorskip("hydra_plugins.hydra_optuna_sweeper.optuna_sweeper")
+    sweep_dir = tmp_path / "sweep"
+    proc = run_train_with(["-m"], *sweep_args, f"hydra.sweep.dir={sweep_dir}", timeout=120)
+    single = run_train(*single_args, f"hydra.run.dir={tmp_path / 'run'}", timeout=120)
+    assert (single.returncode, len(single.stderr.splitlines())) == (2, 1), single.stderr
+    assert (proc.returncode, proc.stderr) == (2, single.stderr)
+    assert not sweep_dir.exists() and not (tmp_path / "run").exists()
 
 
 def test_single_run_keeps_one_line_errors_and_exit_2(tmp_path):

@@ -104,3 +104,43 @@ def test_bad_checkpoints_give_one_line_errors(tmp_path):
                          f"hydra.run.dir={tmp_path / 'run'}")
         assert proc.returncode == 2
         assert len(proc.stderr.strip().splitlines()) == 1 and expected in proc.stderr, proc.stderr
+
+
+def test_resuming_a_finished_run_says_so_and_changes_nothing(tmp_path):
+    """The same `checkpoint=auto` command again after the run ended (a pre-empted job's restart) must not train an
+    epoch more (`epoch 3/2`) into a new run dir, nor point runs/Cartpole at a run without a best checkpoint."""
+    first = train_in(tmp_path, "task=Cartpole", "num_envs=8", "max_iterations=2", "checkpoint=auto",
+                     "train.params.config.save_best_after=1")
+    assert first.returncode == 0, first.stderr[-3000:]
+    runs = tmp_path / "runs"
+    before = sorted(os.listdir(runs)), os.readlink(runs / "Cartpole")
+    (last,) = glob.glob(str(runs / "Cartpole_*" / "nn" / "last_Cartpole_ep_2_*.pth"))
+    for overrides, limit in ((["checkpoint=auto"], 2), ([f"checkpoint={last}"], 1)):
+        again = train_in(tmp_path, "task=Cartpole", "num_envs=8", f"max_iterations={limit}", *overrides)
+        assert again.returncode == 0, again.stderr[-3000:]
+        assert again.stdout.splitlines() == [
+            f"training is finished: {last} is at epoch 2 of max_iterations={limit}; nothing to do (raise "
+            f"max_iterations to train on)"], again.stdout
+        assert (sorted(os.listdir(runs)), os.readlink(runs / "Cartpole")) == before
+
+
+def test_ctrl_c_during_start_up_is_one_line_and_leaves_no_run_dir(tmp_path):
+    """A Ctrl-C while the task is built: Hydra's files and config.yaml are all the run dir holds, so it goes."""
+    run_dir = tmp_path / "run"
+    code = ("import os, runpy, signal, sys, time\nimport isaacgym_envs.api as api\n"
+            "def interrupted(*args, **kwargs):\n    os.kill(os.getpid(), signal.SIGINT)\n    time.sleep(30)\n"
+            "api.build_task = interrupted\n"
+            f"sys.argv = ['train.py', 'task=Cartpole', 'num_envs=4', 'sim_device=cpu', 'rl_device=cpu', "
+            f"'headless=True', 'hydra.run.dir={run_dir}']\nrunpy.run_path('train.py', run_name='__main__')")
+    proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 130, proc.stderr[-3000:]
+    assert proc.stderr.strip().splitlines()[-1] == (
+        "aborted (Ctrl-C) before the first epoch ended; no checkpoint was saved"), proc.stderr[-3000:]
+    assert "Traceback" not in proc.stderr
+    assert not run_dir.exists(), sorted(str(p.relative_to(run_dir)) for p in run_dir.rglob("*"))
+
+
+def test_a_missing_config_dir_is_one_line(tmp_path):
+    proc = train_in(tmp_path, "-cd", "my_project/cfg", "task=Cartpole")
+    assert (proc.returncode, proc.stderr) == (2, "error: config dir 'my_project/cfg' (-cd) not found\n")
+    assert not (tmp_path / "runs").exists()
