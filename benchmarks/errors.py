@@ -63,8 +63,20 @@ MISTAKES = {
     # A checkpoint that records sizes but not the config behind them (made before checkpoints recorded it): the size
     # needs the task module (torch), before the simulator loads: not a target.
     "checkpoint of another observation size (schema)": ["task=ShadowHand", "test=True", "checkpoint=obs5.pth"],
+    # issue #37
+    "checkpoint of another library": ["task=Cartpole", "checkpoint=model_5.pt"],
+    "-cd to a missing folder": ["-cd", "my_project/cfg", "task=MyTask"],
+    "sweep: typo'd top-level key": ["-m", "task=Cartpole", "max_iteration=2"],
+    "sweep: unknown task": ["-m", "task=Antt"],
+    "sweep: bad value in its first job": ["-m", "task=Cartpole", "num_envs=0,16"],
+    "sweep: Optuna's base overrides": ["-m", "hydra/sweeper=optuna_ppo", "task=Cartpole", "num_envs=0"],
+    "sweep: typo'd Optuna setting": ["-m", "hydra/sweeper=optuna_ppo", "hydra.sweeper.n_trialz=2"],
+    # The jobs before the bad one pass validation, which imports their task module (torch): not a target.
+    "sweep: bad value in its second job (jobs)": ["-m", "task=Cartpole", "num_envs=16,0"],
+    "sweep: bad value in the 7th of 12 jobs (jobs)": ["-m", "task=Cartpole", "num_envs=16,0", "seed=1,2,3",
+                                                       "train.params.config.learning_rate=3e-4,1e-3"],
 }
-NOT_TARGETS = ("(schema)", "(model)")  # names of mistakes that are timed but have no < TARGET_S target
+NOT_TARGETS = ("(schema)", "(model)", "(jobs)")  # names of mistakes that are timed but have no < TARGET_S target
 
 
 def prepare(name: str, cwd: str) -> None:
@@ -81,6 +93,11 @@ def prepare(name: str, cwd: str) -> None:
 
         torch.save({"model": {}, "task_info": {"name": "ShadowHand", "num_obs": 5, "num_actions": 20}},
                    Path(cwd) / "obs5.pth")
+    elif name == "checkpoint of another library":  # an rsl_rl checkpoint given to rl_games
+        import torch
+
+        torch.save({"actor_state_dict": {}, "infos": {"name": "Cartpole", "num_obs": 4, "num_actions": 1,
+                                                      "library": "rsl_rl"}}, Path(cwd) / "model_5.pt")
     elif name == "checkpoint of another observation type":  # what a ShadowHand run on `openai` observations saves
         import torch
 
