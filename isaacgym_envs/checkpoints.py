@@ -132,7 +132,7 @@ class Checkpoint:
             return
         epochs, key = limit
         raise TrainingFinished(f"training is finished: {self.path} is at epoch {self.epoch} of {key}={epochs}; "
-                               f"nothing to do (raise {key} to train on)")
+                               f"nothing to do (raise max_iterations to train on)")  # it overrides max_epochs
 
     def check_task(self, task_name: str, num_obs: int | None = None, num_actions: Any = None,
                    env_value: Callable[[str], Any] | None = None) -> None:

@@ -153,6 +153,10 @@ def test_a_checkpoint_at_or_past_the_last_epoch_is_a_finished_run(tmp_path):
             read.check_unfinished(epoch_limit(limit, train))
         assert str(finished.value) == (f"training is finished: {path} is at epoch 2 of max_iterations={limit}; "
                                        f"nothing to do (raise max_iterations to train on)")
+    with pytest.raises(TrainingFinished) as finished:  # the train config's own limit
+        read.check_unfinished(epoch_limit(None, {"params": {"config": {"max_epochs": 2}}}))
+    assert str(finished.value) == (f"training is finished: {path} is at epoch 2 of train.params.config.max_epochs=2; "
+                                   f"nothing to do (raise max_iterations to train on)")
     Checkpoint.read(saved(tmp_path / "no_epoch.pth", model={})).check_unfinished((1, "max_iterations"))
 
 
