@@ -52,6 +52,7 @@ def test_results_page_renders_new_json_with_its_date(tmp_path):
     assert bench("table", f"results={tmp_path}", f"out={out}", "check=1", timeout=60).returncode == 0
 
 
+@pytest.mark.slow
 def test_memory_benchmark_measures_a_slope_the_check_reads(tmp_path, monkeypatch):
     """`python -m benchmarks memory` at two tiny sizes, for one's own task (examples/pendulum, `config_dir=`): a
     positive per-world slope, in a file memory.py reads for train.py's pre-flight and RESULTS.md tabulates."""
@@ -115,6 +116,7 @@ def test_front_door_names_bad_commands_parts_and_arguments():
     assert bad.returncode != 0 and "unknown argument 'num_env=4'; allowed: tasks=, randomize=" in bad.stderr
 
 
+@pytest.mark.slow
 def test_throughput_benchmark_writes_its_table_and_json(tmp_path):
     proc = bench("throughput", "task=Cartpole", "num_envs=4,8", "epochs=2", "steps=5", "cpu_steps=5", "device=cpu",
                  f"out={tmp_path}")
@@ -176,6 +178,7 @@ def test_count_step_ops_reports_each_task():
     assert "Cartpole (randomize=0): 2 ops before the physics," in proc.stdout
 
 
+@pytest.mark.slow
 def test_profile_training_reports_rollout_and_update_time(tmp_path):
     # On MuJoCo Warp: its rollout has few torch ops, so the policy's layers rank among the top ones.
     proc = bench("profile", "task=Cartpole", "num_envs=8", "warmup=1", "epochs=2", "device=cpu",
@@ -191,6 +194,7 @@ def test_profile_training_reports_rollout_and_update_time(tmp_path):
     assert list(tmp_path.glob("Cartpole_*_trace.json"))
 
 
+@pytest.mark.slow
 def test_parallel_runs_stop_at_their_budget_and_are_summarised(tmp_path):
     job = "task=Cartpole num_envs=8 sim_device=cpu rl_device=cpu"
     proc = bench("parallel", str(tmp_path), "15", job, "--thresholds", "episode/length_mean>=1", "--stagger-s", "0",

@@ -97,6 +97,7 @@ def test_ant_files_train_and_play_back_from_runs_experiment_nn_experiment_pth(tm
                                                  "train.params.config.minibatch_size=64",
                                                  "train.params.config.central_value_config.minibatch_size=64"]),
 ])
+@pytest.mark.slow
 def test_humanoid_and_shadow_hand_files_train(tmp_path, task, train, extra):
     """IsaacGymEnvs' Humanoid and ShadowHand train YAMLs (PPO, LSTM, asymmetric, asymmetric LSTM) train a few epochs,
     with its task YAMLs or ours; the recurrent policies play back (their LSTM state kept per world)."""

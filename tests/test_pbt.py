@@ -362,7 +362,8 @@ def test_cartpole_population_exchanges_weights_and_survives_a_killed_learner(tmp
             "task=Cartpole", "num_envs=16", "max_iterations=16", "sim_device=cpu", "rl_device=cpu", "headless=True",
             "pbt.interval_steps=1024", "pbt.start_after=0", "pbt.initial_delay=0", "pbt.mutation_rate=1",
             "pbt.replace_threshold_frac_std=0", "pbt.replace_threshold_frac_absolute=0",
-            "+train.params.config.games_to_track=16", "hydra.launcher.restarts=1", f"hydra.sweep.dir={sweep}"]
+            "+train.params.config.games_to_track=16", "hydra.launcher.restarts=1", f"hydra.sweep.dir={sweep}",
+            "seed=42"]  # one seed pinned for all (the weight exchange is this test's subject; the next one's: seeds)
     env = dict(os.environ, PYTHONUNBUFFERED="1", OMP_NUM_THREADS="1")
     proc = subprocess.Popen(args, cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     lines, pids = [], {}

@@ -137,6 +137,7 @@ def test_library_benchmark_without_the_library_stops_before_any_run(monkeypatch,
     assert list(tmp_path.iterdir()) == []  # no runs/ dir, no log, no JSON
 
 
+@pytest.mark.slow
 def test_library_benchmark_stops_at_the_budget_and_writes_json(tmp_path):
     env = dict(os.environ, OMP_NUM_THREADS="1")
     proc = subprocess.run([sys.executable, "-m", "benchmarks", "libraries", "task=Cartpole", "num_envs=16",

@@ -321,6 +321,7 @@ def processes_mentioning(text: str) -> list[int]:
     return pids
 
 
+@pytest.mark.slow
 def test_ray_launcher_runs_jobs_in_ray_workers(tmp_path):
     pytest.importorskip("hydra_plugins.hydra_ray_launcher.ray_launcher")
     ray_tmp = tempfile.mkdtemp(prefix="ray", dir="/tmp")  # short: Ray's socket paths must fit in 107 characters
@@ -368,6 +369,7 @@ def test_plugin_configs_compose():
     assert slurm.callbacks.sweep_summary._target_ == "isaacgym_envs.sweep.SweepSummary"
 
 
+@pytest.mark.slow
 def test_optuna_sweeper_config_composes_and_two_trials_run(tmp_path):
     pytest.importorskip("hydra_plugins.hydra_optuna_sweeper.optuna_sweeper")
     composed = run_train_with(["--cfg", "job"], "hydra/sweeper=optuna_ppo", timeout=120)
