@@ -353,25 +353,15 @@ def test_population_launcher_runs_jobs_at_once_and_records_a_killed_one(tmp_path
 
 
 # -- a population ---------------------------------------------------------------------------------------------------
-def test_cartpole_population_exchanges_weights_and_survives_a_killed_learner(tmp_path):
-    """3 Cartpole learners at once (the population launcher); learner 2 is killed (SIGKILL) after its first PBT
-    checkpoint: the others go on, the death is recorded, the launcher starts it again (restarts=1) and it resumes
-    from its workspace record. Weights change hands at least once; every learner ends at or above the worst start."""
-    sweep = tmp_path / "sweep"
-    args = [sys.executable, "train.py", "-m", "pbt=pbt_default", "pbt.num_policies=3", "pbt.policy_idx=0,1,2",
-            "task=Cartpole", "num_envs=16", "max_iterations=16", "sim_device=cpu", "rl_device=cpu", "headless=True",
-            "pbt.interval_steps=1024", "pbt.start_after=0", "pbt.initial_delay=0", "pbt.mutation_rate=1",
-            "pbt.replace_threshold_frac_std=0", "pbt.replace_threshold_frac_absolute=0",
-            "+train.params.config.games_to_track=16", "hydra.launcher.restarts=1", f"hydra.sweep.dir={sweep}",
-            "seed=42"]  # one seed pinned for all (the weight exchange is this test's subject; the next one's: seeds)
+def _kill_learner_2_after_its_first_record(args: list[str], workspace: Path) -> tuple[str, dict, int | None, int]:
+    """Run the population command `args`, SIGKILL learner 2 once its first workspace record exists, wait for the
+    rest; returns (output, job -> pid, the killed pid or None, exit status)."""
     env = dict(os.environ, PYTHONUNBUFFERED="1", OMP_NUM_THREADS="1")
     proc = subprocess.Popen(args, cwd=ROOT, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    lines, pids = [], {}
+    lines, pids, killed = [], {}, None
     reader = threading.Thread(target=lambda: lines.extend(proc.stdout), daemon=True)
     reader.start()
     deadline = time.monotonic() + 600
-    killed = None
-    workspace = sweep / "pbt_workspace"
     while proc.poll() is None and time.monotonic() < deadline:
         for line in list(lines):
             match = re.search(r"job (\d) \[.*\] started, pid (\d+)", line)
@@ -385,9 +375,24 @@ def test_cartpole_population_exchanges_weights_and_survives_a_killed_learner(tmp
         proc.kill()
     proc.wait()
     reader.join(timeout=10)
-    out = "".join(lines)
+    return "".join(lines), pids, killed, proc.returncode
+
+
+def test_cartpole_population_exchanges_weights_and_survives_a_killed_learner(tmp_path):
+    """3 Cartpole learners at once (the population launcher); learner 2 is killed (SIGKILL) after its first PBT
+    checkpoint: the others go on, the death is recorded, the launcher starts it again (restarts=1) and it resumes
+    from its workspace record. Weights change hands at least once; every learner ends at or above the worst start."""
+    sweep = tmp_path / "sweep"
+    args = [sys.executable, "train.py", "-m", "pbt=pbt_default", "pbt.num_policies=3", "pbt.policy_idx=0,1,2",
+            "task=Cartpole", "num_envs=16", "max_iterations=16", "sim_device=cpu", "rl_device=cpu", "headless=True",
+            "pbt.interval_steps=1024", "pbt.start_after=0", "pbt.initial_delay=0", "pbt.mutation_rate=1",
+            "pbt.replace_threshold_frac_std=0", "pbt.replace_threshold_frac_absolute=0",
+            "+train.params.config.games_to_track=16", "hydra.launcher.restarts=1", f"hydra.sweep.dir={sweep}",
+            "seed=42"]  # one seed pinned for all (the weight exchange is this test's subject; the next one's: seeds)
+    workspace = sweep / "pbt_workspace"
+    out, pids, killed, returncode = _kill_learner_2_after_its_first_record(args, workspace)
     assert killed is not None, out
-    assert proc.returncode == 0, out
+    assert returncode == 0, out
     assert f"job 2 (pid {killed}) killed by SIGKILL without a record of its own; the others go on" in out
     assert "job 2 [" in out and "started (attempt 2)" in out
 
@@ -436,27 +441,8 @@ def test_learners_differ_and_one_restarted_by_hand_stays_in_the_population_recor
     death at the env steps it had reached, and its initial mutations."""
     sweep = tmp_path / "sweep"
     env = dict(os.environ, PYTHONUNBUFFERED="1", OMP_NUM_THREADS="1")
-    proc = subprocess.Popen(_population(sweep, "pbt.mutation_rate=0"), cwd=ROOT, env=env, stdout=subprocess.PIPE,
-                            stderr=subprocess.STDOUT, text=True)
-    lines, pids, killed = [], {}, None
-    reader = threading.Thread(target=lambda: lines.extend(proc.stdout), daemon=True)
-    reader.start()
     workspace = sweep / "pbt_workspace"
-    deadline = time.monotonic() + 600
-    while proc.poll() is None and time.monotonic() < deadline:
-        for line in list(lines):
-            match = re.search(r"job (\d) \[.*\] started, pid (\d+)", line)
-            if match:
-                pids.setdefault(int(match.group(1)), int(match.group(2)))
-        if killed is None and 2 in pids and (workspace / "002" / "000001.yaml").exists():
-            os.kill(pids[2], signal.SIGKILL)
-            killed = pids[2]
-        time.sleep(0.2)
-    if proc.poll() is None:
-        proc.kill()
-    proc.wait()
-    reader.join(timeout=10)
-    out = "".join(lines)
+    out, _, killed, _ = _kill_learner_2_after_its_first_record(_population(sweep, "pbt.mutation_rate=0"), workspace)
     assert killed is not None, out
     logs = {i: next(sweep.glob(f"{i}_*/train.log")).read_text() for i in range(3)}
     assert "trains with seed 43" in logs[1] and "trains with seed 44" in logs[2], logs[1][-2000:]  # 42 + the index
