@@ -48,14 +48,7 @@ def learner_seed(seed: int, policy_idx: int, pinned: bool) -> int:
 
 def seed_on_command_line(run_dir: str) -> bool:
     """Whether this job's command line set `seed` (Hydra's record of it in <run_dir>/.hydra/overrides.yaml)."""
-    import yaml
-
-    try:
-        with open(os.path.join(run_dir, ".hydra", "overrides.yaml")) as f:
-            overrides = yaml.safe_load(f) or []
-    except (OSError, yaml.YAMLError):
-        return False
-    return any(str(o).lstrip("+~").startswith("seed=") for o in overrides)
+    return any(o.lstrip("+~").startswith("seed=") for o in ws.job_overrides(run_dir) or [])
 
 
 class PbtRestart(Exception):

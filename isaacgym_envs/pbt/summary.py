@@ -65,10 +65,8 @@ class LearnerSummary:
     def restart_command(self) -> str | None:
         """The command that starts this learner again in its run dir (it resumes from its newest workspace
         checkpoint), from the overrides Hydra recorded there."""
-        try:
-            with open(os.path.join(self.run_dir, ".hydra", "overrides.yaml")) as f:
-                overrides = [str(o) for o in yaml.safe_load(f) or []]
-        except (OSError, yaml.YAMLError):
+        overrides = ws.job_overrides(self.run_dir)
+        if overrides is None:
             return None
         overrides = [o for o in overrides if not o.startswith("hydra.run.dir=")]
         return shlex.join(["python", "train.py", *overrides, f'hydra.run.dir="{self.run_dir}"'])  # "": = in names

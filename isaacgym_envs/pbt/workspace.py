@@ -116,3 +116,13 @@ def read_events(workspace: str, policy_idx: int) -> list[dict[str, Any]]:
     except OSError:
         pass
     return events
+
+
+def job_overrides(run_dir: str) -> list[str] | None:
+    """The command-line overrides Hydra recorded for the job in `run_dir` (<run_dir>/.hydra/overrides.yaml); None
+    if there is no readable record (a run not started by Hydra, or its folder gone)."""
+    try:
+        with open(os.path.join(run_dir, ".hydra", "overrides.yaml")) as f:
+            return [str(o) for o in yaml.safe_load(f) or []]
+    except (OSError, yaml.YAMLError):
+        return None

@@ -35,6 +35,7 @@ class ObservationAssembler:
         self.cameras = cameras
         self.rl_device = rl_device
         self.num_states = num_states
+        self._keys = None if self.entries == ["state"] else self.keys()  # obs-dict key -> entry, fixed for the run
         self.state_observation_space = gymnasium.spaces.Box(-np.inf, np.inf, (num_obs,), np.float32)
         self.state_space = gymnasium.spaces.Box(-np.inf, np.inf, (num_states,), np.float32)
         self.observation_space = self._observation_space()
@@ -44,7 +45,7 @@ class ObservationAssembler:
         if self.entries == ["state"]:
             obs = {"obs": torch.clamp(obs_buf, -self.clip_obs, self.clip_obs).to(self.rl_device)}
         else:
-            parts = {key: self._entry(entry, obs_buf) for key, entry in self.keys().items()}
+            parts = {key: self._entry(entry, obs_buf) for key, entry in self._keys.items()}
             obs = {"obs": next(iter(parts.values())) if len(parts) == 1 else parts}
         if self.num_states > 0:
             obs["states"] = torch.clamp(states_buf, -self.clip_obs, self.clip_obs).to(self.rl_device)
@@ -69,7 +70,7 @@ class ObservationAssembler:
         if self.entries == ["state"]:
             return self.state_observation_space
         spaces = {}
-        for key, entry in self.keys().items():
+        for key, entry in self._keys.items():
             if entry == "state":
                 spaces[key] = self.state_observation_space
             else:
