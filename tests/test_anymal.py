@@ -5,6 +5,7 @@ termination, the config keys, and IsaacGymEnvs' own Anymal.yaml / AnymalPPO.yaml
 from __future__ import annotations
 
 import math
+import re
 import shutil
 
 import numpy as np
@@ -309,3 +310,17 @@ def test_isaacgymenvs_anymal_files_train_unchanged(tmp_path):
     task_file = str(cfg / "task" / "IgeAnymal.yaml")
     assert f"note: task.env.{{urdfAsset,viewer}} ({task_file}) are ignored here: IsaacGym's URDF import" in proc.stdout
     assert "dof_properties.stiffness" not in proc.stdout  # the servos' kp: randomized as actuator_gain when on
+
+
+def test_shipped_policy_follows_resampled_commands():
+    """assets/policies/Anymal.pth (see docs/legged.md for how it was trained) over a 1000-step playback at 64 envs
+    with resampled commands on MuJoCo C: mean |v_xy - command_xy| < 0.2 m/s and mean |yaw rate - command|
+    < 0.3 rad/s, the issue's bar. Fails if the model, the observation layout, the command sampler or the gains drift
+    away from what the policy was trained on."""
+    played = run_train("task=Anymal", "test=True", f"checkpoint={ROOT / 'assets' / 'policies' / 'Anymal.pth'}",
+                       "num_envs=64", "test_steps=1000", "physics=mujoco")
+    assert played.returncode == 0, (played.stdout + played.stderr)[-4000:]
+    line = next(line for line in played.stdout.splitlines() if line.startswith("playback:"))
+    lin = float(re.search(r"tracking/lin_vel_error ([\d.]+)", line)[1])
+    yaw = float(re.search(r"tracking/yaw_rate_error ([\d.]+)", line)[1])
+    assert lin < 0.2 and yaw < 0.3, line

@@ -3,7 +3,10 @@
 # they exist (a machine taken back mid-call loses only the part in flight). From the project root on the card:
 #     OUT=/some/dir bash benchmarks/gpu/proofs.sh ant humanoid memory quick
 # Parts: ant (Ant 4096 to reward 3000/5000, 150 s), humanoid (Humanoid 4096 to walking, 200 s), memory (the GPU
-# memory pre-flight, one line), quick (python -m benchmarks run quick), graphs (captured rough/visual steps vs eager).
+# memory pre-flight, one line), quick (python -m benchmarks run quick), graphs (captured rough/visual steps vs eager),
+# anymal (Anymal 4096 to tracking, 300 s), anymal_terrain (AnymalTerrain 4096 up the curriculum, 300 s a call),
+# franka_cabinet (FrankaCabinet 4096 to 80% drawers open), shadow_hand (ShadowHand 16384, 300 s a call). Training
+# parts return their newest checkpoint as $OUT/<part>.pth; RESUME_<part>=<path> resumes from one in a later call.
 set -uo pipefail
 OUT="${OUT:?set OUT to a folder for the results}"
 mkdir -p "$OUT"
@@ -21,6 +24,9 @@ train_to() {  # name seconds thresholds... -- overrides...
   "$PY" -m benchmarks summarize "$dir/metrics.jsonl" "${thresholds[@]}" --log "$OUT/$name.log" \
     --out "$OUT/$name.summary.json" > "$OUT/$name.summary.txt" 2>&1
   cp "$dir/metrics.jsonl" "$OUT/$name.metrics.jsonl" 2>/dev/null
+  # The newest checkpoint comes back too, for CPU playback and for resuming the next call (RESUME_<name>=path).
+  local last; last=$(ls -t "$dir"/nn/*.pth 2>/dev/null | head -1)
+  [ -n "$last" ] && cp "$last" "$OUT/$name.pth"
   rm -rf "$dir"  # the device tool returns only a few files per call: keep the summary, log and metrics
 }
 
@@ -36,6 +42,14 @@ for part in "$@"; do
     quick) timeout 420 "$PY" -m benchmarks run quick "out=$OUT/quick" timeout_s=200 > "$OUT/quick.log" 2>&1 ;;
     graphs) timeout 400 "$PY" -m benchmarks steps task=Humanoid num_envs=4096 variants=default,rough,randomize \
            steps=200 repeat_steps=10 check_steps=30 "out=$OUT/graphs" > "$OUT/graphs.log" 2>&1 ;;
+    anymal) train_to anymal 300 "tracking/lin_vel_error<0.2" "tracking/yaw_rate_error<0.3" -- task=Anymal \
+           num_envs=4096 max_iterations=1000 ;;
+    anymal_terrain) train_to anymal_terrain 300 "terrain/level_mean>=5" "tracking/lin_vel_error<0.2" -- \
+           task=AnymalTerrain num_envs=4096 max_iterations=1500 ${RESUME_anymal_terrain:+checkpoint=$RESUME_anymal_terrain} ;;
+    franka_cabinet) train_to franka_cabinet 240 "drawer/success_rate>=0.8" -- task=FrankaCabinet num_envs=4096 \
+           max_iterations=1500 ;;
+    shadow_hand) train_to shadow_hand 300 "successes/consecutive_successes>=10" -- task=ShadowHand num_envs=16384 \
+           max_iterations=5000 ${RESUME_shadow_hand:+checkpoint=$RESUME_shadow_hand} ;;
     *) echo "unknown part $part" | tee -a "$OUT/parts.log" ;;
   esac
   echo "== $(date -u +%T) part $part done" | tee -a "$OUT/parts.log"
