@@ -38,7 +38,8 @@ def summarize(rows: list[dict], thresholds: list[str], log: str | None = None) -
     last = rows[-1]
     summary = {
         "epochs": last["epoch"], "training_time_s": last["time"], "env_steps": last["frame"],
-        "last": {k: v for k, v in last.items() if k.startswith(("episode/", "tracking/", "successes/", "drawer/", "terrain/"))},
+        "last": {k: v for k, v in last.items()
+                 if k.startswith(("episode/", "tracking/", "successes/", "drawer/", "terrain/"))},
         "health_totals": {k: sum(r.get(k, 0) for r in rows) for k in ("health/nonfinite_worlds",
                                                                       "health/overflow_worlds")},
     }
