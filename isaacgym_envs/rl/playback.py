@@ -18,7 +18,7 @@ class PlaybackResult:
     episodes: int  # episodes that finished during playback
     mean_reward: float  # mean return of finished episodes; with none finished, of all envs' running (partial) returns
     mean_length: float
-    # The task's own measures over the playback (`tracking/*`, `successes/*` of `pop_log_scalars`), e.g. Humanoid's
+    # The task's own measures over the playback (the `task.task_measures` keys of `pop_log_scalars`), e.g. Humanoid's
     # `tracking/vx_abs_error`: episode reward alone does not say whether the policy does the task.
     task_scalars: dict[str, float] = field(default_factory=dict)
 
@@ -95,7 +95,7 @@ def play_policy(task: VecTask, act: Callable[[dict], torch.Tensor], steps: int, 
             done_count += done.sum()
             returns *= 1.0 - done
             lengths *= 1.0 - done
-    scalars = {k: v for k, v in task.pop_log_scalars().items() if k.startswith(("tracking/", "successes/"))}
+    scalars = {k: v for k, v in task.pop_log_scalars().items() if k.startswith(task.task_measures)}
     count = int(done_count.item())
     if count == 0:
         return PlaybackResult(0, float(returns.mean()), float(lengths.mean()), scalars)

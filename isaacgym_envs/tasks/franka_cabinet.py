@@ -145,6 +145,7 @@ class FrankaCabinet(VecTask):
 
     config_class = FrankaCabinetTaskConfig
     refresh_after_physics = "kinematics"  # the frame sensors describe the state after the substeps
+    task_measures = (*VecTask.task_measures, "drawer/")
     obs_layout: tuple[tuple[str, int], ...] = (
         ("dof_pos_scaled", 9),  # joint positions mapped from their limits to [-1, 1], `JOINTS` order
         ("dof_vel_scaled", 9),  # joint velocities x dofVelocityScale

@@ -141,6 +141,7 @@ class FrankaCubeStack(VecTask):
 
     config_class = FrankaCubeStackTaskConfig
     refresh_after_physics = "kinematics"  # the end-effector sensors describe the state after the substeps
+    task_measures = (*VecTask.task_measures, "stack/")
     obs_config_keys = (*VecTask.obs_config_keys, "controlType")
 
     def __init__(self, cfg: FrankaCubeStackTaskConfig, sim_device: str, rl_device: str, seed: int = 0) -> None:

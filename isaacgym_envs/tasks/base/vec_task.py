@@ -74,6 +74,9 @@ class VecTask:
     # observationType). Checkpoints record their values, so playing one back with other values is one line before
     # the task module loads, naming the key.
     obs_config_keys: tuple[str, ...] = ("observations",)
+    # Prefixes of `pop_log_scalars` keys that say whether the policy does the task (tracking errors, success rates):
+    # playback prints them beside the episode reward, which alone does not say it.
+    task_measures: tuple[str, ...] = ("tracking/", "successes/")
     robot: FloatingBase | None = None
 
     def __init_subclass__(cls, **kwargs: Any) -> None:
