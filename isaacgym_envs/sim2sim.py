@@ -51,15 +51,17 @@ class Controller:
     def __init__(self, meta: dict) -> None:
         if "deployment" not in meta:
             raise ConfigError(f"{meta.get('task')}: the export's JSON has no 'deployment' section (observation "
-                              f"recipe, PD gains); sim2sim runs tasks that declare one (Anymal, AnymalTerrain)")
+                              f"recipe, PD gains); sim2sim runs tasks that declare one (Anymal, AnymalTerrain, Go1, G1)")
         d = meta["deployment"]
         self.spec = d
         self.num_obs, self.num_actions = int(meta["num_obs"]), int(meta["num_actions"])
         self.joint_names = list(d["joint_names"])
         self.default = np.asarray(d["default_joint_angles"], dtype=np.float64)
-        self.action_scale, self.action_clip = float(d["action_scale"]), float(d["action_clip"])
+        # action_scale, kp, kd: one number for every joint or one per joint (joint_names order)
+        self.action_scale = np.asarray(d["action_scale"], dtype=np.float64)
+        self.action_clip = float(d["action_clip"])
         pd = d["pd"]
-        self.kp, self.kd = float(pd["kp"]), float(pd["kd"])
+        self.kp, self.kd = np.asarray(pd["kp"], dtype=np.float64), np.asarray(pd["kd"], dtype=np.float64)
         self.torque_limit = np.asarray(pd["torque_limit"], dtype=np.float64)
         self.control_dt, self.physics_dt, self.decimation = (float(d["control_dt_s"]), float(d["physics_dt_s"]),
                                                              int(d["decimation"]))

@@ -136,12 +136,15 @@ class AnymalEnvConfig(EnvConfig):
     defaultJointAngles: Dict[str, float] = field(default_factory=_default_joint_angles)  # rad, every joint
     learn: LearnConfig = field(default_factory=LearnConfig)
 
+    robot: ClassVar[str] = "ANYmal C"  # for messages
+    robot_joints: ClassVar[tuple[str, ...]] = tuple(JOINT_NAMES)  # what defaultJointAngles must name
+
     def __post_init__(self) -> None:
-        missing = [name for name in JOINT_NAMES if name not in self.defaultJointAngles]
-        unknown = [name for name in self.defaultJointAngles if name not in JOINT_NAMES]
+        missing = [name for name in self.robot_joints if name not in self.defaultJointAngles]
+        unknown = [name for name in self.defaultJointAngles if name not in self.robot_joints]
         if missing or unknown:
-            raise ConfigError(f"task.env.defaultJointAngles must give every joint of ANYmal C "
-                              f"({', '.join(JOINT_NAMES)}); missing: {missing}, unknown: {unknown}")
+            raise ConfigError(f"task.env.defaultJointAngles must give every joint of {self.robot} "
+                              f"({', '.join(self.robot_joints)}); missing: {missing}, unknown: {unknown}")
         inv, control_inv = self.controlFrequencyInv, self.control.controlFrequencyInv
         if inv != control_inv:
             if inv != 1 and control_inv != 1:
@@ -181,6 +184,11 @@ class AnymalTaskConfig(TaskConfig):
                               f"{env.learn.episodeLength_s} ({derived} steps) disagree; set one of them")
 
 
+def one_or_all(values: list[float]) -> float | list[float]:
+    """One number where every joint has the same value (the deployment JSON's scalar), else the per-joint list."""
+    return values[0] if all(v == values[0] for v in values) else list(values)
+
+
 def anymal_reward(lin_vel_b: torch.Tensor, ang_vel_b: torch.Tensor, commands: torch.Tensor, torques: torch.Tensor, *,
                   lin_vel_xy_scale: float, ang_vel_z_scale: float, torque_scale: float) -> dict[str, torch.Tensor]:
     """IsaacGymEnvs' Anymal reward as named (N,) terms that sum to it.
@@ -208,7 +216,12 @@ class Anymal(VecTask):
 
     config_class = AnymalTaskConfig
     refresh_after_physics = "none"  # qpos, qvel, actuator forces and the step's contact sensors suffice
+    # The robot, for subclasses on other legged robots (tasks/go1.py): the MJCF (relative to ASSETS_DIR), its free
+    # joint, its actuated joints in actuator order, and the contact sensors whose touch ends an episode.
+    model_path: ClassVar[str] = "anymal_c/anymal_c.xml"
+    root_joint: ClassVar[str] = "root"
     joint_names = JOINT_NAMES
+    termination_sensors: ClassVar[list[str]] = TERMINATION_SENSORS
     # (name, size) in observation order (VecTask.obs_layout): per-term noise and export names use these names.
     obs_layout: tuple[tuple[str, int], ...] = (
         ("root_lin_vel_b", 3),  # m/s, base frame, x linearVelocityScale
@@ -224,10 +237,11 @@ class Anymal(VecTask):
         super().__init__(cfg, sim_device, rl_device, seed)
         self.env_cfg: AnymalEnvConfig = cfg.env
         if self.actuated_joint_names() != self.joint_names:
-            raise ValueError(f"anymal_c.xml actuators drive {self.actuated_joint_names()}, expected {self.joint_names}")
+            raise ValueError(f"{self.model_path} actuators drive {self.actuated_joint_names()}, expected "
+                             f"{self.joint_names}")
         env, dev = cfg.env, self.device
         init = env.baseInitState
-        self.bind_floating_base("root", self.joint_names, init.pos[2])  # self.robot: 12 joints
+        self.bind_floating_base(self.root_joint, self.joint_names, init.pos[2])  # self.robot
         x, y, z, w = init.rot
         start_quat = torch.nn.functional.normalize(torch.tensor([w, x, y, z], device=dev), dim=0)
         self.robot.start_quat_w = start_quat.expand(self.num_envs, 4)
@@ -235,7 +249,7 @@ class Anymal(VecTask):
             self.robot.start_pos_w = torch.tensor(init.pos, device=dev).expand(self.num_envs, 3)
         self.default_dof_pos = torch.tensor([env.defaultJointAngles[name] for name in self.joint_names], device=dev)
         self.robot.default_dof_pos = self.default_dof_pos
-        self.action_scale = env.control.actionScale
+        self.action_scale = torch.tensor(self.joint_gains(cfg)["action_scale"], device=dev)  # (J,) rad per unit
         ranges = env.randomCommandVelocityRanges
         self.commands = VelocityCommands(env.commands, [ranges.linear_x, ranges.linear_y, ranges.yaw],
                                          self.num_envs, self.generator, self.dt)
@@ -245,7 +259,7 @@ class Anymal(VecTask):
         self._reward_scales = {"lin_vel_xy_scale": learn.linearVelocityXYRewardScale * self.dt,
                                "ang_vel_z_scale": learn.angularVelocityZRewardScale * self.dt,
                                "torque_scale": learn.torqueRewardScale * self.dt}
-        self.termination_contacts = ContactSensors(self.mj_model, self.sim.sensordata, TERMINATION_SENSORS,
+        self.termination_contacts = ContactSensors(self.mj_model, self.sim.sensordata, self.termination_sensors,
                                                    type(self).__name__)
         # Sums over steps of the batch-mean |v_xy - command_xy| and |yaw rate - command|, and the step count.
         self._tracking_sums = torch.zeros(2, device=dev)
@@ -273,12 +287,20 @@ class Anymal(VecTask):
         }
 
     @classmethod
+    def joint_gains(cls, cfg: AnymalTaskConfig) -> dict[str, list[float]]:
+        """Per joint, in `joint_names` order: the servos' "kp" (N m/rad) and "kd" (N m s/rad) and the "action_scale"
+        (rad per unit of action); here `task.env.control`'s one value for every joint."""
+        control, n = cfg.env.control, len(cls.joint_names)
+        return {"kp": [control.stiffness] * n, "kd": [control.damping] * n, "action_scale": [control.actionScale] * n}
+
+    @classmethod
     def deployment(cls, cfg: AnymalTaskConfig) -> dict:
         """What a robot's controller needs besides the network (export.py writes it into the JSON): the
         observation recipe, the joints and default pose, the PD drive with the MJCF's torque limits, the control
         period and the physics steps per control step."""
         env, sim = cfg.env, cfg.sim
-        model = "anymal_c/anymal_c.xml"
+        model = cls.model_path
+        gains = {key: one_or_all(values) for key, values in cls.joint_gains(cfg).items()}
         mj_model = mujoco.MjModel.from_xml_path(str(ASSETS_DIR / model))
         limits = [float(mj_model.actuator_forcerange[i, 1]) for i in range(mj_model.nu)]
         layout = cls.obs_slices
@@ -289,30 +311,31 @@ class Anymal(VecTask):
                             for name, _ in cls.obs_layout],
             "joint_names": list(cls.joint_names),
             "default_joint_angles": [env.defaultJointAngles[name] for name in cls.joint_names],
-            "action_scale": env.control.actionScale,
+            "action_scale": gains["action_scale"],
             "action_clip": env.clipActions,
-            "pd": {"kp": env.control.stiffness, "kd": env.control.damping, "torque_limit": limits,
+            "pd": {"kp": gains["kp"], "kd": gains["kd"], "torque_limit": limits,
                    "law": "torque = clip(kp (default + action_scale x action - q) - kd dq, +-torque_limit), "
                           "every physics step"},
             "control_dt_s": sim.dt * env.controlFrequencyInv,
             "physics_dt_s": sim.dt / sim.substeps,
             "decimation": env.controlFrequencyInv * sim.substeps,
             "base_init_height_m": env.baseInitState.pos[2],
-            "termination_sensors": list(TERMINATION_SENSORS),
+            "termination_sensors": list(cls.termination_sensors),
         }
 
     def create_model(self) -> mujoco.MjModel:
-        """The MJCF with task.terrain's ground, its servos given `task.env.control`'s gains and, as control range,
-        the targets the clipped actions reach (default +- actionScale x clipActions): clamping never binds in
+        """The MJCF with task.terrain's ground, its servos given `joint_gains` (`task.env.control`) and, as control
+        range, the targets the clipped actions reach (default +- action scale x clipActions): clamping never binds in
         training, and the buffer-size rollout (`estimate_buffer_sizes`) draws targets a policy can give."""
-        mj_model = self.load_model(ASSETS_DIR / "anymal_c" / "anymal_c.xml")
-        env = self.cfg.env
-        mj_model.actuator_gainprm[:, 0] = env.control.stiffness
-        mj_model.actuator_biasprm[:, 1] = -env.control.stiffness
-        mj_model.actuator_biasprm[:, 2] = -env.control.damping
-        reach = env.control.actionScale * env.clipActions
+        mj_model = self.load_model(ASSETS_DIR / self.model_path)
+        env, gains = self.cfg.env, self.joint_gains(self.cfg)
         for i in range(mj_model.nu):
             joint = mujoco.mj_id2name(mj_model, mujoco.mjtObj.mjOBJ_JOINT, mj_model.actuator_trnid[i, 0])
+            j = self.joint_names.index(joint) if joint in self.joint_names else None
+            if j is None:
+                raise ValueError(f"{self.model_path}: actuator {i} drives {joint!r}, not one of {self.joint_names}")
+            kp, reach = gains["kp"][j], gains["action_scale"][j] * env.clipActions
+            mj_model.actuator_gainprm[i, 0], mj_model.actuator_biasprm[i, 1:3] = kp, [-kp, -gains["kd"][j]]
             default = env.defaultJointAngles[joint]
             mj_model.actuator_ctrlrange[i] = [default - reach, default + reach]
         mj_model.actuator_ctrllimited[:] = 1
@@ -343,7 +366,7 @@ class Anymal(VecTask):
         return [(start, commanded, (0.1, 0.8, 0.1, 1.0)), (start, actual, (0.1, 0.3, 0.9, 1.0))]
 
     def joint_torques(self) -> torch.Tensor:
-        """(N, 12) N m: the servos' torques of the last physics step (unit gear, so actuator force is torque)."""
+        """(N, J) N m: the servos' torques of the last physics step (unit gear, so actuator force is torque)."""
         return self.sim.actuator_force
 
     def observation_terms(self) -> dict[str, torch.Tensor]:
@@ -361,8 +384,8 @@ class Anymal(VecTask):
 
     # -- hooks -------------------------------------------------------------------------------------------------------
     def pre_physics_step(self, actions: torch.Tensor) -> None:
-        """Joint-position targets (rad) for the servos: actionScale x action + the default pose."""
-        self.sim.ctrl.copy_(torch.add(self.default_dof_pos, actions, alpha=self.action_scale))
+        """Joint-position targets (rad) for the servos: action scale x action + the default pose."""
+        self.sim.ctrl.copy_(torch.addcmul(self.default_dof_pos, actions, self.action_scale))
 
     def compute_observations(self) -> None:
         self.write_observations(self.observation_terms())

@@ -24,7 +24,6 @@ Deliberate differences, each for a reason:
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import List
 
@@ -40,7 +39,7 @@ from isaacgym_envs.tasks.anymal import (
     ControlConfig,
     LearnConfig,
 )
-from isaacgym_envs.tasks.base.commands import CommandsConfig, VelocityCommands
+from isaacgym_envs.tasks.base.commands import HeadingCommands, HeadingCommandsConfig, wrap_to_pi  # noqa: F401 (tests)
 from isaacgym_envs.tasks.base.contacts import ContactSensors, FeetAirTime
 from isaacgym_envs.terrain import MEASURED_POINTS_X, MEASURED_POINTS_Y, TYPE_NAMES
 from isaacgym_envs.utils.errors import ConfigError
@@ -56,7 +55,6 @@ FEET_AIR_TIME_TARGET = 0.5  # s: a swing longer than this earns, shorter costs (
 AIR_TIME_MIN_COMMAND = 0.1  # m/s: no air-time reward for a slower xy command
 NUM_SCAN_POINTS = len(MEASURED_POINTS_X) * len(MEASURED_POINTS_Y)  # 140
 STUMBLE_RATIO = 5.0  # a foot stumbles when |F_xy| > this x |F_z|
-HEADING_GAIN = 0.5  # yaw-rate command = clip(HEADING_GAIN x heading error, -1, 1) rad/s (IsaacGymEnvs)
 REWARD_TERMS = ("lin_vel_xy", "ang_vel_z", "lin_vel_z", "ang_vel_xy", "orientation", "torque", "joint_acc",
                 "base_height", "feet_air_time", "collision", "stumble", "action_rate", "hip")
 
@@ -70,11 +68,8 @@ class TerrainCommandRangesConfig(CommandRangesConfig):
 
 
 @dataclass
-class TerrainCommandsConfig(CommandsConfig):
+class TerrainCommandsConfig(HeadingCommandsConfig):
     zero_below: float = 0.25  # m/s (IsaacGymEnvs: commands with |xy| <= 0.25 become 0)
-    # true: the third drawn column is a heading (rad, world frame) and the yaw-rate command follows it,
-    # clip(0.5 x (heading - yaw), -1, 1) (IsaacGymEnvs AnymalTerrain, legged_gym); a `fixed` command is a yaw rate
-    heading_command: bool = True
 
 
 @dataclass
@@ -139,9 +134,14 @@ class AnymalTerrainEnvConfig(AnymalEnvConfig):
 
     def __post_init__(self) -> None:
         super().__post_init__()
-        if self.numObservations != AnymalTerrain.num_obs:
-            raise ConfigError(f"task.env.numObservations={self.numObservations} is not allowed: AnymalTerrain "
-                              f"observes {AnymalTerrain.num_obs} values (48 + 140 height points)")
+        task = self.task_class()
+        if self.numObservations != task.num_obs:
+            raise ConfigError(f"task.env.numObservations={self.numObservations} is not allowed: {task.__name__} "
+                              f"observes {task.num_obs} values (its obs_layout, with {NUM_SCAN_POINTS} height points)")
+
+    def task_class(self) -> type:
+        """The task whose `obs_layout` numObservations must match."""
+        return AnymalTerrain
 
 
 @dataclass
@@ -225,9 +225,9 @@ def joint_acc(dof_vel: torch.Tensor, last_dof_vel: torch.Tensor) -> torch.Tensor
     return (last_dof_vel - dof_vel).square().sum(-1)
 
 
-def base_height(height: torch.Tensor) -> torch.Tensor:
-    """(N,) m^2, the squared distance of the base's height above the ground (N,) m from 0.52 m."""
-    return (height - BASE_HEIGHT_TARGET).square()
+def base_height(height: torch.Tensor, target: float = BASE_HEIGHT_TARGET) -> torch.Tensor:
+    """(N,) m^2, the squared distance of the base's height above the ground (N,) m from `target` (0.52 m)."""
+    return (height - target).square()
 
 
 def feet_air_time(first_contact: torch.Tensor, swing_time: torch.Tensor, commands: torch.Tensor) -> torch.Tensor:
@@ -263,6 +263,21 @@ def anymal_terrain_reward(quantities: dict[str, torch.Tensor], terminated: torch
     """IsaacGymEnvs' AnymalTerrain reward as named (N,) terms that sum to it: each of REWARD_TERMS is its function
     above of the named `quantities` times `scales[name]` (the YAML scale x the control period), then `clip` (what
     lifts a negative total to 0) and `termination` (scales["termination"] where `terminated` (N,) bool)."""
+    return clipped_reward(legged_terms(quantities, scales), terminated, scales["termination"])
+
+
+def clipped_reward(terms: dict[str, torch.Tensor], terminated: torch.Tensor,
+                   termination_scale: float) -> dict[str, torch.Tensor]:
+    """`terms` (name -> (N,)) and two more: `clip`, what lifts a negative total to 0 (IsaacGymEnvs), and
+    `termination`, `termination_scale` where `terminated` (N,) bool, added after the clip."""
+    total = torch.stack(list(terms.values())).sum(0)
+    terms["clip"] = total.clamp(min=0.0) - total
+    terms["termination"] = terminated.float() * termination_scale
+    return terms
+
+
+def legged_terms(quantities: dict[str, torch.Tensor], scales: dict[str, float]) -> dict[str, torch.Tensor]:
+    """The REWARD_TERMS, each its function above of the named `quantities` x `scales[name]`."""
     q = quantities
     raw = {
         "lin_vel_xy": lin_vel_xy_tracking(q["lin_vel_b"], q["commands"]),
@@ -272,51 +287,14 @@ def anymal_terrain_reward(quantities: dict[str, torch.Tensor], terminated: torch
         "orientation": orientation(q["projected_gravity_b"]),
         "torque": torque(q["torques"]),
         "joint_acc": joint_acc(q["dof_vel"], q["last_dof_vel"]),
-        "base_height": base_height(q["base_height"]),
+        "base_height": base_height(q["base_height"], q.get("base_height_target", BASE_HEIGHT_TARGET)),
         "feet_air_time": feet_air_time(q["first_contact"], q["swing_time"], q["commands"]),
         "collision": collision(q["thigh_force_norm"]),
         "stumble": stumble(q["foot_force_w"]),
         "action_rate": action_rate(q["actions"], q["last_actions"]),
         "hip": hip(q["hip_pos"], q["default_hip_pos"]),
     }
-    terms = {name: raw[name] * scales[name] for name in REWARD_TERMS}
-    total = torch.stack(list(terms.values())).sum(0)
-    terms["clip"] = total.clamp(min=0.0) - total
-    terms["termination"] = terminated.float() * scales["termination"]
-    return terms
-
-
-# -- commands ---------------------------------------------------------------------------------------------------------
-def wrap_to_pi(angles: torch.Tensor) -> torch.Tensor:
-    """Angles (rad) into (-pi, pi] (IsaacGymEnvs' wrap_to_pi)."""
-    angles = torch.remainder(angles, 2 * math.pi)
-    return angles - 2 * math.pi * (angles > math.pi)
-
-
-class HeadingCommands(VelocityCommands):
-    """VelocityCommands whose yaw-rate column follows a heading target when `heading_command` is on (and no `fixed`
-    command is set): `heading` (N,) rad, world frame, is the drawn third column, and `follow_heading` sets the yaw-rate
-    command to clip(0.5 x wrap(heading - yaw), -1, 1) rad/s from each base's yaw (`root_quat_w` (N, 4) view)."""
-
-    def __init__(self, cfg: TerrainCommandsConfig, ranges: list[list[float]], num_envs: int,
-                 generator: torch.Generator, control_dt: float, root_quat_w: torch.Tensor) -> None:
-        super().__init__(cfg, ranges, num_envs, generator, control_dt)
-        self.follows_heading = cfg.heading_command and cfg.fixed is None
-        self.root_quat_w = root_quat_w
-        self.heading = torch.zeros(num_envs, device=root_quat_w.device)
-
-    def resample(self, env_mask: torch.Tensor) -> None:
-        super().resample(env_mask)
-        if self.follows_heading:
-            torch.where(env_mask, self.command[:, 2], self.heading, out=self.heading)
-            self.follow_heading()
-
-    def follow_heading(self) -> None:
-        """The yaw-rate command of every world from its heading error now (no-op without heading commands)."""
-        if self.follows_heading:
-            w, x, y, z = self.root_quat_w.unbind(-1)
-            yaw = torch.atan2(2 * (x * y + w * z), 1 - 2 * (y * y + z * z))  # of the base's forward axis
-            self.command[:, 2] = torch.clamp(HEADING_GAIN * wrap_to_pi(self.heading - yaw), -1.0, 1.0)
+    return {name: raw[name] * scales[name] for name in REWARD_TERMS}
 
 
 class AnymalTerrain(Anymal):
@@ -325,6 +303,13 @@ class AnymalTerrain(Anymal):
     """
 
     config_class = AnymalTerrainTaskConfig
+    # The robot's contact sensors (base: its touch ends an episode; knees: the `collision` term, and an end unless
+    # allowKneeContacts; feet: air time and stumbles), the `hip` term's joints and the `base_height` target (m).
+    base_sensors = ["base_contact"]
+    knee_sensors = THIGH_SENSORS
+    foot_sensors = FOOT_SENSORS
+    hip_joints = HIP_JOINTS
+    base_height_target = BASE_HEIGHT_TARGET
     obs_layout: tuple[tuple[str, int], ...] = (
         ("root_lin_vel_b", 3),  # m/s, base frame, x linearVelocityScale
         ("root_ang_vel_b", 3),  # rad/s, base frame, x angularVelocityScale
@@ -343,13 +328,14 @@ class AnymalTerrain(Anymal):
         self.commands = HeadingCommands(env.commands, [ranges.linear_x, ranges.linear_y, ranges.yaw], n,
                                         self.generator, self.dt, self.robot.root_quat_w)
         learn = env.learn
-        self.base_contact = ContactSensors(self.mj_model, self.sim.sensordata, ["base_contact"], owner)
-        self.thigh_contacts = ContactSensors(self.mj_model, self.sim.sensordata, THIGH_SENSORS, owner)
-        self.foot_contacts = ContactSensors(self.mj_model, self.sim.sensordata, FOOT_SENSORS, owner)
-        self.feet_air_time = FeetAirTime(n, len(FOOT_SENSORS), dev)
+        self.base_contact = ContactSensors(self.mj_model, self.sim.sensordata, self.base_sensors, owner)
+        self.thigh_contacts = ContactSensors(self.mj_model, self.sim.sensordata, self.knee_sensors, owner)
+        self.foot_contacts = ContactSensors(self.mj_model, self.sim.sensordata, self.foot_sensors, owner)
+        self.feet_air_time = FeetAirTime(n, len(self.foot_sensors), dev)
         self.last_actions = torch.zeros(n, self.num_actions, device=dev)
         self.last_dof_vel = torch.zeros(n, len(self.joint_names), device=dev)
-        self.hip_ids = torch.tensor([self.joint_names.index(name) for name in HIP_JOINTS], device=dev)
+        self.hip_ids = torch.tensor([self.joint_names.index(name) for name in self.hip_joints], device=dev)
+        self._base_height_target = torch.tensor(self.base_height_target, device=dev)
         self.height_scale = learn.heightMeasurementScale
         scale_keys = {"lin_vel_xy": "linearVelocityXYRewardScale", "ang_vel_z": "angularVelocityZRewardScale",
                       "lin_vel_z": "linearVelocityZRewardScale", "ang_vel_xy": "angularVelocityXYRewardScale",
@@ -395,7 +381,7 @@ class AnymalTerrain(Anymal):
         spec = super().deployment(cfg)
         learn = cfg.env.learn
         spec["height_scan"] = {"points_x": list(MEASURED_POINTS_X), "points_y": list(MEASURED_POINTS_Y)}
-        spec["termination_sensors"] = ["base_contact"] + ([] if learn.allowKneeContacts else THIGH_SENSORS)
+        spec["termination_sensors"] = list(cls.base_sensors) + ([] if learn.allowKneeContacts else cls.knee_sensors)
         return spec
 
     # -- named quantities ------------------------------------------------------------------------------------------
@@ -422,30 +408,43 @@ class AnymalTerrain(Anymal):
         self.last_actions.copy_(self.actions)
         self.last_dof_vel.copy_(self.robot.dof_vel)
 
-    def compute_reward(self) -> None:
-        """The yaw-rate commands from the headings, the reward terms, the terminations (base; thighs unless
-        allowKneeContacts) and the tracking errors (also per terrain type); then commands due are drawn again."""
-        robot, learn = self.robot, self.env_cfg.learn
-        self.commands.follow_heading()
-        lin_vel_b, ang_vel_b, command = self.base_lin_vel_b(), robot.root_ang_vel_b, self.commands.command
+    def reward_quantities(self) -> dict[str, torch.Tensor]:
+        """The named tensors the reward terms and terminations read (each foot's air time advances a step here)."""
+        robot = self.robot
         foot_force_w = self.foot_contacts.force_on_w()
         first_contact, swing_time = self.feet_air_time.update(foot_force_w[..., 2] > CONTACT_FORCE_THRESHOLD, self.dt)
-        thigh_force = self.thigh_contacts.force_norm()
-        terminated = self.base_contact.any_above(CONTACT_FORCE_THRESHOLD)
-        if not learn.allowKneeContacts:
-            terminated |= (thigh_force > CONTACT_FORCE_THRESHOLD).any(-1)
-        quantities = {
-            "lin_vel_b": lin_vel_b, "ang_vel_b": ang_vel_b, "commands": command,
+        return {
+            "lin_vel_b": self.base_lin_vel_b(), "ang_vel_b": robot.root_ang_vel_b, "commands": self.commands.command,
             "projected_gravity_b": quat_rotate_inverse(robot.root_quat_w, self.gravity_dir_w()),
             "torques": self.joint_torques(), "dof_vel": robot.dof_vel, "last_dof_vel": self.last_dof_vel,
-            "base_height": robot.height(), "first_contact": first_contact, "swing_time": swing_time,
-            "thigh_force_norm": thigh_force, "foot_force_w": foot_force_w, "actions": self.actions,
-            "last_actions": self.last_actions, "hip_pos": robot.dof_pos[:, self.hip_ids],
+            "base_height": robot.height(), "base_height_target": self._base_height_target,
+            "first_contact": first_contact, "swing_time": swing_time,
+            "thigh_force_norm": self.thigh_contacts.force_norm(), "foot_force_w": foot_force_w,
+            "actions": self.actions, "last_actions": self.last_actions, "hip_pos": robot.dof_pos[:, self.hip_ids],
             "default_hip_pos": self.default_dof_pos[self.hip_ids],
         }
-        self.reward_terms = anymal_terrain_reward(quantities, terminated, self.reward_scales)
+
+    def terminations(self, quantities: dict[str, torch.Tensor]) -> torch.Tensor:
+        """(N,) bool: the base touches something (and, unless allowKneeContacts, a knee does)."""
+        terminated = self.base_contact.any_above(CONTACT_FORCE_THRESHOLD)
+        if not self.env_cfg.learn.allowKneeContacts:
+            terminated |= (quantities["thigh_force_norm"] > CONTACT_FORCE_THRESHOLD).any(-1)
+        return terminated
+
+    def reward(self, quantities: dict[str, torch.Tensor], terminated: torch.Tensor) -> dict[str, torch.Tensor]:
+        """The named reward terms (N,) each, which sum to the reward."""
+        return anymal_terrain_reward(quantities, terminated, self.reward_scales)
+
+    def compute_reward(self) -> None:
+        """The yaw-rate commands from the headings, the reward terms, the terminations and the tracking errors (also
+        per terrain type); then commands due are drawn again."""
+        self.commands.follow_heading()
+        q = self.reward_quantities()
+        terminated = self.terminations(q)
+        self.reward_terms = self.reward(q, terminated)
         torch.sum(torch.stack(list(self.reward_terms.values())), 0, out=self.rew_buf)
         self.reset_buf.copy_(terminated)
+        lin_vel_b, ang_vel_b, command = q["lin_vel_b"], q["ang_vel_b"], q["commands"]
         errors = torch.stack([torch.linalg.vector_norm(lin_vel_b[:, :2] - command[:, :2], dim=-1),
                               (ang_vel_b[:, 2] - command[:, 2]).abs()])
         self._tracking_sums += errors.mean(-1)

@@ -10,6 +10,7 @@ host sync in the step. `log_scalars` gives the per-epoch means that reach the me
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import List, Optional
 
@@ -18,6 +19,7 @@ import torch
 from isaacgym_envs.utils.errors import ConfigError
 
 COMPONENTS = ("lin_vel_x", "lin_vel_y", "yaw_rate")  # command columns: m/s, m/s, rad/s (base frame)
+HEADING_GAIN = 0.5  # yaw-rate command = clip(HEADING_GAIN x heading error, -1, 1) rad/s (IsaacGymEnvs)
 
 
 @dataclass
@@ -40,6 +42,15 @@ class CommandsConfig:
         if self.fixed is not None and len(self.fixed) != len(COMPONENTS):
             raise ConfigError(f"{key}.fixed={list(self.fixed)} is not allowed: it must be [vx, vy, yaw_rate] "
                               f"(m/s, m/s, rad/s) or null")
+
+
+@dataclass
+class HeadingCommandsConfig(CommandsConfig):
+    """CommandsConfig with heading commands (IsaacGymEnvs AnymalTerrain, legged_gym)."""
+
+    # true: the third drawn column is a heading (rad, world frame) and the yaw-rate command follows it,
+    # clip(0.5 x (heading - yaw), -1, 1); a `fixed` command is a yaw rate
+    heading_command: bool = True
 
 
 def check_ranges(ranges: dict[str, List[float]], where: str) -> None:
@@ -100,3 +111,35 @@ class VelocityCommands:
         self._steps.zero_()
         names = [f"{name}_abs" for name in COMPONENTS] + ["standing_fraction"]
         return {f"commands/{name}": value for name, value in zip(names, values)}
+
+
+def wrap_to_pi(angles: torch.Tensor) -> torch.Tensor:
+    """Angles (rad) into (-pi, pi] (IsaacGymEnvs' wrap_to_pi)."""
+    angles = torch.remainder(angles, 2 * math.pi)
+    return angles - 2 * math.pi * (angles > math.pi)
+
+
+class HeadingCommands(VelocityCommands):
+    """VelocityCommands whose yaw-rate column follows a heading target when `heading_command` is on (and no `fixed`
+    command is set): `heading` (N,) rad, world frame, is the drawn third column, and `follow_heading` sets the yaw-rate
+    command to clip(0.5 x wrap(heading - yaw), -1, 1) rad/s from each base's yaw (`root_quat_w` (N, 4) view)."""
+
+    def __init__(self, cfg: HeadingCommandsConfig, ranges: list[list[float]], num_envs: int,
+                 generator: torch.Generator, control_dt: float, root_quat_w: torch.Tensor) -> None:
+        super().__init__(cfg, ranges, num_envs, generator, control_dt)
+        self.follows_heading = cfg.heading_command and cfg.fixed is None
+        self.root_quat_w = root_quat_w
+        self.heading = torch.zeros(num_envs, device=root_quat_w.device)
+
+    def resample(self, env_mask: torch.Tensor) -> None:
+        super().resample(env_mask)
+        if self.follows_heading:
+            torch.where(env_mask, self.command[:, 2], self.heading, out=self.heading)
+            self.follow_heading()
+
+    def follow_heading(self) -> None:
+        """The yaw-rate command of every world from its heading error now (no-op without heading commands)."""
+        if self.follows_heading:
+            w, x, y, z = self.root_quat_w.unbind(-1)
+            yaw = torch.atan2(2 * (x * y + w * z), 1 - 2 * (y * y + z * z))  # of the base's forward axis
+            self.command[:, 2] = torch.clamp(HEADING_GAIN * wrap_to_pi(self.heading - yaw), -1.0, 1.0)
