@@ -18,6 +18,8 @@ for _name, _entry_point in {
     "CartpoleCamera": "isaacgym_envs.tasks.cartpole_camera:CartpoleCamera",
     "FrankaCabinet": "isaacgym_envs.tasks.franka_cabinet:FrankaCabinet",
     "FrankaCubeStack": "isaacgym_envs.tasks.franka_cube_stack:FrankaCubeStack",
+    "G1": "isaacgym_envs.tasks.g1:G1",
+    "Go1": "isaacgym_envs.tasks.go1:Go1",
     "Humanoid": "isaacgym_envs.tasks.humanoid:Humanoid",
     "ShadowHand": "isaacgym_envs.tasks.shadow_hand:ShadowHand",
 }.items():
