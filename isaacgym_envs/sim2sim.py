@@ -51,7 +51,8 @@ class Controller:
     def __init__(self, meta: dict) -> None:
         if "deployment" not in meta:
             raise ConfigError(f"{meta.get('task')}: the export's JSON has no 'deployment' section (observation "
-                              f"recipe, PD gains); sim2sim runs tasks that declare one (Anymal, AnymalTerrain, Go1, G1)")
+                              f"recipe, PD gains); sim2sim runs tasks that declare one (Anymal, AnymalTerrain, Go1, "
+                              f"G1)")
         d = meta["deployment"]
         self.spec = d
         self.num_obs, self.num_actions = int(meta["num_obs"]), int(meta["num_actions"])

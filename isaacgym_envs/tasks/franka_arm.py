@@ -39,10 +39,3 @@ class FrankaArm:
         return 2.0 * (self.dof_pos - self.dof_lower) / (self.dof_upper - self.dof_lower) - 1.0
 
 
-def sensor_view(mj_model: mujoco.MjModel, sensordata: torch.Tensor, name: str) -> torch.Tensor:
-    """(N, dim) zero-copy view of sensor `name`'s columns of `sensordata`."""
-    sensor_id = mujoco.mj_name2id(mj_model, mujoco.mjtObj.mjOBJ_SENSOR, name)
-    if sensor_id < 0:
-        raise ValueError(f"the model has no sensor {name!r}")
-    adr, dim = int(mj_model.sensor_adr[sensor_id]), int(mj_model.sensor_dim[sensor_id])
-    return sensordata[:, adr:adr + dim]

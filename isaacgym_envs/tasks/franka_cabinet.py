@@ -28,8 +28,9 @@ import mujoco
 import torch
 
 from isaacgym_envs.config import EnvConfig, SimConfig, TaskConfig
+from isaacgym_envs.tasks.base.contacts import sensor_view
 from isaacgym_envs.tasks.base.vec_task import VecTask
-from isaacgym_envs.tasks.franka_arm import JOINTS, FrankaArm, scene_spec, sensor_view
+from isaacgym_envs.tasks.franka_arm import JOINTS, FrankaArm, scene_spec
 from isaacgym_envs.utils.errors import ConfigError
 
 DEFAULT_DOF_POS = [1.157, -1.066, -0.155, -2.239, -1.841, 1.003, 0.469, 0.035, 0.035]  # IsaacGymEnvs' start pose

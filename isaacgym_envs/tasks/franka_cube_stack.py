@@ -29,9 +29,10 @@ import mujoco
 import torch
 
 from isaacgym_envs.config import EnvConfig, SimConfig, TaskConfig
+from isaacgym_envs.tasks.base.contacts import sensor_view
 from isaacgym_envs.tasks.base.osc import OperationalSpaceController
 from isaacgym_envs.tasks.base.vec_task import VecTask
-from isaacgym_envs.tasks.franka_arm import ARM_JOINTS, FrankaArm, scene_spec, sensor_view
+from isaacgym_envs.tasks.franka_arm import ARM_JOINTS, FrankaArm, scene_spec
 from isaacgym_envs.utils.errors import ConfigError
 from isaacgym_envs.utils.rotations import quat_from_angle_axis
 

@@ -1,4 +1,4 @@
-"""Go1: Unitree's Go1 quadruped walks to velocity commands, on flat ground or `task.terrain`'s (mjlab's Go1 velocity task).
+"""Go1: Unitree's Go1 walks to velocity commands, on flat ground or `task.terrain`'s (mjlab's Go1 velocity task).
 
 The legged stack of AnymalTerrain (tasks/anymal_terrain.py) on assets/unitree_go1/go1.xml (mjlab 1.6.0's model, see
 its PROVENANCE.md): the same observation recipe (base velocity, gravity, command, joints, 140-point height scan, last

@@ -84,3 +84,12 @@ class FeetAirTime:
     def reset(self, env_mask: torch.Tensor) -> None:
         """Every foot of the worlds where `env_mask` (N,) is True starts on the ground (air time 0)."""
         self.air_time.masked_fill_(env_mask.unsqueeze(-1), 0.0)
+
+
+def sensor_view(mj_model: mujoco.MjModel, sensordata: torch.Tensor, name: str) -> torch.Tensor:
+    """(N, dim) zero-copy view of sensor `name`'s columns of `sensordata`."""
+    sensor_id = mujoco.mj_name2id(mj_model, mujoco.mjtObj.mjOBJ_SENSOR, name)
+    if sensor_id < 0:
+        raise ValueError(f"the model has no sensor {name!r}")
+    adr, dim = int(mj_model.sensor_adr[sensor_id]), int(mj_model.sensor_dim[sensor_id])
+    return sensordata[:, adr:adr + dim]
