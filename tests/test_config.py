@@ -84,7 +84,7 @@ def test_misspelled_train_key():
 def test_unknown_task_lists_available():
     from isaacgym_envs.tasks import task_class
 
-    available = ("Ant, Anymal, AnymalTerrain, Cartpole, CartpoleCamera, FrankaCabinet, FrankaCubeStack, Humanoid, "
+    available = ("Ant, Anymal, AnymalTerrain, Cartpole, CartpoleCamera, FrankaCabinet, FrankaCubeStack, G1, Go1, Humanoid, "
                  "ShadowHand")
     with pytest.raises(ConfigError, match=rf"^Unknown task 'Antt'. Did you mean 'Ant'\? Available: {available}$"):
         task_class("Antt")
@@ -105,7 +105,7 @@ def test_train_py_unknown_task():
     proc = run_train("task=Antt")
     assert proc.returncode == 2
     expected = ("error: Unknown task 'Antt'. Did you mean 'Ant'? Available: Ant, Anymal, AnymalTerrain, Cartpole, "
-                "CartpoleCamera, FrankaCabinet, FrankaCubeStack, Humanoid, ShadowHand")
+                "CartpoleCamera, FrankaCabinet, FrankaCubeStack, G1, Go1, Humanoid, ShadowHand")
     assert proc.stderr.strip().splitlines() == [expected]
 
 

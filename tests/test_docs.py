@@ -471,7 +471,10 @@ def observation_layouts() -> dict[str, list[tuple[str, int]]]:
     from isaacgym_envs.tasks.shadow_hand import OBSERVATION_TERMS
 
     layouts = {}
-    for cls in (Cartpole, Ant, Humanoid, Anymal, AnymalTerrain):
+    from isaacgym_envs.tasks.g1 import G1
+    from isaacgym_envs.tasks.go1 import Go1
+
+    for cls in (Cartpole, Ant, Humanoid, Anymal, AnymalTerrain, Go1, G1):
         layout = getattr(cls, "obs_layout", None)
         layouts[cls.__name__] = list(layout) if layout else docstring_layout(cls)
     layouts["ShadowHand"] = list(OBSERVATION_TERMS.items())
@@ -488,7 +491,7 @@ def reward_terms() -> dict[str, list[str]]:
     """Each task's reward term names, from its reward function called on tiny tensors (logged as rewards/<name>)."""
     import torch
 
-    from isaacgym_envs.tasks import ant, anymal, anymal_terrain, cartpole, humanoid, shadow_hand
+    from isaacgym_envs.tasks import ant, anymal, anymal_terrain, cartpole, g1, humanoid, shadow_hand
 
     n, z = 2, torch.zeros
     quat = torch.tensor([[1.0, 0.0, 0.0, 0.0]] * n)
@@ -512,6 +515,8 @@ def reward_terms() -> dict[str, list[str]]:
     return {
         "Anymal": list(legged),
         "AnymalTerrain": list(rough),
+        "Go1": list(rough),  # AnymalTerrain's terms (tasks/go1.py)
+        "G1": [*anymal_terrain.REWARD_TERMS, *g1.HUMANOID_TERMS, "clip", "termination"],  # G1.reward
         "FrankaCabinet": list(cabinet),
         "FrankaCubeStack": list(stack),
         "Cartpole": list(cart),
@@ -615,7 +620,7 @@ def regenerated(text: str) -> str:
 
 def test_generated_tables_match_the_code():
     tasks = [m["what"] for m in GENERATED.finditer(GENERATED_PAGES[0].read_text())]
-    for task in ("Cartpole", "Ant", "Humanoid", "ShadowHand", "Anymal", "AnymalTerrain"):
+    for task in ("Cartpole", "Ant", "Humanoid", "ShadowHand", "Anymal", "AnymalTerrain", "Go1", "G1"):
         assert f"observations {task}" in tasks and f"rewards {task}" in tasks, task
     for page in GENERATED_PAGES:
         text = page.read_text()

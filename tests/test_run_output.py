@@ -320,4 +320,4 @@ def test_check_with_unknown_task_lists_the_tasks(capsys):
     assert capsys.readouterr().out.splitlines() == [
         "PROBLEMS (1):",
         "  - config: Unknown task 'Antt'. Did you mean 'Ant'? Available: Ant, Anymal, AnymalTerrain, Cartpole, "
-        "CartpoleCamera, FrankaCabinet, FrankaCubeStack, Humanoid, ShadowHand"]
+        "CartpoleCamera, FrankaCabinet, FrankaCubeStack, G1, Go1, Humanoid, ShadowHand"]
