@@ -232,7 +232,8 @@ def test_config_errors_are_reported_before_any_run_dir(tmp_path):
                                       "Did you mean 'episodeLength'? Allowed here: ",
         "num_envs=-5": "error: num_envs=-5 is not allowed: it must be > 0",
         "task=Antt": "error: Unknown task 'Antt'. Did you mean 'Ant'? Available: Ant, Anymal, "
-                     "AnymalTerrain, Cartpole, CartpoleCamera, FrankaCabinet, FrankaCubeStack, G1, Go1, Humanoid, ShadowHand",
+                     "AnymalTerrain, Cartpole, CartpoleCamera, FrankaCabinet, FrankaCubeStack, G1, Go1, Humanoid, "
+                     "ShadowHand",
         "test=True": "error: test=True needs checkpoint=PATH",
         "sim_device=gpu0": "error: sim_device='gpu0' is not a device; allowed: auto, cpu, cuda, cuda:N",
     }

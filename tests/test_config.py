@@ -84,8 +84,8 @@ def test_misspelled_train_key():
 def test_unknown_task_lists_available():
     from isaacgym_envs.tasks import task_class
 
-    available = ("Ant, Anymal, AnymalTerrain, Cartpole, CartpoleCamera, FrankaCabinet, FrankaCubeStack, G1, Go1, Humanoid, "
-                 "ShadowHand")
+    available = ("Ant, Anymal, AnymalTerrain, Cartpole, CartpoleCamera, FrankaCabinet, FrankaCubeStack, G1, Go1, "
+                 "Humanoid, ShadowHand")
     with pytest.raises(ConfigError, match=rf"^Unknown task 'Antt'. Did you mean 'Ant'\? Available: {available}$"):
         task_class("Antt")
 

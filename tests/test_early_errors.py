@@ -76,7 +76,8 @@ def test_bad_values_are_one_line(overrides, message):
 def test_every_shipped_train_config_passes_the_value_checks():
     for path in sorted((ROOT / "cfg" / "train").glob("*.yaml")):
         task = next(t for t in ("CartpoleCamera", "Cartpole", "AnymalTerrain", "Anymal", "Ant", "Humanoid",
-                                "ShadowHand", "FrankaCabinet", "FrankaCubeStack", "Go1", "G1") if path.stem.startswith(t))
+                                "ShadowHand", "FrankaCabinet", "FrankaCubeStack", "Go1", "G1")
+                    if path.stem.startswith(t))
         assert compose([f"task={task}", f"train={path.stem}"]).task.name == task
 
 

@@ -1,5 +1,5 @@
-"""Go1 and G1 (tasks/go1.py, tasks/g1.py): the models carry mjlab's constants, the humanoid's terms against hand-computed
-values, both engines, randomization, and train -> playback -> export -> sim2sim for each task."""
+"""Go1 and G1 (tasks/go1.py, tasks/g1.py): the models carry mjlab's constants, the humanoid's terms against
+hand-computed values, both engines, randomization, and train -> playback -> export -> sim2sim for each task."""
 
 from __future__ import annotations
 
