@@ -97,7 +97,7 @@ sim:
 randomize: false                # true: friction and pushes (from learn), action latency and noise below
 randomization:
   push:
-    force_range: [0.0, 100.0]   # N: about 0.8 m/s over 0.1 s for the 12 kg robot
+    force_range: [0.0, 100.0]   # override: N: about 0.8 m/s over 0.1 s for the 12 kg robot
     duration: 5
   action_noise_std: 0.01
   action_latency: 1             # control steps
@@ -105,4 +105,4 @@ terrain:                        # the ground (schema: isaacgym_envs/config/terra
   type: flat                    # flat: the floor plane; rough: tiles of bumps; mixed: IsaacGymEnvs' map
   border: 1.0
   curriculum: true
-  max_height: 0.05              # rough: m, bump height at difficulty 1 (the robot is half ANYmal's height)
+  max_height: 0.05              # override: rough: m, bump height at difficulty 1 (the robot is half ANYmal's height)
