@@ -5,7 +5,7 @@
 # Parts: ant (Ant 4096 to reward 3000/5000, 150 s), humanoid (Humanoid 4096 to walking, 200 s), memory (the GPU
 # memory pre-flight, one line), quick (python -m benchmarks run quick), graphs (captured rough/visual steps vs eager),
 # anymal (Anymal 4096 to tracking, 300 s), anymal_terrain (AnymalTerrain 4096 up the curriculum, 300 s a call),
-# franka_cabinet (FrankaCabinet 4096 to 80% drawers open), shadow_hand (ShadowHand 16384, 300 s a call). Training
+# go1 / g1 (Unitree Go1 / G1 4096 to tracking, 300 s a call), franka_cabinet (FrankaCabinet 4096 to 80% drawers open), shadow_hand (ShadowHand 16384, 300 s a call). Training
 # parts return their newest checkpoint as $OUT/<part>.pth; RESUME_<part>=<path> resumes from one in a later call.
 set -uo pipefail
 OUT="${OUT:?set OUT to a folder for the results}"
@@ -46,6 +46,10 @@ for part in "$@"; do
            num_envs=4096 max_iterations=1000 ;;
     anymal_terrain) train_to anymal_terrain 300 "terrain/level_mean>=5" "tracking/lin_vel_error<0.2" -- \
            task=AnymalTerrain num_envs=4096 max_iterations=1500 ${RESUME_anymal_terrain:+checkpoint=$RESUME_anymal_terrain} ;;
+    go1) train_to go1 300 "tracking/lin_vel_error<0.2" "tracking/yaw_rate_error<0.3" -- task=Go1 num_envs=4096 \
+           max_iterations=1000 ;;
+    g1) train_to g1 300 "tracking/lin_vel_error<0.25" -- task=G1 num_envs=4096 max_iterations=3000 \
+           ${RESUME_g1:+checkpoint=$RESUME_g1} ;;
     franka_cabinet) train_to franka_cabinet 240 "drawer/success_rate>=0.8" -- task=FrankaCabinet num_envs=4096 \
            max_iterations=1500 ;;
     shadow_hand) train_to shadow_hand 300 "successes/consecutive_successes>=10" -- task=ShadowHand num_envs=16384 \
