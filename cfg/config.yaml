@@ -3,6 +3,7 @@ defaults:
   - task: Cartpole
   - train: ${task}PPO
   - pbt: no_pbt  # population-based training off; pbt=pbt_default turns it on (docs/pbt.md)
+  - viewer: gl  # headless=False opens MuJoCo's window; viewer=web streams worlds to a browser (docs/viewer.md)
   - override hydra/job_logging: console  # no empty <run dir>/train.log (cfg/hydra/job_logging/console.yaml)
   - _self_
 

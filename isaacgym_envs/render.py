@@ -1,4 +1,5 @@
-"""Seeing the worlds: MP4 clips (`capture_video=True`, also in playback) and MuJoCo's viewer (`headless=False`).
+"""Seeing the worlds: MP4 clips (`capture_video=True`, also in playback) and MuJoCo's viewer (`headless=False`;
+`viewer=web`: MuJoCo Studio in a browser, isaacgym_envs/viewer_web.py).
 
 Clips come from one of two renderers (`capture_video_renderer`):
 - gl: MuJoCo's OpenGL renderer. World 0's (or each grid world's) qpos/qvel are copied into a host `mujoco.MjData`,
@@ -406,8 +407,7 @@ class Viewer:
     """MuJoCo's passive interactive viewer on env 0, synced after each control step until its window closes."""
 
     def __init__(self, mirror: WorldMirror, handle: Any) -> None:
-        self.mirror = mirror
-        self.handle = handle  # mujoco.viewer.Handle; None once the window is closed
+        self.mirror, self.handle = mirror, handle  # handle: mujoco.viewer.Handle; None once the window is closed
 
     @classmethod
     def open(cls, task: Any) -> Viewer | None:
@@ -461,10 +461,8 @@ def step_hook(*hooks: Any) -> Callable[[], None] | None:
 
 
 class RunDisplays:
-    """What a run shows of env 0: a `VideoRecorder` (`capture_video=True`) and/or a `Viewer` (`headless=False`).
-
-    `on_step` goes to `RlGamesVecEnv`; it is None when neither is on, so a plain run pays nothing per step.
-    """
+    """What a run shows: a `VideoRecorder` (`capture_video=True`) and/or a `Viewer` (`headless=False`) or the
+    `viewer=web` BrowserViewer. `on_step` goes to `RlGamesVecEnv`; None when none is on (no per-step cost)."""
 
     def __init__(self, recorder: VideoRecorder | None, viewer: Viewer | None) -> None:
         self.recorder = recorder
@@ -488,7 +486,12 @@ class RunDisplays:
                                      top.capture_video_len, prefix="play-video" if top.test else "rl-video",
                                      on_video=on_video, renderer_choice=top.capture_video_renderer,
                                      grid=top.capture_video_grid, camera=top.capture_video_camera)
-        viewer = Viewer.open(task) if not top.headless and main else None
+        if top.viewer.kind == "web" and main:  # MuJoCo Studio's browser client instead of the window
+            from isaacgym_envs.viewer_web import BrowserViewer
+
+            viewer = BrowserViewer(task, top.viewer, playback=top.test)
+        else:
+            viewer = Viewer.open(task) if not top.headless and main else None
         return cls(recorder, viewer)
 
     def close(self) -> None:

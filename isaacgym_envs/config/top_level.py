@@ -10,6 +10,7 @@ from typing import Any, List, Literal, Optional, get_args
 
 from isaacgym_envs.config.sim import check_physics
 from isaacgym_envs.config.values import require_positive
+from isaacgym_envs.config.viewer import ViewerConfig
 from isaacgym_envs.utils.engines import PHYSICS_ENGINES
 from isaacgym_envs.utils.errors import ConfigError
 
@@ -43,6 +44,7 @@ class TopLevelConfig:
     sim_device: str = "auto"  # auto: cuda:0 when CUDA is available, else cpu
     rl_device: str = "auto"
     headless: bool = False
+    viewer: ViewerConfig = field(default_factory=ViewerConfig)  # `viewer` group: gl (window) or web (browser)
     test: bool = False  # play `checkpoint` back instead of training
     checkpoint: str = ""  # with test: the policy to play; without: resume training from it
     test_steps: int = 1000  # control steps of a `test=True` playback
