@@ -28,7 +28,7 @@ from isaacgym_envs.config.viewer import ViewerConfig
 from isaacgym_envs.utils.errors import ConfigError
 
 try:  # this module is imported only for viewer=web: a missing MuJoCo Studio is that setting's one-line error
-    from mujoco.studio import app, batch_fields, launch_web, messages, plugin, viewer_protocol
+    from mujoco.studio import app, batch_fields, launch_web, messages, plugin, ux, viewer_protocol
     from mujoco.studio.dear_imgui import dear_imgui as imgui
 except ImportError as error:
     raise ConfigError(f"viewer=web needs MuJoCo Studio ({error}); install it with pip install "
@@ -181,10 +181,24 @@ class WorldPanel(plugin.ViewerPlugin):
     """The active world's reward terms and commands in an ImGui window, its arrows in the scene, and buttons that
     select the previous or next world."""
 
-    def __init__(self) -> None:
+    def __init__(self, studio_app: Any = None) -> None:
         super().__init__()
+        self.studio_app = studio_app  # Studio's App, whose camera mode the tracking camera sets
         self.info: WorldInfo | None = None
         self._geoms: list = []
+        self._tracked: int | None = None  # id of the model the camera was set up for
+
+    def _track(self, model: mujoco.MjModel) -> None:
+        """Follow a walking robot (the first free-joint body), as the GL viewer's clips do."""
+        free = np.flatnonzero(model.jnt_type == mujoco.mjtJoint.mjJNT_FREE)
+        if not free.size:
+            return
+        camera = self.viewer.camera
+        camera.type, camera.fixedcamid = mujoco.mjtCamera.mjCAMERA_TRACKING, -1
+        camera.trackbodyid = int(model.jnt_bodyid[free[0]])
+        camera.distance, camera.elevation, camera.azimuth = max(3.0, 2.0 * float(model.stat.extent)), -20.0, 90.0
+        if self.studio_app is not None and hasattr(self.studio_app, "ux_state"):
+            self.studio_app.ux_state.camera_index = ux.TRACKING_CAMERA_IDX
 
     @messages.handler
     def on_world_info(self, info: WorldInfo) -> None:
@@ -197,6 +211,9 @@ class WorldPanel(plugin.ViewerPlugin):
         self._geoms = []
         if self.info is None or viewer.model is None:
             return
+        if self._tracked != id(viewer.model):
+            self._tracked = id(viewer.model)
+            self._track(viewer.model)
         offset = viewer.batch.active_offset(viewer.model)
         offset = np.zeros(3) if offset is None else np.asarray(offset, dtype=float)
         for start, end, rgba in self.info.arrows:
@@ -210,17 +227,16 @@ class WorldPanel(plugin.ViewerPlugin):
 
     @messages.handler
     def on_build_gui(self, _: messages.BuildGuiEvent) -> None:
-        imgui.SetNextWindowPos(imgui.Vec2(260, 40), imgui.Cond.FirstUseEver)  # the 3D view's top left
         if imgui.Begin(PANEL if self.info is None else f"World {self.info.world}{PANEL[5:]}")[0]:
-            for line in self.info.lines if self.info is not None else ["waiting for the run's first update"]:
-                imgui.TextUnformatted(line)
-            batch = self.viewer.batch
+            batch = self.viewer.batch  # the buttons first: they stay where they are (tests/test_web_viewer.py)
             if batch.nsim > 1 and batch.active_sim is not None:
                 if imgui.Button("previous world"):
                     self._select(batch.active_sim - 1)
                 imgui.SameLine()
                 if imgui.Button("next world"):
                     self._select(batch.active_sim + 1)
+            for line in self.info.lines if self.info is not None else ["waiting for the run's first update"]:
+                imgui.TextUnformatted(line)
         imgui.End()
 
     def _select(self, world: int) -> None:
@@ -242,7 +258,8 @@ class BrowserViewer:
         self.data = mujoco.MjData(self.model)
         config = viewer_protocol.ViewerConfig(title=f"isaacgym_envs {task.cfg.name}", gfx="web",
                                               http_port=cfg.port, private=cfg.private)
-        self.handle = launch_web.launch(config, plugins=[app.App(), WorldPanel()])
+        studio_app = app.App()
+        self.handle = launch_web.launch(config, plugins=[studio_app, WorldPanel(studio_app)])
         self.handle.batch = self.worlds
         self.sends = 0
         self._last = 0.0

@@ -1,0 +1,168 @@
+"""viewer=web: MuJoCo Studio's browser client fed by a task's worlds (isaacgym_envs/viewer_web.py, docs/viewer.md).
+
+The browser test plays the shipped Ant policy back with viewer=web and loads the page in headless Chromium
+(tests/chromium.py): the scene must show the model, and a click on the World panel's "next world" must reach the
+run (which prints the selection) and change what the page draws. Set WRITE_DOC_IMAGES=1 to save its screenshot as
+docs/images/web_viewer.png (the one docs/viewer.md shows).
+"""
+
+from __future__ import annotations
+
+import io
+import os
+import socket
+import subprocess
+import sys
+import threading
+import time
+
+import numpy as np
+import pytest
+
+from isaacgym_envs.utils.errors import ConfigError
+
+from conftest import ROOT, make_task
+
+CHROMIUM_MISSING = ("headless Chromium is needed for the web viewer's browser test: apt-get install -y chromium "
+                    "(Debian's package; .ci/run installs it), or set CHROMIUM=<path of a chromium binary>")
+NEXT_WORLD = (137, 83)  # the World panel's "next world" button, where Studio places the panel (12, 40)
+
+
+def free_port() -> int:
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        return sock.getsockname()[1]
+
+
+def image(png: bytes) -> np.ndarray:
+    from PIL import Image
+
+    return np.asarray(Image.open(io.BytesIO(png)).convert("RGB"), dtype=np.int16)
+
+
+def model_pixels(shot: np.ndarray) -> int:
+    """Pixels of the 3D view (between the side panels) in the Ant's body colour (orange, MJCF rgba .97 .38 .06 lit)."""
+    view = shot[60:600, 260:1010]
+    r, g, b = view[..., 0], view[..., 1], view[..., 2]
+    return int(((r > 150) & (r - b > 60) & (g > 90)).sum())
+
+
+class Playback:
+    """`train.py test=True viewer=web` in a child process, its output collected line by line."""
+
+    def __init__(self, port: int, run_dir: str) -> None:
+        self.lines: list[str] = []
+        self.process = subprocess.Popen(
+            [sys.executable, "train.py", "task=Ant", "test=True", "checkpoint=assets/policies/Ant.pth", "num_envs=8",
+             "viewer=web", f"viewer.port={port}", "test_steps=100000", "sim_device=cpu", "rl_device=cpu",
+             "headless=True", f"hydra.run.dir={run_dir}"],
+            cwd=ROOT, env=dict(os.environ, PYTHONUNBUFFERED="1"), stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT, text=True)
+        threading.Thread(target=lambda: self.lines.extend(self.process.stdout), daemon=True).start()
+
+    def wait_for(self, text: str, timeout: float) -> None:
+        deadline = time.monotonic() + timeout
+        while not any(text in line for line in self.lines):
+            if self.process.poll() is not None or time.monotonic() > deadline:
+                raise AssertionError(f"no {text!r} from the playback:\n{''.join(self.lines[-30:])}")
+            time.sleep(0.2)
+
+    def stop(self) -> None:
+        self.process.terminate()
+        self.process.wait(timeout=60)
+
+
+def test_web_viewer_page_draws_the_worlds_and_selects_another(tmp_path):
+    from chromium import CHROMIUM, Chromium
+
+    if not os.path.exists(CHROMIUM):
+        pytest.fail(CHROMIUM_MISSING)
+    port = free_port()
+    playback = Playback(port, str(tmp_path / "run"))
+    try:
+        playback.wait_for(f"viewer: MuJoCo Studio at http://localhost:{port}/", timeout=300)
+        with Chromium() as browser:
+            browser.open(f"http://localhost:{port}/")
+            deadline, shot = time.monotonic() + 180, None
+            while time.monotonic() < deadline:  # the WASM client loads, fetches the model and draws (SwiftShader)
+                time.sleep(2)
+                shot = image(browser.screenshot())
+                if browser.evaluate("document.title") == "MuJoCo Web Viewer" and model_pixels(shot) > 2000:
+                    break
+            assert shot is not None and model_pixels(shot) > 2000, (
+                f"the page shows no Ant ({model_pixels(shot)} body-coloured pixels; title "
+                f"{browser.evaluate('document.title')!r})")
+            assert shot.std() > 20  # a drawn scene and panels, not a blank or one-colour error page
+            png = browser.screenshot()
+            (tmp_path / "web_viewer.png").write_bytes(png)
+            if os.environ.get("WRITE_DOC_IMAGES") == "1":
+                (ROOT / "docs" / "images" / "web_viewer.png").write_bytes(png)
+            before = image(png)
+            browser.click(*NEXT_WORLD)
+            playback.wait_for("viewer: world 1 selected", timeout=30)
+            time.sleep(3)
+            after = image(browser.screenshot())
+            (tmp_path / "web_viewer_world1.png").write_bytes(browser.screenshot())
+        panel = (slice(44, 62), slice(12, 190))  # the World panel's title: "World 0" -> "World 1"
+        assert np.abs(after[panel] - before[panel]).sum() > 0
+        assert model_pixels(after) > 2000
+    finally:
+        playback.stop()
+
+
+def test_task_worlds_copy_the_shown_worlds_on_either_engine():
+    """TaskWorlds rows are the Simulation's qpos of the asked worlds, on MuJoCo C and MuJoCo Warp alike; the active
+    world is mirrored into the viewer's MjData."""
+    import mujoco
+    import torch
+
+    from isaacgym_envs.viewer_web import TaskWorlds
+
+    for physics in ("mujoco", "warp"):
+        task = make_task("Cartpole", 4, f"physics={physics}")
+        try:
+            task.reset()
+            task.step(torch.rand(4, task.num_actions) * 2 - 1)
+            worlds = TaskWorlds(task, shown=2)
+            assert (worlds.nsim, worlds.default_shown_nsim, worlds.active_sim) == (4, 2, 0)
+            rows, _ = worlds.states(task.mj_model, np.array([1, 3]))
+            np.testing.assert_array_equal(rows, task.sim.qpos[[1, 3]].double().cpu().numpy())
+            data = mujoco.MjData(task.mj_model)
+            worlds.set_active_sim(2, task.mj_model, data)
+            np.testing.assert_array_equal(data.qpos, task.sim.qpos[2].double().cpu().numpy())
+            assert worlds.active_sim == 2 and worlds.selected == [2]
+        finally:
+            task.close()
+
+
+def test_viewer_settings_are_checked_in_one_line():
+    from isaacgym_envs.config.viewer import ViewerConfig
+
+    with pytest.raises(ConfigError, match=r"^viewer='webb' is not allowed; allowed: gl, web$"):
+        ViewerConfig(kind="webb")
+    with pytest.raises(ConfigError, match=r"^viewer.host='10.0.0.1' is not allowed; allowed: 127.0.0.1, localhost"):
+        ViewerConfig(kind="web", host="10.0.0.1")
+    with pytest.raises(ConfigError, match=r"^viewer.fps=0 is not allowed: it must be > 0$"):
+        ViewerConfig(kind="web", fps=0)
+
+
+def test_a_port_in_use_is_one_line():
+    from isaacgym_envs.config.viewer import ViewerConfig
+    from isaacgym_envs.viewer_web import check_port
+
+    with socket.socket() as held:
+        held.bind(("127.0.0.1", 0))
+        held.listen()
+        port = held.getsockname()[1]
+        with pytest.raises(ConfigError, match=rf"^viewer.port={port} is in use on 127.0.0.1 .*viewer.port=0 for"):
+            check_port(ViewerConfig(kind="web", port=port))
+    check_port(ViewerConfig(kind="web", port=port))  # free again
+
+
+def test_a_machine_without_mujoco_studio_gets_one_line():
+    code = ("import sys; sys.modules['mujoco.studio'] = None\n"
+            "from isaacgym_envs.utils.errors import ConfigError\n"
+            "try:\n    import isaacgym_envs.viewer_web\nexcept ConfigError as error:\n    print(error)\n")
+    out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert out.stdout.startswith("viewer=web needs MuJoCo Studio (import of mujoco.studio halted"), out
+    assert "pip install 'mujoco-studio==" in out.stdout and out.stdout.count("\n") == 1
