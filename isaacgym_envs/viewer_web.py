@@ -214,6 +214,8 @@ class WorldPanel(plugin.ViewerPlugin):
         if self._tracked != id(viewer.model):
             self._tracked = id(viewer.model)
             self._track(viewer.model)
+            if viewer.model.nhfield:  # terrain: the worlds share one ground, each already at its own spot on it
+                viewer.batch.layout.spacing = 0.0
         offset = viewer.batch.active_offset(viewer.model)
         offset = np.zeros(3) if offset is None else np.asarray(offset, dtype=float)
         for start, end, rgba in self.info.arrows:
@@ -261,7 +263,7 @@ class BrowserViewer:
         studio_app = app.App()
         self.handle = launch_web.launch(config, plugins=[studio_app, WorldPanel(studio_app)])
         self.handle.batch = self.worlds
-        self.sends = 0
+        self.sends, self.send_seconds, self.opened = 0, 0.0, time.perf_counter()  # what the updates cost the run
         self._last = 0.0
         self._send()
         shown = self.worlds.default_shown_nsim
@@ -270,10 +272,12 @@ class BrowserViewer:
               (", per-world fields " + ", ".join(self.worlds.fields) if self.worlds.fields else "") + ")", flush=True)
 
     def _send(self) -> None:
+        start = time.perf_counter()
         lines, arrows = world_lines(self.task, self.worlds.active_sim)
         self.handle.send_to_viewer(WorldInfo(self.worlds.active_sim, tuple(lines), tuple(arrows)))
         self.model, self.data = self.handle.sync(self.model, self.data)
         self.sends += 1
+        self.send_seconds += time.perf_counter() - start
 
     def after_step(self) -> None:
         if self.handle is None:
@@ -293,6 +297,9 @@ class BrowserViewer:
         handle, self.handle = self.handle, None
         if handle is None:
             return
+        share = self.send_seconds / max(time.perf_counter() - self.opened, 1e-9)
+        print(f"viewer: {self.sends} updates sent, {1e3 * self.send_seconds / max(self.sends, 1):.2f} ms each, "
+              f"{share:.2%} of the run's time since the viewer opened", flush=True)
         try:
             handle.close()
         except Exception as error:  # the viewer thread's own failure, re-raised here: never stops the run
