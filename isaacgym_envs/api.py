@@ -148,8 +148,26 @@ def _unknown_key_error(key: str, overrides: list[str]) -> ConfigError:
         source = files.get(group, guess)
     hint = difflib.get_close_matches(leaf, allowed, n=1)
     suggestion = f" Did you mean '{hint[0]}'?" if hint else ""
+    other = _group_option_with_key(parent_path, leaf) if not hint else None
+    if other:  # viewer.port with the default viewer=gl: the key is another option's of the same config group
+        suggestion = (f" '{leaf}' is a key of {parent_path}={other} (cfg/{parent_path}/{other}.yaml): add "
+                      f"{parent_path}={other}.")
     where = f" Allowed here: {', '.join(sorted(allowed))}" if allowed else " (to add a key, use +KEY=VALUE)"
     return ConfigError(f"Unknown config key '{key}' ({source}).{suggestion}{where}")
+
+
+def _group_option_with_key(group: str, leaf: str) -> str | None:
+    """The first option of config group `group` (cfg/<group>/<option>.yaml) whose top level has `leaf`."""
+    folder = CONFIG_DIR / group
+    if "." in group or not folder.is_dir():
+        return None
+    from omegaconf import DictConfig, OmegaConf
+
+    for path in sorted(folder.glob("*.yaml")):
+        node = OmegaConf.load(path)
+        if isinstance(node, DictConfig) and leaf in node:
+            return path.stem
+    return None
 
 
 def _hydra_node(path: str, overrides: list[str]) -> Any:

@@ -146,6 +146,17 @@ def test_viewer_settings_are_checked_in_one_line():
         ViewerConfig(kind="web", fps=0)
 
 
+def test_a_web_viewer_key_without_viewer_web_names_the_option():
+    """`viewer.port=9000` alone (the default viewer=gl has no port): the line says which option has the key."""
+    from isaacgym_envs.api import compose
+
+    line = (r"^Unknown config key 'viewer.port' \(cfg/viewer/gl.yaml\). 'port' is a key of viewer=web "
+            r"\(cfg/viewer/web.yaml\): add viewer=web. Allowed here: kind$")
+    with pytest.raises(ConfigError, match=line):
+        compose(["viewer.port=9000"])
+    assert compose(["viewer=web", "viewer.port=9000"]).top.viewer.port == 9000
+
+
 def test_a_port_in_use_is_one_line():
     from isaacgym_envs.config.viewer import ViewerConfig
     from isaacgym_envs.viewer_web import check_port
