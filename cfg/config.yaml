@@ -15,6 +15,7 @@ sim_device: auto              # auto: cuda:0 if CUDA is available, else cpu (War
 rl_device: auto
 physics: null                 # auto (null): MuJoCo Warp on CUDA, MuJoCo C on the CPU; warp; mujoco (CPU only)
 physics_threads: null         # MuJoCo C's threads; null: every core
+mujoco_engine: null           # how MuJoCo C steps: batch (mujoco.batch, the default) or rollout; null: task.sim's
 headless: false
 test: false                   # true: play `checkpoint` back for `test_steps` control steps, then exit
 checkpoint: ''                # with test: the policy; without test: resume training from it

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 from typing import Optional
 
 from isaacgym_envs.config.values import require_positive
-from isaacgym_envs.utils.engines import PHYSICS_ENGINES
+from isaacgym_envs.utils.engines import MUJOCO_ENGINES, PHYSICS_ENGINES
 from isaacgym_envs.utils.errors import ConfigError
 
 
@@ -28,20 +28,24 @@ class SimConfig:
     # CPU; warp; mujoco (MuJoCo C, CPU only). docs/performance.md "Which physics engine".
     physics: str = "auto"  # one of PHYSICS_ENGINES (utils/engines.py, shared with sim/)
     physics_threads: Optional[int] = None  # MuJoCo C's thread pool; null: every core this process may use
+    mujoco_engine: str = "batch"  # physics=mujoco's stepping, one of MUJOCO_ENGINES: batch (mujoco.batch) or rollout
 
     def __post_init__(self) -> None:
         require_positive("task.sim", dt=self.dt, substeps=self.substeps)  # substeps: checked here only
-        check_physics(self.physics, self.physics_threads, "task.sim.")
+        check_physics(self.physics, self.physics_threads, "task.sim.", self.mujoco_engine)
         for name in ("nconmax", "njmax"):
             value = getattr(self, name)
             if value is not None and value <= 0:
                 raise ConfigError(f"task.sim.{name}={value} is not allowed: it must be > 0 or null (derived)")
 
 
-def check_physics(physics: str | None, threads: int | None, prefix: str = "") -> None:
-    """One-line errors for a bad `physics` / `physics_threads` (None: not given)."""
+def check_physics(physics: str | None, threads: int | None, prefix: str = "", mujoco_engine: str | None = None) -> None:
+    """One-line errors for a bad `physics` / `physics_threads` / `mujoco_engine` (None: not given)."""
     if physics is not None and physics not in PHYSICS_ENGINES:
         raise ConfigError(f"{prefix}physics={physics!r} is not allowed; allowed: {', '.join(PHYSICS_ENGINES)}")
     if threads is not None and (isinstance(threads, bool) or threads <= 0):
         raise ConfigError(f"{prefix}physics_threads={threads} is not allowed: it must be a positive integer, or "
                           f"null for every core")
+    if mujoco_engine is not None and mujoco_engine not in MUJOCO_ENGINES:
+        raise ConfigError(f"{prefix}mujoco_engine={mujoco_engine!r} is not allowed; allowed: "
+                          f"{', '.join(MUJOCO_ENGINES)}")

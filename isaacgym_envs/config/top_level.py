@@ -65,6 +65,7 @@ class TopLevelConfig:
     randomize: Optional[bool] = None  # alias of task.randomize (null: keep the task YAML's value)
     physics: Optional[str] = None  # auto | warp | mujoco (MuJoCo C); null keeps task.sim.physics (auto)
     physics_threads: Optional[int] = None  # MuJoCo C's threads; null keeps task.sim.physics_threads (every core)
+    mujoco_engine: Optional[str] = None  # batch | rollout: how MuJoCo C steps; null keeps task.sim.mujoco_engine
     verbose: bool = False  # also print rl_games' own output (fps lines, checkpoint saves, start-up details)
     # Isaac Gym only (IGNORED_ISAACGYM_KEYS): null unless given; a given one prints that it is ignored.
     pipeline: Optional[str] = None
@@ -97,7 +98,7 @@ class TopLevelConfig:
             raise ConfigError("test=True needs checkpoint=PATH (a .pth under runs/<run>/nn/)")
         if self.sigma is not None:
             require_positive("", sigma=self.sigma)
-        check_physics(self.physics, self.physics_threads)
+        check_physics(self.physics, self.physics_threads, mujoco_engine=self.mujoco_engine)
 
     def notes(self) -> list[str]:
         """One line for each given key that does something other than in IsaacGymEnvs (printed at start-up)."""

@@ -151,7 +151,7 @@ def validate_config(cfg: DictConfig, files: Dict[str, str] | None = None) -> Val
         task_values.setdefault("env", {})["numEnvs"] = top.num_envs
     if top.randomize is not None:
         task_values["randomize"] = top.randomize
-    for key in ("physics", "physics_threads"):
+    for key in ("physics", "physics_threads", "mujoco_engine"):
         if getattr(top, key) is not None:
             task_values.setdefault("sim", {})[key] = getattr(top, key)
     task = merge_into_schema(schema, task_values, "task", task_source)

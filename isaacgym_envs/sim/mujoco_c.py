@@ -132,6 +132,7 @@ class MujocoSimulation(Simulation):
     """
 
     engine = "mujoco"
+    mujoco_engine = "rollout"
 
     def __init__(
         self,

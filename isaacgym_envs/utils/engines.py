@@ -14,6 +14,11 @@ PHYSICS_ENGINES: tuple[PhysicsChoice, ...] = get_args(PhysicsChoice)
 Engine = Literal["warp", "mujoco"]  # what `resolve_physics` turns a choice into: MuJoCo Warp or MuJoCo C
 ENGINES: tuple[Engine, ...] = get_args(Engine)
 
+# `mujoco_engine=`: how physics=mujoco steps its worlds. batch: `mujoco.batch.Batch` (sim/mujoco_batch.py); rollout:
+# `mujoco.rollout` (sim/mujoco_c.py). benchmarks/RESULTS.md "MuJoCo C engines" has the measurements behind the default.
+MujocoEngine = Literal["batch", "rollout"]
+MUJOCO_ENGINES: tuple[MujocoEngine, ...] = get_args(MujocoEngine)
+
 # What `Simulation.step` recomputes after the substeps, since a MuJoCo step leaves derived quantities describing the
 # state before the last integration: "none"; "kinematics": body/site poses (xpos, xquat, site_xpos, ...), cvel and
 # the position/velocity-stage sensors of frames, joints and subtree quantities (on MuJoCo Warp, sensors that need

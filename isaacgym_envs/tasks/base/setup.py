@@ -64,6 +64,7 @@ def make_simulation_for(cfg: TaskConfig, mj_model: mujoco.MjModel, sim_device: s
         batch_sizes=sim_sizes,
         deterministic=cfg.sim.deterministic,
         threads=cfg.sim.physics_threads,
+        mujoco_engine=cfg.sim.mujoco_engine,
     )
     return physics, sim, render_sizes
 
