@@ -10,6 +10,7 @@ COMMANDS = {  # command -> (module in benchmarks/, what it does)
     "table": ("table", "write benchmarks/RESULTS.md from the committed JSON (check=1: fail if out of date)"),
     "throughput": ("throughput", "raw MuJoCo Warp vs VecTask.step vs PPO training vs MuJoCo C"),
     "steps": ("steps", "VecTask.step rate per step option, repeatability, and the match with eager stepping"),
+    "engines": ("engines", "MuJoCo C's batch and rollout engines: VecTask.step and PPO, interleaved (CPU)"),
     "train": ("training", "PPO fps total per training option (one train.py run each)"),
     "profile": ("profiling", "where a PPO epoch's time goes: rollout/update, host syncs, top ops, a trace"),
     "ops": ("ops", "torch ops one control step dispatches around the physics (CPU count)"),

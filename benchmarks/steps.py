@@ -52,11 +52,11 @@ def build(task_name: str, num_envs: int, device: str, variant: str):
     return make_task(task_name, num_envs, device, randomize=randomize, terrain=terrain, **options)
 
 
-def step_rate(task, steps: int) -> float:
-    """VecTask.step env steps/s with fixed random actions, after WARMUP_STEPS steps from a reset."""
+def step_rate(task, steps: int, warmup: int = WARMUP_STEPS) -> float:
+    """VecTask.step env steps/s with fixed random actions, after `warmup` steps from a reset."""
     task.reset()
     actions = torch.rand(task.num_envs, task.num_actions, device=task.device) * 2 - 1
-    for _ in range(WARMUP_STEPS):
+    for _ in range(warmup):
         task.step(actions)
     return task.num_envs / timed(lambda: task.step(actions), steps, str(task.device))
 

@@ -22,7 +22,8 @@ DEFAULTS = {"results": str(RESULTS), "out": str(ROOT / "benchmarks" / "RESULTS.m
 NOT_RECORDED = "not recorded"
 
 
-PHYSICS = {"warp": "MuJoCo Warp", "mujoco": "MuJoCo C"}  # a throughput row's `physics`; older rows are warp
+# A throughput row's `physics` (older rows are warp); a memory row's (mujoco_rollout: the rollout engine)
+PHYSICS = {"warp": "MuJoCo Warp", "mujoco": "MuJoCo C", "mujoco_rollout": "MuJoCo C (rollout engine)"}
 
 class Page:
     """The results files, read once, and the markdown built from them."""

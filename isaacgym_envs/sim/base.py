@@ -1,8 +1,9 @@
 """The `Simulation` interface every task steps through, whichever engine fills it, and what both engines share.
 
 Two engines implement it: MuJoCo Warp (`sim/warp.py`: CUDA, or Warp's CPU device) and MuJoCo C on a thread pool,
-the CPU only (`sim/mujoco_batch.py`: `mujoco.batch`; `sim/mujoco_c.py`: `mujoco.rollout`). Tasks read the same named views (`qpos`, `qvel`, `ctrl`,
-`sensordata`, ...) as torch tensors and never learn which engine filled them. This module imports neither engine.
+the CPU only (`sim/mujoco_batch.py`: `mujoco.batch`; `sim/mujoco_c.py`: `mujoco.rollout`). Tasks read the same
+named views (`qpos`, `qvel`, `ctrl`, `sensordata`, ...) as torch tensors and never learn which engine filled them.
+This module imports neither engine.
 """
 
 from __future__ import annotations

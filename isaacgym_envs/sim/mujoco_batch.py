@@ -113,6 +113,9 @@ class BatchSimulation(Simulation):
         self.qpos = self._phys32[:, :m.nq]
         self.qvel = self._phys32[:, m.nq:m.nq + m.nv]
         self.act = self._phys32[:, m.nq + m.nv:]
+        # (N, nv) float64: the solver's warm start, the accelerations of each world's last step (live in the rows;
+        # a reset zeroes it). Part of the state: a world copied from another engine copies it too.
+        self.qacc_warmstart = torch.from_numpy(b.bind("qacc_warmstart"))
         # Inputs: float32 views copied into the rows before each step (ctrl, pushes, mocap poses).
         self.ctrl = torch.zeros(n, m.nu)
         self.xfrc_applied = torch.zeros(n, m.nbody, 6)
@@ -130,6 +133,14 @@ class BatchSimulation(Simulation):
         self.actuator_force = torch.zeros(n, m.nu)
         self._no_overflow = torch.zeros(n, dtype=torch.bool)
         self._batch_fields(m, batch_sizes or {})
+        # The copies around each call, (destination, source) numpy views of the same memory: numpy's single-threaded
+        # copy, since torch's parallel one waits on its slowest thread (a time slice where other work shares the CPU).
+        inputs = [(self._phys64, self._phys32), *((row, view.reshape(row.shape)) for view, row in self._inputs),
+                  *((self._expanded[name], field) for name, field in self._fields.items())]
+        self._loads = [(row.numpy(), view.numpy()) for row, view in inputs]
+        self._unloads = [(view.numpy(), row.numpy()) for view, row in ((self._phys32, self._phys64),
+                                                                       (self.sensordata, self._sensordata64),
+                                                                       (self.actuator_force, self._actuator_force64))]
         self._scratch: tuple[mujoco.MjModel, mujoco.MjData] | None = None  # per-world Jacobians and mass matrices
 
     # -- what MuJoCo C does not have -------------------------------------------------------------------------------
@@ -157,7 +168,7 @@ class BatchSimulation(Simulation):
     def _batch_fields(self, m: mujoco.MjModel, batch_sizes: dict[str, int]) -> None:
         """Batch's expanded field (`Batch.expand`, float64) behind each randomized field ("gravity": `opt.gravity`),
         and the (N, ...) float32 tensor `model_field` hands out for it, copied into the expanded rows before each
-        call (domain randomization writes the float32 rows in place, on any step)."""
+        call (`_load`: domain randomization writes the float32 rows in place, on any step)."""
         self._fields: dict[str, torch.Tensor] = {}
         self._expanded: dict[str, torch.Tensor] = {}
         for name in batch_sizes:
@@ -169,10 +180,6 @@ class BatchSimulation(Simulation):
             self._expanded[name] = expanded
             self._fields[name] = expanded.float()  # the float32 values exactly, as later writes will be
             expanded.copy_(self._fields[name])
-
-    def _sync_fields(self) -> None:
-        for name, field in self._fields.items():
-            self._expanded[name].copy_(field)
 
     def model_field(self, name: str) -> torch.Tensor:
         """(N, ...) float32 rows of a randomized Model field ("gravity": `opt.gravity`), written in place by domain
@@ -186,16 +193,12 @@ class BatchSimulation(Simulation):
     # -- stepping --------------------------------------------------------------------------------------------------
     def _load(self) -> None:
         """The float64 rows from the float32 views (and what a task wrote into them: its resets), and the fields."""
-        self._phys64.copy_(self._phys32)
-        for view, row in self._inputs:
-            row.copy_(view.reshape(row.shape))
-        if self._fields:
-            self._sync_fields()
+        for row, view in self._loads:
+            np.copyto(row, view)
 
     def _unload(self) -> None:
-        self._phys32.copy_(self._phys64)
-        self.sensordata.copy_(self._sensordata64)
-        self.actuator_force.copy_(self._actuator_force64)
+        for view, row in self._unloads:
+            np.copyto(view, row)
 
     def step(self) -> None:
         """Advance all worlds by `substeps` physics steps on the thread pool (one Batch call)."""
