@@ -16,7 +16,7 @@ import torch
 
 from isaacgym_envs import memory
 from isaacgym_envs.run_dirs import remove_unused_run_dir
-from isaacgym_envs.sim import BufferSizes, make_simulation, mujoco_c, warp
+from isaacgym_envs.sim import BufferSizes, make_simulation, mujoco_batch, mujoco_c, warp
 from isaacgym_envs.utils.errors import ConfigError
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -55,26 +55,39 @@ def held_bytes(sim) -> int:
     return total
 
 
-def allocated_per_world(engine: str, mj_model: mujoco.MjModel, sizes: tuple[int, int] = (8, 16)) -> float:
+def allocated_per_world(engine: str, mj_model: mujoco.MjModel, sizes: tuple[int, int] = (8, 16),
+                        mujoco_engine: str = "batch", batch_sizes: dict[str, int] | None = None) -> float:
     """What one more world costs, measured: the arrays the engine allocated at two world counts."""
     totals = []
     for n in sizes:
         sim = make_simulation(engine, mj_model, n, "cpu", 2, buffer_sizes=BufferSizes(nconmax=16, njmax=32),
-                              use_graph=False, threads=1)
+                              use_graph=False, threads=1, mujoco_engine=mujoco_engine,
+                              batch_sizes={name: n for name in batch_sizes or {}})
         totals.append(warp.array_bytes(sim.data, set()) if engine == "warp" else held_bytes(sim))
         sim.close()
     return (totals[1] - totals[0]) / (sizes[1] - sizes[0])
 
 
-@pytest.mark.parametrize("engine", ["mujoco", "warp"])
+@pytest.mark.parametrize("engine", ["batch", "rollout", "warp"])
 def test_the_estimate_for_cartpole_is_what_the_engine_allocates(engine):
     mj_model = model("cartpole")
     if engine == "warp":
         estimate = warp.bytes_per_world(mj_model, BufferSizes(nconmax=16, njmax=32), 8)
-    else:
+    elif engine == "rollout":
         estimate = mujoco_c.bytes_per_world(mj_model, 2)
-    measured = allocated_per_world(engine, mj_model)
+    else:
+        estimate = mujoco_batch.bytes_per_world(mj_model)
+    measured = allocated_per_world("warp" if engine == "warp" else "mujoco", mj_model, mujoco_engine=engine)
     assert measured > 0 and measured <= estimate <= 1.05 * measured, (estimate, measured)
+
+
+def test_randomized_fields_on_the_batch_engine_cost_their_rows_not_a_model_per_world():
+    ant, fields = model("ant"), {"geom_friction": 1, "body_mass": 1}
+    estimate = mujoco_batch.bytes_per_world(ant, fields)
+    measured = allocated_per_world("mujoco", ant, batch_sizes=fields)
+    assert measured <= estimate <= 1.05 * measured, (estimate, measured)
+    assert estimate - mujoco_batch.bytes_per_world(ant) == 12 * (ant.ngeom * 3 + ant.nbody)  # float64 + float32
+    assert estimate < mujoco.mj_sizeModel(ant) < mujoco_c.bytes_per_world(ant, 2, fields)
 
 
 def test_mujoco_c_worlds_are_smaller_than_mujoco_warp_worlds():
@@ -93,7 +106,7 @@ def test_too_many_cartpole_worlds_are_one_line_before_anything_is_allocated(engi
     assert "Cartpole" not in memory.recorded_bytes_per_world()
     sizes = BufferSizes(nconmax=16, njmax=32)
     per_world = (warp.bytes_per_world(mj_model, sizes, 1000) if engine == "warp"
-                 else mujoco_c.bytes_per_world(mj_model, 2)) * memory.MARGIN
+                 else mujoco_batch.bytes_per_world(mj_model)) * memory.MARGIN
     monkeypatch.setattr(memory, "available_ram_bytes", lambda: int(per_world * 1000))
     with pytest.raises(ConfigError) as info:
         make_simulation(engine, mj_model, 10**12, "cpu", 2, buffer_sizes=sizes, use_graph=False, threads=1)

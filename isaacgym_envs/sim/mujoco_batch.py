@@ -44,12 +44,14 @@ _STAGES = {"none": mujoco.mjtStage.mjSTAGE_NONE, "kinematics": mujoco.mjtStage.m
 
 def bytes_per_world(m: mujoco.MjModel, batch_sizes: dict[str, int] | None = None) -> int:
     """RAM one more world costs on the Batch engine: its float64 state row and bound outputs (sensordata,
-    actuator_force), the float32 torch views, and the randomized fields' rows (float64 in Batch, float32 in torch).
-    The threads' scratch MjData are per thread, not per world."""
+    actuator_force), Batch's status and warning counters, the float32 torch views, and the randomized fields' rows
+    (float64 in Batch, float32 in torch). The threads' scratch MjData are per thread, not per world; no MjModel is
+    per world."""
     float64 = mujoco.mj_stateSize(m, _STATE) + m.nsensordata + m.nu
     float32 = m.nq + m.nv + m.na + 2 * m.nu + m.nsensordata + 6 * m.nbody + 7 * m.nmocap
     fields = field_floats(m, batch_sizes or {})
-    return 8 * float64 + 4 * float32 + 12 * fields + 1  # + the overflow flag
+    batch_own = 4 + 4 * 2 * int(mujoco.mjtWarning.mjNWARNING)  # Batch's status and warning counters (int32)
+    return 8 * float64 + 4 * float32 + 12 * fields + batch_own + 1  # + the overflow flag
 
 
 def _output(batch: mj_batch.Batch, name: str) -> torch.Tensor:
@@ -106,32 +108,29 @@ class BatchSimulation(Simulation):
         self._state = torch.from_numpy(b.state)  # (N, nstate) float64, Batch's live rows
         self._state0 = self._state[0].clone()  # time 0, qpos0, at rest, zero warm start (Batch starts from reset)
         # qpos, qvel, act are consecutive in the state row; their float32 views are what the tasks read and write.
-        start = b.bind("qpos").__array_interface__["data"][0] - b.state.__array_interface__["data"][0]
-        start //= b.state.itemsize
-        self._phys64 = self._state[:, start:start + m.nq + m.nv + m.na]
+        self._phys64 = self._rows("qpos", m.nq + m.nv + m.na)
         self._phys32 = self._phys64.float()
         self.qpos = self._phys32[:, :m.nq]
         self.qvel = self._phys32[:, m.nq:m.nq + m.nv]
         self.act = self._phys32[:, m.nq + m.nv:]
         # (N, nv) float64: the solver's warm start, the accelerations of each world's last step (live in the rows;
         # a reset zeroes it). Part of the state: a world copied from another engine copies it too.
-        self.qacc_warmstart = torch.from_numpy(b.bind("qacc_warmstart"))
+        self.qacc_warmstart = self._rows("qacc_warmstart")
         # Inputs: float32 views copied into the rows before each step (ctrl, pushes, mocap poses).
         self.ctrl = torch.zeros(n, m.nu)
         self.xfrc_applied = torch.zeros(n, m.nbody, 6)
         self.mocap_pos = torch.as_tensor(m.body_pos[m.body_mocapid >= 0], dtype=torch.float32).repeat(n, 1, 1)
         self.mocap_quat = torch.as_tensor(m.body_quat[m.body_mocapid >= 0], dtype=torch.float32).repeat(n, 1, 1)
-        self._inputs = [(self.ctrl, torch.from_numpy(b.bind("ctrl"))),
-                        (self.xfrc_applied, torch.from_numpy(b.bind("xfrc_applied")))]
+        self._inputs = [(self.ctrl, self._rows("ctrl")), (self.xfrc_applied, self._rows("xfrc_applied"))]
         if m.nmocap:
-            self._inputs += [(self.mocap_pos, torch.from_numpy(b.bind("mocap_pos"))),
-                             (self.mocap_quat, torch.from_numpy(b.bind("mocap_quat")))]
+            self._inputs += [(self.mocap_pos, self._rows("mocap_pos")), (self.mocap_quat, self._rows("mocap_quat"))]
         # Outputs of the real step, bound once so Batch copies them out after every call.
         self._sensordata64 = _output(b, "sensordata")
         self._actuator_force64 = _output(b, "actuator_force")
         self.sensordata = torch.zeros(n, m.nsensordata)
         self.actuator_force = torch.zeros(n, m.nu)
         self._no_overflow = torch.zeros(n, dtype=torch.bool)
+        self._status, self._warnings = b.status, b.warning  # Batch's own per-world arrays (counted per world)
         self._batch_fields(m, batch_sizes or {})
         # The copies around each call, (destination, source) numpy views of the same memory: numpy's single-threaded
         # copy, since torch's parallel one waits on its slowest thread (a time slice where other work shares the CPU).
@@ -142,6 +141,15 @@ class BatchSimulation(Simulation):
                                                                        (self.sensordata, self._sensordata64),
                                                                        (self.actuator_force, self._actuator_force64))]
         self._scratch: tuple[mujoco.MjModel, mujoco.MjData] | None = None  # per-world Jacobians and mass matrices
+
+    def _rows(self, name: str, size: int | None = None) -> torch.Tensor:
+        """The (N, ...) columns of state field `name` in Batch's float64 rows (`size` columns from its start: a run
+        of consecutive fields), as a slice of `_state`."""
+        view = self._batch.bind(name)
+        start = (view.__array_interface__["data"][0] - self._batch.state.__array_interface__["data"][0]) // 8
+        if size is not None:
+            return self._state[:, start:start + size]
+        return self._state[:, start:start + view[0].size].reshape(view.shape)
 
     # -- what MuJoCo C does not have -------------------------------------------------------------------------------
     def _missing(self, what: str) -> ConfigError:
