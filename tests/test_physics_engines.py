@@ -106,10 +106,12 @@ def test_shadow_hand_steps_alike_on_both_engines():
         mujoco_c.close()
 
 
-def test_same_seed_runs_are_bit_identical_whatever_the_thread_count():
+@pytest.mark.parametrize("engine", ["batch", "rollout"])
+def test_same_seed_runs_are_bit_identical_whatever_the_thread_count(engine):
     runs = []
     for threads in (1, 2):
-        task = build("Ant", "mujoco", 8, f"physics_threads={threads}")
+        task = build("Ant", "mujoco", 8, f"physics_threads={threads}", f"mujoco_engine={engine}")
+        assert task.sim.mujoco_engine == engine
         assert task.sim.threads == threads
         task.reset()
         task.progress_buf[:3] = task.max_episode_length - 2  # a time-out reset inside the run
