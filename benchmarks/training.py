@@ -12,6 +12,7 @@ the epochs after the first (which includes graph capture and compilation). `thro
 from __future__ import annotations
 
 import json
+import resource
 import subprocess
 import sys
 import tempfile
@@ -50,14 +51,18 @@ def median(values: list[float]) -> float:
 
 
 def training_rate(task_name: str, num_envs: int, epochs: int, device: str, overrides: tuple[str, ...] = ()) -> dict:
-    """Env steps/s of rl_games PPO training (rl_games' own 'fps total'), over `epochs` epochs after the first.
-    The run dir is a temporary one (nothing is saved)."""
+    """Env steps/s of rl_games PPO training (rl_games' own 'fps total'), over `epochs` epochs after the first, and
+    the run's CPU seconds (start-up included: on a CPU that other work shares, a proxy that waiting does not
+    inflate). The run dir is a temporary one (nothing is saved)."""
     with tempfile.TemporaryDirectory(prefix="bench_train_") as run_dir:
         cmd = [sys.executable, str(ROOT / "train.py"), f"task={task_name}", f"num_envs={num_envs}",
                f"max_iterations={epochs}", "headless=True", f"sim_device={device}", f"rl_device={device}",
                f"hydra.run.dir={run_dir}", "verbose=True", "train.params.config.save_best_after=100000",
                "train.params.config.save_frequency=0", *overrides]
+        children = resource.getrusage(resource.RUSAGE_CHILDREN)
         proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu_s = after.ru_utime + after.ru_stime - children.ru_utime - children.ru_stime  # the run's CPU time, all of it
     if proc.returncode != 0:
         return {"error": proc.stderr[-2000:]}
     lines = [line for line in proc.stdout.splitlines() if line.startswith("fps step:")]
@@ -66,7 +71,7 @@ def training_rate(task_name: str, num_envs: int, epochs: int, device: str, overr
     # Rollout share: env steps / wall time of play_steps (env + policy; rl_games syncs every step there).
     play = [float(line.split("fps step and policy inference:")[1].split()[0]) for line in lines[1:]]
     return {"fps_total": median(totals), "fps_step": median(steps), "fps_step_and_inference": median(play),
-            "epochs": epochs}
+            "epochs": epochs, "cpu_s": cpu_s}
 
 
 def main(argv: list[str]) -> None:
