@@ -25,6 +25,7 @@ import torch
 
 from benchmarks.common import RESULTS, make_task, parse_args, stamp, write_result
 from benchmarks.training import median, training_rate
+from isaacgym_envs.utils.errors import ConfigError
 
 DEFAULTS = {"tasks": "Ant,Humanoid,ShadowHand", "num_envs": "4096", "threads": "1,2", "randomize": "0,1",
             "engines": "batch,rollout", "chunks": "6", "steps": "5", "warmup": "2", "epochs": "3", "rounds": "2",
@@ -33,11 +34,16 @@ DEFAULTS = {"tasks": "Ant,Humanoid,ShadowHand", "num_envs": "4096", "threads": "
 
 def vectask_rows(task_name: str, num_envs: int, engines: list[str], threads: int, randomize: bool, steps: int,
                  warmup: int, chunks: int) -> dict[str, dict]:
-    """engine -> median VecTask.step env steps/s and CPU seconds per 1000 env steps over interleaved chunks."""
-    tasks, actions = {}, {}
+    """engine -> median VecTask.step env steps/s and CPU seconds per 1000 env steps over interleaved chunks, or the
+    one-line error that stopped the engine's task from being built (too many worlds for the RAM, say)."""
+    tasks, actions, errors = {}, {}, {}
     for engine in engines:
-        task = make_task(task_name, num_envs, "cpu", randomize=randomize, physics="mujoco",
-                         extra=(f"mujoco_engine={engine}", f"physics_threads={threads}"))
+        try:
+            task = make_task(task_name, num_envs, "cpu", randomize=randomize, physics="mujoco",
+                             extra=(f"mujoco_engine={engine}", f"physics_threads={threads}"))
+        except ConfigError as error:
+            errors[engine] = {"error": str(error)}
+            continue
         if (task.sim.mujoco_engine, task.sim.threads) != (engine, threads):
             raise RuntimeError(f"asked for {engine} on {threads} threads, got {task.sim.mujoco_engine} on "
                                f"{task.sim.threads}")
@@ -46,10 +52,11 @@ def vectask_rows(task_name: str, num_envs: int, engines: list[str], threads: int
         for _ in range(warmup):
             task.step(actions[engine])
         tasks[engine] = task
-    rates: dict[str, list[float]] = {engine: [] for engine in engines}
-    cpu: dict[str, list[float]] = {engine: [] for engine in engines}
+    built = [engine for engine in engines if engine in tasks]
+    rates: dict[str, list[float]] = {engine: [] for engine in built}
+    cpu: dict[str, list[float]] = {engine: [] for engine in built}
     for chunk in range(chunks):
-        for engine in engines if chunk % 2 == 0 else engines[::-1]:  # A/B, then B/A
+        for engine in built if chunk % 2 == 0 else built[::-1]:  # A/B, then B/A
             task, start_cpu, start = tasks[engine], time.process_time(), time.perf_counter()
             for _ in range(steps):
                 task.step(actions[engine])
@@ -57,8 +64,9 @@ def vectask_rows(task_name: str, num_envs: int, engines: list[str], threads: int
             cpu[engine].append(1000 * (time.process_time() - start_cpu) / (steps * num_envs))
     for task in tasks.values():
         task.close()
-    return {engine: {"vectask_steps_per_s": median(rates[engine]), "cpu_s_per_1000_steps": median(cpu[engine]),
-                     "vectask_chunks": rates[engine]} for engine in engines}
+    return {**errors, **{engine: {"vectask_steps_per_s": median(rates[engine]),
+                                  "cpu_s_per_1000_steps": median(cpu[engine]), "vectask_chunks": rates[engine]}
+                         for engine in built}}
 
 
 def ppo_runs(task: str, num_envs: int, engines: list[str], threads: int, randomize: bool, epochs: int,
@@ -94,21 +102,26 @@ def main(argv: list[str]) -> None:
         for t in threads:
             for r in randomize:
                 cell = vectask_rows(task, num_envs, engines, t, r, steps[task], warmup, chunks)
+                built = [engine for engine in engines if "error" not in cell[engine]]
                 if (task, str(t), str(int(r))) in train:
-                    for engine, ppo in ppo_runs(task, num_envs, engines, t, r, int(args["epochs"]),
+                    for engine, ppo in ppo_runs(task, num_envs, built, t, r, int(args["epochs"]),
                                                 int(args["rounds"])).items():
                         cell[engine].update(ppo)
                 for engine in engines:
                     row = {"task": task, "threads": t, "randomize": r, "engine": engine, **cell[engine]}
                     rows.append(row)
                     print(json.dumps(row), flush=True)
-    result = {"task": "engines", "benchmark": "engines", "num_envs": num_envs, **stamp("cpu"),
-              "command": "python -m benchmarks engines " + " ".join(argv), "chunks": chunks, "steps": steps,
-              "rows": rows}
+                result = {"task": "engines", "benchmark": "engines", "num_envs": num_envs, **stamp("cpu"),
+                          "command": "python -m benchmarks engines " + " ".join(argv), "chunks": chunks,
+                          "steps": steps, "rows": rows}
+                write_result(result, args["out"])  # after each cell: a stopped run keeps what it measured
     print(f"\nMuJoCo C engines at {num_envs} worlds on {result['card']} (commit {result['commit']})")
     for row in rows:
+        if "error" in row:
+            print(f"{row['task']:>11} threads={row['threads']} randomize={int(row['randomize'])} {row['engine']:>8}: "
+                  f"{row['error']}")
+            continue
         print(f"{row['task']:>11} threads={row['threads']} randomize={int(row['randomize'])} {row['engine']:>8}: "
               f"VecTask {row['vectask_steps_per_s']:>9,.0f}/s, {row['cpu_s_per_1000_steps']:.3f} CPU s/1000 steps"
               + (f", PPO {row['fps_total']:,.0f}/s ({row['ppo_cpu_s']:.0f} CPU s a run)" if "fps_total" in row
                  else ""))
-    write_result(result, args["out"])
