@@ -3,7 +3,7 @@ VecTask.step and rl_games PPO env steps/s per task, thread count and randomizati
 
     python -m benchmarks engines [tasks=Ant,Humanoid,ShadowHand] [num_envs=4096] [threads=1,2] [randomize=0,1]
         [engines=batch,rollout] [chunks=6] [steps=5|Ant:5,ShadowHand:1] [warmup=2] [epochs=3] [rounds=2]
-        [train=Ant:2:0,...] [out=DIR]
+        [train=Ant:2:0,...] [label=] [out=DIR]
 
 VecTask.step: each (task, threads, randomize) cell builds one task per engine in this process and times them in
 turn, `steps` steps a chunk, A/B then B/A, `chunks` chunks each, so on a CPU that other work shares a slow spell
@@ -12,8 +12,8 @@ steps (`time.process_time`, the physics threads' time included; the idle engine'
 spent waiting for a core does not inflate, which on a loaded machine says more than the rate (it still counts
 cache and memory contention). PPO: `train` names the task:threads:randomize cells that also train, `rounds` runs per
 engine alternated A/B/B/A (`training.training_rate`, one train.py run of `epochs` epochs, the first not counted),
-with each run's CPU seconds per env step (start-up included). Writes <out>/engines_<card>.json; `python -m
-benchmarks table` renders it.
+with each run's CPU seconds (start-up included). Writes <out>/engines_<card>[_<label>].json (a label keeps runs of
+other cells apart); `python -m benchmarks table` renders them.
 """
 
 from __future__ import annotations
@@ -29,7 +29,7 @@ from isaacgym_envs.utils.errors import ConfigError
 
 DEFAULTS = {"tasks": "Ant,Humanoid,ShadowHand", "num_envs": "4096", "threads": "1,2", "randomize": "0,1",
             "engines": "batch,rollout", "chunks": "6", "steps": "5", "warmup": "2", "epochs": "3", "rounds": "2",
-            "train": "Ant:2:0,Humanoid:2:0,ShadowHand:2:0", "out": str(RESULTS)}
+            "train": "Ant:2:0,Humanoid:2:0,ShadowHand:2:0", "label": "", "out": str(RESULTS)}
 
 
 def vectask_rows(task_name: str, num_envs: int, engines: list[str], threads: int, randomize: bool, steps: int,
@@ -114,7 +114,8 @@ def main(argv: list[str]) -> None:
                 result = {"task": "engines", "benchmark": "engines", "num_envs": num_envs, **stamp("cpu"),
                           "command": "python -m benchmarks engines " + " ".join(argv), "chunks": chunks,
                           "steps": steps, "rows": rows}
-                write_result(result, args["out"])  # after each cell: a stopped run keeps what it measured
+                # after each cell: a stopped run keeps what it measured
+                write_result(result, args["out"], f"_{args['label']}" if args["label"] else "")
     print(f"\nMuJoCo C engines at {num_envs} worlds on {result['card']} (commit {result['commit']})")
     for row in rows:
         if "error" in row:
