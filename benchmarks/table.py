@@ -202,6 +202,56 @@ class Page:
                              f"| {r.get('commit', data['commit'])} |")  # a row kept from an earlier run: its own
         return lines + self.source_list(files)
 
+    def engines(self) -> list[str]:
+        files = self.of_kind("engines")
+        if not files:
+            return []
+        from isaacgym_envs.config.sim import SimConfig  # torch-free: the default the figures led to
+
+        lines = ["## MuJoCo C engines: mujoco.batch against mujoco.rollout", "",
+                 "`python -m benchmarks engines`: `physics=mujoco` with `mujoco_engine=batch` and `rollout` at the "
+                 "same task, worlds, threads and randomization, both engines' tasks in one process timed in "
+                 "alternating chunks (VecTask.step, median over chunks), and PPO runs alternated between the engines "
+                 "(rl_games' fps total, median over runs). CPU s per 1000 env steps: the process's CPU time, which "
+                 "time spent waiting for a core does not inflate; on a loaded machine it is the figure to compare. "
+                 "batch/rollout: above 1, batch is faster (rates) or costs more CPU (CPU s).", "",
+                 "| task | card | num_envs | threads | randomized | VecTask.step batch | rollout | batch/rollout "
+                 "| CPU s/1000 steps batch | rollout | batch/rollout | PPO batch | PPO rollout "
+                 "| PPO CPU s batch/rollout | commit |",
+                 "|---|---|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|"]
+        faster, cheaper, cells = 0, 0, 0
+        for data in files.values():
+            by_cell: dict[tuple, dict] = {}
+            for r in data.get("rows", []):
+                by_cell.setdefault((r["task"], r["threads"], r["randomize"]), {})[r["engine"]] = r
+            for (task, threads, randomize), pair in by_cell.items():
+                b, r = pair.get("batch", {}), pair.get("rollout", {})
+
+                def value(row: dict, key: str, spec: str) -> str:
+                    return cell(row["error"][:80]) if "error" in row else fmt(row.get(key), spec)
+
+                def ratio(key: str) -> str:
+                    if b.get(key) and r.get(key):
+                        return f"{b[key] / r[key]:.2f}"
+                    return "-"
+
+                if b.get("vectask_steps_per_s") and r.get("vectask_steps_per_s"):
+                    cells += 1
+                    faster += b["vectask_steps_per_s"] > r["vectask_steps_per_s"]
+                    cheaper += b["cpu_s_per_1000_steps"] < r["cpu_s_per_1000_steps"]
+                lines.append(f"| {task} | {data['card']} | {data['num_envs']:,} | {threads} "
+                             f"| {'yes' if randomize else 'no'} "
+                             f"| {value(b, 'vectask_steps_per_s', ',.0f')} | {value(r, 'vectask_steps_per_s', ',.0f')} "
+                             f"| {ratio('vectask_steps_per_s')} | {value(b, 'cpu_s_per_1000_steps', '.4f')} "
+                             f"| {value(r, 'cpu_s_per_1000_steps', '.4f')} | {ratio('cpu_s_per_1000_steps')} "
+                             f"| {fmt(b.get('fps_total')) if 'fps_total' in b else 'not run'} "
+                             f"| {fmt(r.get('fps_total')) if 'fps_total' in r else 'not run'} "
+                             f"| {ratio('ppo_cpu_s')} | {data['commit']} |")
+        lines += ["", f"Where both engines ran, batch stepped faster in {faster} of {cells} cells and used less CPU in "
+                      f"{cheaper} of {cells}. The default this led to: `mujoco_engine={SimConfig.mujoco_engine}` "
+                      f"(`isaacgym_envs/config/sim.py`; docs/performance.md \"Which physics engine\" says why)."]
+        return lines + self.source_list(files)
+
     def runs_tables(self) -> list[str]:
         lines = ["## Training runs to a threshold", "", "Training-run summaries (`python -m benchmarks summarize` or "
                  "`parallel`): when the run first met its thresholds, all together and each alone, and where it "
@@ -235,7 +285,7 @@ class Page:
         return lines + memory + (["", "Notes recorded with the runs:", "", *notes] if notes else [])
 
     def others(self) -> list[str]:
-        known = {"throughput", "step_variants", "train_variants", "libraries", "cameras", "memory"}
+        known = {"throughput", "step_variants", "train_variants", "engines", "libraries", "cameras", "memory"}
         files = [path for path, data in self.files.items() if kind_of(path, data) not in known]
         if not files:
             return []
@@ -250,8 +300,8 @@ class Page:
                 "edit it by hand. `tests/test_benchmark.py` fails when it is out of date with them. How to measure "
                 "and what each option does: [docs/performance.md](../docs/performance.md). Figures from a CPU say "
                 "nothing about a GPU; compare rows on the same card only."]
-        sections = [self.throughput(), self.step_variants(), self.train_variants(), self.libraries(), self.cameras(),
-                    self.memory(), self.runs_tables(), self.others()]
+        sections = [self.throughput(), self.step_variants(), self.train_variants(), self.engines(), self.libraries(),
+                    self.cameras(), self.memory(), self.runs_tables(), self.others()]
         return "\n".join(head + [line for s in sections if s for line in ["", *s]]) + "\n"
 
 
@@ -267,6 +317,8 @@ def kind_of(path: Path, data: dict) -> str:
         return "cameras"
     if data.get("benchmark") == "memory":
         return "memory"
+    if data.get("benchmark") == "engines":
+        return "engines"
     if "mujoco_c" in data:
         return "throughput"
     return "other"

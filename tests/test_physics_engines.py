@@ -32,10 +32,14 @@ def build(task: str, physics: str, num_envs: int = N, *overrides: str, seed: int
                 overrides=[f"physics={physics}", *overrides], config_dirs=config_dirs)
 
 
-@pytest.fixture(scope="module", params=["Cartpole", "Ant", "Humanoid", "Pendulum"])
+@pytest.fixture(scope="module", params=[(task, engine) for task in ("Cartpole", "Ant", "Humanoid", "Pendulum")
+                                        for engine in ("batch", "rollout")], ids=lambda p: "-".join(p))
 def engine_pair(request):
-    pair = build(request.param, "warp"), build(request.param, "mujoco")
-    yield request.param, pair
+    """(task, (MuJoCo Warp, MuJoCo C)): MuJoCo C on each of its engines (`mujoco_engine`)."""
+    name, engine = request.param
+    pair = build(name, "warp"), build(name, "mujoco", N, f"mujoco_engine={engine}")
+    assert pair[1].sim.mujoco_engine == engine
+    yield name, pair
     for task in pair:
         task.close()
 
@@ -80,11 +84,13 @@ def test_one_step_from_the_same_state_agrees_between_engines(engine_pair):
     assert agreeing / total >= (0.8 if contacts else 1.0), f"{name}: {agreeing}/{total} world-steps agree"
 
 
-def test_shadow_hand_steps_alike_on_both_engines():
-    """ShadowHand (a refresh after the substeps: MuJoCo C's is a full forward pass) from the same state and controls:
-    every observation term agrees except the touch sensors, which MuJoCo Warp's kinematics refresh leaves at the
-    last substep's contact forces while MuJoCo C computes them for the current state."""
-    warp, mujoco_c = build("ShadowHand", "warp", 4), build("ShadowHand", "mujoco", 4)
+@pytest.mark.parametrize("engine", ["batch", "rollout"])
+def test_shadow_hand_steps_alike_on_both_engines(engine):
+    """ShadowHand (a kinematics refresh after the substeps) from the same state and controls: every observation term
+    agrees. The touch sensors too on the batch engine, whose refresh is the step's own (mjSTAGE_VEL: as on MuJoCo
+    Warp, they keep the last substep's contact forces); the rollout engine's refresh is a full forward pass, which
+    computes them for the current state."""
+    warp, mujoco_c = build("ShadowHand", "warp", 4), build("ShadowHand", "mujoco", 4, f"mujoco_engine={engine}")
     try:
         warp.reset(), mujoco_c.reset()
         generator = torch.Generator().manual_seed(2)
@@ -97,7 +103,7 @@ def test_shadow_hand_steps_alike_on_both_engines():
             obs_w, rew_w, _, _ = warp.step(actions)
             obs_c, rew_c, _, _ = mujoco_c.step(actions)
             for name, columns in warp.obs_slices.items():
-                if name != "fingertip_touch":
+                if name != "fingertip_touch" or engine == "batch":
                     error = (obs_w["obs"][:, columns] - obs_c["obs"][:, columns]).abs().max()
                     assert error < 1e-3, f"{name}: {error:.3g}"
             assert (rew_w - rew_c).abs().max() < 1e-4
