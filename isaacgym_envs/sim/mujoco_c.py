@@ -1,5 +1,6 @@
-"""MuJoCo C behind `Simulation`: every world stepped by `mujoco.rollout` on a persistent thread pool (one MjData
-per thread), on the CPU.
+"""MuJoCo C behind `Simulation` with `mujoco_engine=rollout`: every world stepped by `mujoco.rollout` on a
+persistent thread pool (one MjData per thread), on the CPU. The default engine is `mujoco_batch.py` (`mujoco.batch`),
+which needs none of the workarounds below.
 
 The state between control steps is what the tasks see: float32 torch views (qpos, qvel, act), as on MuJoCo Warp, so
 writing a saved state back restores it exactly. Each step computes in float64 from it (`mujoco.rollout`'s
