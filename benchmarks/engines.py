@@ -19,6 +19,7 @@ other cells apart); `python -m benchmarks table` renders them.
 from __future__ import annotations
 
 import json
+import os
 import time
 
 import torch
@@ -107,8 +108,10 @@ def main(argv: list[str]) -> None:
                     for engine, ppo in ppo_runs(task, num_envs, built, t, r, int(args["epochs"]),
                                                 int(args["rounds"])).items():
                         cell[engine].update(ppo)
+                load = os.getloadavg()[0]  # the 1-minute load average as the cell ends: how shared the CPU was
                 for engine in engines:
-                    row = {"task": task, "threads": t, "randomize": r, "engine": engine, **cell[engine]}
+                    row = {"task": task, "threads": t, "randomize": r, "engine": engine, **cell[engine],
+                           "load_average": load}
                     rows.append(row)
                     print(json.dumps(row), flush=True)
                 result = {"task": "engines", "benchmark": "engines", "num_envs": num_envs, **stamp("cpu"),

@@ -247,7 +247,9 @@ class Page:
                              f"| {fmt(b.get('fps_total')) if 'fps_total' in b else 'not run'} "
                              f"| {fmt(r.get('fps_total')) if 'fps_total' in r else 'not run'} "
                              f"| {ratio('ppo_cpu_s')} | {data['commit']} |")
-        lines += ["", f"Where both engines ran, batch stepped faster in {faster} of {cells} cells and used less CPU in "
+        notes = [f"{self.link(path)}: {cell(data['note'])}" for path, data in files.items() if data.get("note")]
+        lines += [*(["", "How loaded the machine was: " + "; ".join(notes)] if notes else []),
+                  "", f"Where both engines ran, batch stepped faster in {faster} of {cells} cells and used less CPU in "
                       f"{cheaper} of {cells}. The default this led to: `mujoco_engine={SimConfig.mujoco_engine}` "
                       f"(`isaacgym_envs/config/sim.py`; docs/performance.md \"Which physics engine\" says why)."]
         return lines + self.source_list(files)
