@@ -6,8 +6,9 @@
 `physics`: the engines to measure, one table row each per num_envs (default: warp on CUDA; warp,mujoco on the CPU,
 where MuJoCo C runs on every core). Prints one table and writes JSON (card, date, versions, commit) to
 <out>/<task>_<card>.json. Rates are env (control) steps per second unless marked physics; the raw rate is physics
-steps / substeps: graph-captured `mjw.step` for warp, `mujoco.rollout` called once per control step with the state
-fed back (what `Simulation.step` does, without the torch views) for mujoco. The VecTask rate is `steps.step_rate`
+steps / substeps: graph-captured `mjw.step` for warp; for mujoco, its engine's own call once per control step
+(`mujoco.batch.Batch.step`, or `mujoco.rollout` with the state fed back for mujoco_engine=rollout: what
+`Simulation.step` does, without the torch views). The VecTask rate is `steps.step_rate`
 (the `default` step variant; on CUDA also the `eager` one), the PPO rate `training.training_rate` (the `default`
 training variant).
 """
@@ -72,6 +73,21 @@ def rollout_rate(mj_model: mujoco.MjModel, num_envs: int, substeps: int, steps: 
     return num_envs / seconds
 
 
+def batch_rate(mj_model: mujoco.MjModel, num_envs: int, substeps: int, steps: int) -> float:
+    """Env steps/s of bare `mujoco.batch.Batch.step` on every core (the default MuJoCo C engine's stepping): one call
+    of `substeps` physics steps per control step, random controls; no torch and no task around it."""
+    from mujoco import batch
+
+    from isaacgym_envs.sim import available_cores
+
+    sims = batch.Batch(mj_model, num_envs, nthread=available_cores())
+    sims.bind("ctrl")[:] = np.random.uniform(-1, 1, (num_envs, mj_model.nu))
+    for name in ("sensordata", "actuator_force"):  # what the engine reads after each call
+        sims.bind(name)
+    seconds = timed(lambda: sims.step(nstep=substeps), steps, "cpu")
+    return num_envs / seconds
+
+
 def mujoco_c_rate(mj_model: mujoco.MjModel, substeps: int, steps: int) -> tuple[float, int]:
     """Physics steps/s of MuJoCo C's multi-threaded rollout on all host cores (64 worlds per thread)."""
     from mujoco import rollout
@@ -119,6 +135,8 @@ def engine_row(args: dict, engine: str, num_envs: int, steps: int, epochs: int,
     substeps = task.sim.substeps
     if engine == "warp":
         raw = raw_sim_rate(task, steps, device) / substeps
+    elif task.sim.mujoco_engine == "batch":
+        raw = batch_rate(task.mj_model, num_envs, substeps, steps)
     else:
         raw = rollout_rate(task.mj_model, num_envs, substeps, steps)
     stepped = step_rate(task, steps)
