@@ -109,6 +109,8 @@ class BatchSimulation(Simulation):
         self._state0 = self._state[0].clone()  # time 0, qpos0, at rest, zero warm start (Batch starts from reset)
         # qpos, qvel, act are consecutive in the state row; their float32 views are what the tasks read and write.
         self._phys64 = self._rows("qpos", m.nq + m.nv + m.na)
+        if self._rows("qvel").data_ptr() != self._phys64[:, m.nq:].data_ptr():  # mjtState's order, checked
+            raise RuntimeError("mujoco.batch's state rows do not hold qvel right after qpos")
         self._phys32 = self._phys64.float()
         self.qpos = self._phys32[:, :m.nq]
         self.qvel = self._phys32[:, m.nq:m.nq + m.nv]
@@ -153,8 +155,8 @@ class BatchSimulation(Simulation):
 
     # -- what MuJoCo C does not have -------------------------------------------------------------------------------
     def _missing(self, what: str) -> ConfigError:
-        return ConfigError(f"{what} is not available on physics=mujoco (MuJoCo C returns state and sensors only); "
-                           f"allowed: physics=warp, or a sensor in the task's MJCF")
+        return ConfigError(f"{what} is not available on physics=mujoco (its views are the state, the controls and "
+                           f"the sensors); allowed: physics=warp, or a sensor in the task's MJCF")
 
     @property
     def xpos(self) -> torch.Tensor:
