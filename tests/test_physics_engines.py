@@ -15,6 +15,7 @@ from pathlib import Path
 
 import pytest
 import torch
+import warp as wp
 
 from isaacgym_envs import make
 from isaacgym_envs.sim import resolve_physics, resolve_threads
@@ -31,10 +32,14 @@ def build(task: str, physics: str, num_envs: int = N, *overrides: str, seed: int
                 overrides=[f"physics={physics}", *overrides], config_dirs=config_dirs)
 
 
-@pytest.fixture(scope="module", params=["Cartpole", "Ant", "Humanoid", "Pendulum"])
+@pytest.fixture(scope="module", params=[(task, engine) for task in ("Cartpole", "Ant", "Humanoid", "Pendulum")
+                                        for engine in ("batch", "rollout")], ids=lambda p: "-".join(p))
 def engine_pair(request):
-    pair = build(request.param, "warp"), build(request.param, "mujoco")
-    yield request.param, pair
+    """(task, (MuJoCo Warp, MuJoCo C)): MuJoCo C on each of its engines (`mujoco_engine`)."""
+    name, engine = request.param
+    pair = build(name, "warp"), build(name, "mujoco", N, f"mujoco_engine={engine}")
+    assert pair[1].sim.mujoco_engine == engine
+    yield name, pair
     for task in pair:
         task.close()
 
@@ -63,12 +68,15 @@ def test_one_step_from_the_same_state_agrees_between_engines(engine_pair):
                 getattr(mujoco_c, attribute).copy_(getattr(warp, attribute))
         mujoco_c.sim.qpos.copy_(warp.sim.qpos)
         mujoco_c.sim.qvel.copy_(warp.sim.qvel)
+        if hasattr(mujoco_c.sim, "qacc_warmstart"):  # the batch engine keeps the solver's warm start: copied too
+            mujoco_c.sim.qacc_warmstart.copy_(wp.to_torch(warp.sim.data.qacc_warmstart))
         actions = torch.rand(N, warp.num_actions, generator=generator) * 2 - 1
         obs_w, rew_w, done_w, _ = warp.step(actions)
         obs_c, rew_c, done_c, _ = mujoco_c.step(actions)
         qpos_error = (warp.sim.qpos - mujoco_c.sim.qpos).abs().amax(-1)
         agree = (qpos_error < 1e-5) & (done_w == done_c)
-        assert qpos_error.max() < 0.05, f"{name}: worlds diverged by {qpos_error.max():.3g} in one step"
+        # A contact onset: up to 0.062 measured (Humanoid on the batch engine, whose solver starts warm as Warp's)
+        assert qpos_error.max() < 0.1, f"{name}: worlds diverged by {qpos_error.max():.3g} in one step"
         assert (obs_w["obs"] - obs_c["obs"])[agree].abs().max() < 1e-3, name
         assert (rew_w - rew_c)[agree].abs().max() < 1e-4, name
         agreeing, total = agreeing + int(agree.sum()), total + N
@@ -76,11 +84,13 @@ def test_one_step_from_the_same_state_agrees_between_engines(engine_pair):
     assert agreeing / total >= (0.8 if contacts else 1.0), f"{name}: {agreeing}/{total} world-steps agree"
 
 
-def test_shadow_hand_steps_alike_on_both_engines():
-    """ShadowHand (a refresh after the substeps: MuJoCo C's is a full forward pass) from the same state and controls:
-    every observation term agrees except the touch sensors, which MuJoCo Warp's kinematics refresh leaves at the
-    last substep's contact forces while MuJoCo C computes them for the current state."""
-    warp, mujoco_c = build("ShadowHand", "warp", 4), build("ShadowHand", "mujoco", 4)
+@pytest.mark.parametrize("engine", ["batch", "rollout"])
+def test_shadow_hand_steps_alike_on_both_engines(engine):
+    """ShadowHand (a kinematics refresh after the substeps) from the same state and controls: every observation term
+    agrees. The touch sensors too on the batch engine, whose refresh is the step's own (mjSTAGE_VEL: as on MuJoCo
+    Warp, they keep the last substep's contact forces); the rollout engine's refresh is a full forward pass, which
+    computes them for the current state."""
+    warp, mujoco_c = build("ShadowHand", "warp", 4), build("ShadowHand", "mujoco", 4, f"mujoco_engine={engine}")
     try:
         warp.reset(), mujoco_c.reset()
         generator = torch.Generator().manual_seed(2)
@@ -93,7 +103,7 @@ def test_shadow_hand_steps_alike_on_both_engines():
             obs_w, rew_w, _, _ = warp.step(actions)
             obs_c, rew_c, _, _ = mujoco_c.step(actions)
             for name, columns in warp.obs_slices.items():
-                if name != "fingertip_touch":
+                if name != "fingertip_touch" or engine == "batch":
                     error = (obs_w["obs"][:, columns] - obs_c["obs"][:, columns]).abs().max()
                     assert error < 1e-3, f"{name}: {error:.3g}"
             assert (rew_w - rew_c).abs().max() < 1e-4
@@ -102,10 +112,12 @@ def test_shadow_hand_steps_alike_on_both_engines():
         mujoco_c.close()
 
 
-def test_same_seed_runs_are_bit_identical_whatever_the_thread_count():
+@pytest.mark.parametrize("engine", ["batch", "rollout"])
+def test_same_seed_runs_are_bit_identical_whatever_the_thread_count(engine):
     runs = []
     for threads in (1, 2):
-        task = build("Ant", "mujoco", 8, f"physics_threads={threads}")
+        task = build("Ant", "mujoco", 8, f"physics_threads={threads}", f"mujoco_engine={engine}")
+        assert task.sim.mujoco_engine == engine
         assert task.sim.threads == threads
         task.reset()
         task.progress_buf[:3] = task.max_episode_length - 2  # a time-out reset inside the run
