@@ -412,6 +412,19 @@ def test_orientation_error_is_the_rotation_vector_between_two_quaternions():
     assert torch.allclose(orientation_error(-target, quat), axis * angle.unsqueeze(-1), atol=1e-4)  # q and -q
 
 
+def test_shipped_policy_opens_the_drawer_in_most_episodes():
+    """assets/policies/FrankaCabinet.pth (500 epochs at 1024 envs on MuJoCo C; docs/tasks.md#frankacabinet) over one
+    500-step episode at 32 envs: at least 80% of the episodes end with the drawer open >= 0.3 m (measured 0.844, and
+    0.875 over 1000 steps at 64 envs). Fails if the model, the observation layout or the action scaling drift away
+    from what the policy was trained on."""
+    policy = ROOT / "assets" / "policies" / "FrankaCabinet.pth"
+    played = run_train("task=FrankaCabinet", "test=True", f"checkpoint={policy}", "num_envs=32", "test_steps=500")
+    assert played.returncode == 0, (played.stdout + played.stderr)[-4000:]
+    line = next(line for line in played.stdout.splitlines() if line.startswith("playback:"))
+    assert float(re.search(r"drawer/success_rate ([\d.]+)", line)[1]) >= 0.8, line
+    assert float(re.search(r"drawer/final_opening_m ([\d.]+)", line)[1]) >= 0.3, line
+
+
 # -- IsaacGymEnvs' files --------------------------------------------------------------------------------------------
 def test_isaacgymenvs_franka_cabinet_files_train_unchanged(tmp_path):
     run_dir = tmp_path / "run"
