@@ -42,7 +42,7 @@ for part in "$@"; do
     quick) timeout 420 "$PY" -m benchmarks run quick "out=$OUT/quick" timeout_s=200 > "$OUT/quick.log" 2>&1 ;;
     graphs) timeout 400 "$PY" -m benchmarks steps task=Humanoid num_envs=4096 variants=default,rough,randomize \
            steps=200 repeat_steps=10 check_steps=30 "out=$OUT/graphs" > "$OUT/graphs.log" 2>&1 ;;
-    anymal) train_to anymal 300 "tracking/lin_vel_error<0.2" "tracking/yaw_rate_error<0.3" -- task=Anymal \
+    anymal) train_to anymal "${ANYMAL_S:-300}" "tracking/lin_vel_error<0.2" "tracking/yaw_rate_error<0.3" -- task=Anymal \
            num_envs=4096 max_iterations=1000 ;;
     anymal_terrain) train_to anymal_terrain 300 "terrain/level_mean>=5" "tracking/lin_vel_error<0.2" -- \
            task=AnymalTerrain num_envs=4096 max_iterations=1500 ${RESUME_anymal_terrain:+checkpoint=$RESUME_anymal_terrain} ;;
