@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import os
 import socket
 import time
 from typing import Any
@@ -247,6 +248,27 @@ class WorldPanel(plugin.ViewerPlugin):
             viewer.batch.set_active_sim(world % viewer.batch.nsim, viewer.model, viewer.data)
 
 
+# Studio's server streams its UI at 60 frames/s while a browser is connected (about 13% of a core on the 2-core CPU):
+# its threads run at this niceness, so that on a CPU the training's threads fill every core, the page updating later.
+VIEWER_NICENESS = 10
+
+
+def _thread_ids() -> set[int]:
+    try:
+        return {int(tid) for tid in os.listdir("/proc/self/task")}
+    except OSError:  # not Linux: no per-thread priorities to set
+        return set()
+
+
+def _lower_priority(thread_ids: set[int]) -> None:
+    """Raise the niceness of Studio's server threads (threads they start inherit it)."""
+    for tid in thread_ids:
+        try:
+            os.setpriority(os.PRIO_PROCESS, tid, max(os.getpriority(os.PRIO_PROCESS, tid), VIEWER_NICENESS))
+        except OSError:  # the thread ended already
+            pass
+
+
 class BrowserViewer:
     """`viewer=web`: MuJoCo Studio's server in a thread of this process, fed after control steps (`after_step`)."""
 
@@ -261,7 +283,9 @@ class BrowserViewer:
         config = viewer_protocol.ViewerConfig(title=f"isaacgym_envs {task.cfg.name}", gfx="web",
                                               http_port=cfg.port, private=cfg.private)
         studio_app = app.App()
+        before = _thread_ids()
         self.handle = launch_web.launch(config, plugins=[studio_app, WorldPanel(studio_app)])
+        _lower_priority(_thread_ids() - before)
         self.handle.batch = self.worlds
         self.sends, self.send_seconds, self.opened = 0, 0.0, time.perf_counter()  # what the updates cost the run
         self._last = 0.0

@@ -47,6 +47,15 @@ def model_pixels(shot: np.ndarray) -> int:
     return int(((r > 150) & (r - b > 60) & (g > 90)).sum())
 
 
+def thread_niceness(pid: int) -> dict[int, int]:
+    """Thread id -> niceness of process `pid`'s threads (field 19 of /proc/PID/task/TID/stat)."""
+    nice = {}
+    for tid in os.listdir(f"/proc/{pid}/task"):
+        with open(f"/proc/{pid}/task/{tid}/stat") as f:
+            nice[int(tid)] = int(f.read().rsplit(")", 1)[1].split()[16])
+    return nice
+
+
 class Playback:
     """`train.py test=True viewer=web` in a child process, its output collected line by line."""
 
@@ -93,6 +102,8 @@ def test_web_viewer_page_draws_the_worlds_and_selects_another(tmp_path):
                 f"the page shows no Ant ({model_pixels(shot)} body-coloured pixels; title "
                 f"{browser.evaluate('document.title')!r})")
             assert shot.std() > 20  # a drawn scene and panels, not a blank or one-colour error page
+            nice = thread_niceness(playback.process.pid)  # Studio's server threads yield the cores to training
+            assert nice[playback.process.pid] == 0 and sum(n >= 10 for n in nice.values()) >= 2, nice
             png = browser.screenshot()
             (tmp_path / "web_viewer.png").write_bytes(png)
             if os.environ.get("WRITE_DOC_IMAGES") == "1":
