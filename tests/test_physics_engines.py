@@ -267,7 +267,8 @@ def test_warp_only_views_name_the_engine(twins):
             getattr(twins[0].sim, name)
 
 
-@pytest.mark.parametrize("physics", ["warp", "mujoco"])
+# The Warp playback is about a minute on the 2-core CPU: slow, so that CI stays under 30 minutes (MuJoCo C's runs).
+@pytest.mark.parametrize("physics", [pytest.param("warp", marks=pytest.mark.slow), "mujoco"])
 def test_shipped_humanoid_policy_walks_on_both_engines(physics, tmp_path):
     """assets/policies/Humanoid.pth, trained on MuJoCo Warp, plays back on either engine (a sim-to-sim check):
     episodes last >= 900 of their 1000 steps on average and |vx - 1 m/s| < 0.25."""

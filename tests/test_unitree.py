@@ -137,7 +137,9 @@ def test_warp_engine_and_randomization_step(name):
         task.close()
 
 
-@pytest.mark.parametrize("name", ["Go1", "G1"])
+# G1's run is slow (-m slow), so that CI stays under 30 minutes: Go1's covers the same train, playback, export and
+# sim2sim path, and G1's per-joint gains and sensors have their own tests above.
+@pytest.mark.parametrize("name", ["Go1", pytest.param("G1", marks=pytest.mark.slow)])
 def test_train_playback_export_and_sim2sim(name, tmp_path):
     """2 epochs of PPO at 8 worlds; playback prints the tracking errors; the export's JSON has per-joint gains and
     sim2sim plays its ONNX actor on MuJoCo C."""
