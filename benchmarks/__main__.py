@@ -20,6 +20,7 @@ COMMANDS = {  # command -> (module in benchmarks/, what it does)
     "cameras": ("cameras", "batched ray-traced camera frames/s next to physics; part=train: CartpoleCamera"),
     "libraries": ("libraries", "RL libraries side by side: reward after a training time budget"),
     "summarize": ("summarize", "a run's metrics.jsonl: when it met thresholds, health, memory"),
+    "peer": ("peer", "a peer library side by side on the same machine: peer mjlab (Go1: step, training, curve)"),
     "parallel": ("parallel", "several train.py runs side by side on one GPU, each for a wall-time budget"),
 }
 

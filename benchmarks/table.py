@@ -254,6 +254,11 @@ class Page:
                       f"(`isaacgym_envs/config/sim.py`; docs/performance.md \"Which physics engine\" says why)."]
         return lines + self.source_list(files)
 
+    def peers(self) -> list[str]:
+        from benchmarks.peer import table_section  # torch-free at import, as this page is
+
+        return table_section(self.of_kind("peer"), self.link, versions_of)
+
     def runs_tables(self) -> list[str]:
         lines = ["## Training runs to a threshold", "", "Training-run summaries (`python -m benchmarks summarize` or "
                  "`parallel`): when the run first met its thresholds, all together and each alone, and where it "
@@ -287,7 +292,7 @@ class Page:
         return lines + memory + (["", "Notes recorded with the runs:", "", *notes] if notes else [])
 
     def others(self) -> list[str]:
-        known = {"throughput", "step_variants", "train_variants", "engines", "libraries", "cameras", "memory"}
+        known = {"throughput", "step_variants", "train_variants", "engines", "libraries", "cameras", "memory", "peer"}
         files = [path for path, data in self.files.items() if kind_of(path, data) not in known]
         if not files:
             return []
@@ -303,7 +308,7 @@ class Page:
                 "and what each option does: [docs/performance.md](../docs/performance.md). Figures from a CPU say "
                 "nothing about a GPU; compare rows on the same card only."]
         sections = [self.throughput(), self.step_variants(), self.train_variants(), self.engines(), self.libraries(),
-                    self.cameras(), self.memory(), self.runs_tables(), self.others()]
+                    self.cameras(), self.memory(), self.peers(), self.runs_tables(), self.others()]
         return "\n".join(head + [line for s in sections if s for line in ["", *s]]) + "\n"
 
 
@@ -321,6 +326,8 @@ def kind_of(path: Path, data: dict) -> str:
         return "memory"
     if data.get("benchmark") == "engines":
         return "engines"
+    if data.get("benchmark") == "peer":
+        return "peer"
     if "mujoco_c" in data:
         return "throughput"
     return "other"
