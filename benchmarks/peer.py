@@ -178,7 +178,7 @@ def run_ours(args: dict, run_dir: Path, parts: list[str]) -> dict:
         train_dir = run_dir / "ours"
         result = run_library("rl_games_ppo", task_name, num_envs, float(args["train_s"]), "cpu", train_dir,
                              float(args["startup_limit_s"]))
-        side.update(command=f"train.py {result['command'].split(' ', 1)[1]}", log=result["log"],
+        side.update(command=result["command"], log=result["log"],
                     startup_s=result.get("startup_s"))
         curve = ours_curve(read_jsonl(train_dir / "metrics.jsonl"))
         if curve:

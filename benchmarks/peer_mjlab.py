@@ -139,6 +139,9 @@ def main(argv: list[str]) -> None:
     from mjlab.envs import ManagerBasedRlEnv
     from mjlab.rl import MjlabOnPolicyRunner, RslRlVecEnvWrapper
     from mjlab.tasks.registry import load_env_cfg, load_rl_cfg, load_runner_cls
+    from mjlab.utils.torch import configure_torch_backends
+
+    configure_torch_backends()  # as mjlab's scripts/train.py does
 
     num_envs, device, out = int(args["num_envs"]), args["device"], args["out"]
     env_cfg, agent_cfg = load_env_cfg(args["task"]), load_rl_cfg(args["task"])
