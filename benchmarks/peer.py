@@ -1,7 +1,7 @@
 """Side by side with a peer library on the same machine: `python -m benchmarks peer mjlab [key=value ...]`.
 
-    python -m benchmarks peer mjlab [num_envs=1024] [steps=200] [warmup=20] [train_s=300] [sides=mjlab,ours]
-        [venv=~/.cache/isaacgym_envs/peer/mjlab-1.6.0] [runs_dir=runs] [out=benchmarks/results]
+    python -m benchmarks peer mjlab [num_envs=1024] [steps=200] [warmup=20] [step_limit_s=120] [train_s=300]
+        [sides=mjlab,ours] [venv=~/.cache/isaacgym_envs/peer/mjlab-1.6.0] [runs_dir=runs] [out=benchmarks/results]
 
 mjlab 1.6.0 (the Isaac Lab API on MuJoCo Warp) goes into its own virtual environment, `venv`, made once with
 `python3 -m venv` and `pip install mjlab==1.6.0` and reused after (mjlab pins MuJoCo 3.x, its Warp and rsl_rl; the
@@ -10,7 +10,8 @@ benchmarks/peer_mjlab.py, ours (`task=Go1`, rl_games PPO, cfg/train/Go1PPO.yaml)
 count on the same device: on a CPU mjlab on Warp's CPU device, ours on MuJoCo C on every core (`physics` auto). For
 each side, one after the other, never together:
 - bare step: env steps/s of the vec env's step with fixed random actions in [-1, 1], after `warmup` steps (resets
-  included; ours: `steps.step_rate` on `VecTask.step`, mjlab: `RslRlVecEnvWrapper.step`);
+  included; ours: `steps.step_rate` on `VecTask.step`, mjlab: `RslRlVecEnvWrapper.step`, stopped early past
+  `step_limit_s` seconds, the steps run recorded);
 - training: PPO env steps/s (env steps / training time, the first iteration left out: it holds compilation), and the
   learning curve for a `train_s` training-time budget: mean |v_xy - command_xy| (m/s) and |yaw rate - command|
   (rad/s) over each iteration's world-steps, against env steps and training time. Ours logs them as
@@ -39,7 +40,8 @@ PEERS = {  # peer -> what it runs and where it comes from
               "engine": "MuJoCo Warp on Warp's {device} device, rsl_rl PPO"},
 }
 SIDES = ("mjlab", "ours")
-DEFAULTS = {"num_envs": "1024", "steps": "200", "warmup": "20", "train_s": "300", "sides": "mjlab,ours",
+DEFAULTS = {"num_envs": "1024", "steps": "200", "warmup": "20", "step_limit_s": "120", "train_s": "300",
+            "sides": "mjlab,ours",
             "venv": "", "runs_dir": str(ROOT / "runs"), "startup_limit_s": "900", "out": str(RESULTS)}
 
 
@@ -142,6 +144,7 @@ def run_mjlab(args: dict, venv: Path, run_dir: Path) -> dict:
     out.unlink(missing_ok=True)
     command = [str(venv_python(venv)), spec["driver"], f"out={out}", f"task={spec['task']}",
                f"num_envs={args['num_envs']}", "device=cpu", f"warmup={args['warmup']}", f"steps={args['steps']}",
+               f"step_limit_s={args['step_limit_s']}",
                f"train_s={args['train_s']}", f"log_dir={run_dir / 'mjlab_tb'}"]
     print("+ " + shlex.join(command), flush=True)
     log_path = run_dir / "mjlab.log"

@@ -2,11 +2,12 @@
 Warp and rsl_rl), never in the project's. It imports nothing of this project.
 
     <mjlab venv>/bin/python benchmarks/peer_mjlab.py out=FILE [task=Mjlab-Velocity-Flat-Unitree-Go1] [num_envs=1024]
-        [device=cpu] [warmup=20] [steps=200] [train_s=300] [seed=42]
+        [device=cpu] [warmup=20] [steps=200] [step_limit_s=120] [train_s=300] [seed=42]
 
 Builds the task as mjlab's scripts/train.py does (`load_env_cfg`, `ManagerBasedRlEnv`, `RslRlVecEnvWrapper`, the
 task's runner class with its rsl_rl config), then:
-- the bare step: `steps` wrapper steps of fixed random actions in [-1, 1] after `warmup` steps (resets included);
+- the bare step: `steps` wrapper steps of fixed random actions in [-1, 1] after `warmup` steps (resets included),
+  fewer where they pass `step_limit_s` (Warp's CPU device can be slow; the steps run are recorded);
 - training: one `learn` call with the task's own PPO config (logger tensorboard, no checkpoints), stopped at the
   first iteration boundary past `train_s` seconds of training. Per iteration: env steps so far, training time since
   the first rollout step, the mean |v_xy - command_xy| (m/s, base frame) and |yaw rate - command| (rad/s) over that
@@ -26,7 +27,7 @@ import time
 from dataclasses import asdict
 
 DEFAULTS = {"out": "", "task": "Mjlab-Velocity-Flat-Unitree-Go1", "num_envs": "1024", "device": "cpu",
-            "warmup": "20", "steps": "200", "train_s": "300", "seed": "42", "log_dir": ""}
+            "warmup": "20", "steps": "200", "step_limit_s": "120", "train_s": "300", "seed": "42", "log_dir": ""}
 MJLAB_METRICS = ("Metrics/twist/error_vel_xy", "Metrics/twist/error_vel_yaw")
 
 
@@ -70,7 +71,9 @@ def tracking_errors(env) -> tuple:
     return lin, yaw
 
 
-def bare_step(wrapped, warmup: int, steps: int) -> dict:
+def bare_step(wrapped, warmup: int, steps: int, limit_s: float) -> dict:
+    """Env steps/s of the wrapper's step with fixed random actions: `steps` steps after `warmup`, or fewer where
+    they pass `limit_s` seconds (the steps run are recorded)."""
     import torch
 
     actions = torch.rand(wrapped.num_envs, wrapped.num_actions, device=wrapped.device) * 2 - 1
@@ -79,10 +82,12 @@ def bare_step(wrapped, warmup: int, steps: int) -> dict:
         wrapped.step(actions)
     warmup_s = time.perf_counter() - start
     start = time.perf_counter()
-    for _ in range(steps):
+    done = 0
+    while done < steps and (done == 0 or time.perf_counter() - start < limit_s):
         wrapped.step(actions)
+        done += 1
     seconds = time.perf_counter() - start
-    return {"phase": "step", "env_steps_per_s": wrapped.num_envs * steps / seconds, "steps": steps,
+    return {"phase": "step", "env_steps_per_s": wrapped.num_envs * done / seconds, "steps": done,
             "warmup": warmup, "warmup_s": warmup_s}
 
 
@@ -154,7 +159,7 @@ def main(argv: list[str]) -> None:
     wrapped = RslRlVecEnvWrapper(env, clip_actions=agent_cfg.clip_actions)
     emit(out, {"phase": "built", "build_s": time.perf_counter() - build})
     if int(args["steps"]) > 0:
-        emit(out, bare_step(wrapped, int(args["warmup"]), int(args["steps"])))
+        emit(out, bare_step(wrapped, int(args["warmup"]), int(args["steps"]), float(args["step_limit_s"])))
     budget_s = float(args["train_s"])
     if budget_s <= 0:
         return

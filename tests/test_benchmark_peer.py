@@ -51,6 +51,13 @@ def test_driver_records_one_row_per_iteration_and_stops_past_the_budget(tmp_path
     assert recorder.steps == 3 and env.calls == 3
 
 
+def test_driver_bare_step_stops_early_past_its_time_limit():
+    env = StandInEnv()
+    assert peer_mjlab.bare_step(env, warmup=2, steps=5, limit_s=60.0)["steps"] == 5 and env.calls == 7
+    row = peer_mjlab.bare_step(env, warmup=0, steps=5, limit_s=0.0)  # one step, then past the limit
+    assert row["steps"] == 1 and row["env_steps_per_s"] > 0 and env.calls == 8
+
+
 def recorded_driver_lines() -> list[dict]:
     curve = [{"phase": "train", "iteration": i, "frame": 24 * 8 * i, "time": 10.0 * i, "lin_vel_error": 1.0 / i,
               "yaw_rate_error": 0.5 / i, "Metrics/twist/error_vel_xy": 2.0 / i,
