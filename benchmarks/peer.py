@@ -117,8 +117,11 @@ def mjlab_side(rows: list[dict], returncode: int | None, log_tail: str) -> dict:
     if "step" in by_phase:
         side["step"] = {k: by_phase["step"][k] for k in ("env_steps_per_s", "steps", "warmup", "warmup_s")}
     if "train_start" in by_phase:
-        side["startup_s"] = by_phase["train_start"]["startup_s"]
         side["num_steps_per_env"] = by_phase["train_start"]["num_steps_per_env"]
+        if curve:  # process start to the first iteration's end, the bare-step phase left out (as ours runs none)
+            step = by_phase.get("step")
+            step_s = step["warmup_s"] + step["steps"] * rows[0]["num_envs"] / step["env_steps_per_s"] if step else 0.0
+            side["startup_s"] = by_phase["train_start"]["startup_s"] - step_s + curve[0]["time"]
     if "built" in by_phase:
         side["build_s"] = by_phase["built"]["build_s"]
     if curve:
@@ -129,10 +132,16 @@ def mjlab_side(rows: list[dict], returncode: int | None, log_tail: str) -> dict:
 
 
 def ours_curve(metrics_rows: list[dict]) -> list[dict]:
-    """train.py's metrics.jsonl rows as curve rows (its `time`: training time since the first step)."""
-    return [{"iteration": r["epoch"], "frame": r["frame"], "time": r["time"],
+    """train.py's metrics.jsonl rows as curve rows. Its `frame` is rl_games' count before the epoch, so the env
+    steps at the row's end (its `time`: training time since the first step) add one epoch's worth, the step between
+    rows (a lone row has none and is left out)."""
+    rows = [r for r in metrics_rows if "tracking/lin_vel_error" in r]
+    if len(rows) < 2:
+        return []
+    per_epoch = rows[1]["frame"] - rows[0]["frame"]
+    return [{"iteration": r["epoch"], "frame": r["frame"] + per_epoch, "time": r["time"],
              "lin_vel_error": r["tracking/lin_vel_error"], "yaw_rate_error": r["tracking/yaw_rate_error"]}
-            for r in metrics_rows if "tracking/lin_vel_error" in r]
+            for r in rows]
 
 
 def run_mjlab(args: dict, venv: Path, run_dir: Path) -> dict:
@@ -266,10 +275,13 @@ def table_section(files: dict, link, source_versions) -> list[str]:
              "training time, the first iteration left out; each side's own PPO (mjlab: rsl_rl with its Go1 config, "
              "24 steps per env; ours: rl_games, cfg/train/Go1PPO.yaml, horizon 24). Tracking errors: mean |v_xy - "
              "command_xy| (m/s) and |yaw rate - command| (rad/s) over an iteration's world-steps, computed the same "
-             "way for both. Load: the 1-minute load average before and after each side's run (the machine is "
+             "way for both. Start to 1st iteration: process start to the end of the first training iteration "
+             "(imports, build, kernel compilation, that iteration; mjlab's bare-step phase left out). Load: the "
+             "1-minute load average before and after each side's run (the machine is "
              "shared: above its core count, other work was competing).", "",
              "| task | card | side | engine | num_envs | bare step env steps/s | training env steps/s | iterations "
-             "| env steps | training s | \\|v_xy error\\| at end | \\|yaw error\\| at end | start-up s | load 1 min "
+             "| env steps | training s | \\|v_xy error\\| at end | \\|yaw error\\| at end | start to 1st iteration s "
+             "| load 1 min "
              "| date | commit |",
              "|---|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---|---|"]
     curves = []

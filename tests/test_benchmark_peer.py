@@ -73,7 +73,9 @@ def recorded_driver_lines() -> list[dict]:
 def test_mjlab_side_is_parsed_from_the_drivers_lines():
     side = peer.mjlab_side(recorded_driver_lines(), 0, "")
     assert side["task"] == "Mjlab-Velocity-Flat-Unitree-Go1" and side["versions"]["mjlab"] == "1.6.0"
-    assert side["step"]["env_steps_per_s"] == 1234.5 and side["startup_s"] == 60.0 and "error" not in side
+    assert side["step"]["env_steps_per_s"] == 1234.5 and "error" not in side
+    # Process start to the first iteration's end, the bare step's warm-up and steps left out.
+    assert side["startup_s"] == pytest.approx(60.0 - (9.0 + 200 * 8 / 1234.5) + 10.0)
     train = side["train"]
     # The rate leaves the first iteration out: (768 - 192) env steps over (40 - 10) s.
     assert train["env_steps_per_s"] == pytest.approx(576 / 30)
@@ -84,11 +86,12 @@ def test_mjlab_side_is_parsed_from_the_drivers_lines():
 
 
 def test_ours_curve_reads_train_metrics_rows():
-    rows = [{"epoch": 1, "frame": 100, "time": 2.0, "tracking/lin_vel_error": 0.9, "tracking/yaw_rate_error": 0.4},
-            {"epoch": 2, "frame": 200, "time": 3.0, "tracking/lin_vel_error": 0.7, "tracking/yaw_rate_error": 0.3}]
-    curve = peer.ours_curve(rows)
+    rows = [{"epoch": 1, "frame": 0, "time": 2.0, "tracking/lin_vel_error": 0.9, "tracking/yaw_rate_error": 0.4},
+            {"epoch": 2, "frame": 100, "time": 3.0, "tracking/lin_vel_error": 0.7, "tracking/yaw_rate_error": 0.3}]
+    curve = peer.ours_curve(rows)  # rl_games' frame is the count before the epoch: the row's end is one epoch on
     assert curve[1] == {"iteration": 2, "frame": 200, "time": 3.0, "lin_vel_error": 0.7, "yaw_rate_error": 0.3}
     assert peer.training_summary(curve)["env_steps_per_s"] == 100.0
+    assert peer.ours_curve(rows[:1]) == []
     assert peer.training_summary([]) == {"error": "no training iteration"}
 
 
