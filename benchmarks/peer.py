@@ -342,6 +342,8 @@ def table_section(files: dict, link, source_versions) -> list[str]:
     for path, data in files.items():
         line = (f"- {link(path)}: {data['card']}, {date_of(data)}, commit {data['commit']}; ours: "
                 f"{source_versions(data)}; command as run then: `{data['command']}`")
+        if data.get("note"):
+            line += f"; note: {cell(data['note'])}"
         for r in data["sides"]:
             if r["side"] != "ours" and r.get("versions"):
                 line += f"; {r['side']}'s venv: " + ", ".join(f"{k} {v}" for k, v in r["versions"].items())
