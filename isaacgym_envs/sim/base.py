@@ -92,6 +92,36 @@ def resolve_threads(threads: int | None) -> int:
     return threads
 
 
+class HostWorldFunctions:
+    """`site_jacobian` and `mass_matrix` through MuJoCo C's functions, one world at a time: the CPU engines' shared
+    part. The engine gives `_each_world(compute)`: `compute(world, model, data)` after mj_kinematics and mj_comPos of
+    each world's qpos, in that world's model."""
+
+    num_worlds: int
+    mj_model: mujoco.MjModel
+
+    def _each_world(self, compute) -> None:
+        raise NotImplementedError
+
+    def site_jacobian(self, site_id: int) -> torch.Tensor:
+        """(N, 6, nv) Jacobian of site `site_id` at the current qpos (`mj_jacSite` per world), world frame."""
+        out = np.zeros((self.num_worlds, 6, self.mj_model.nv))
+        self._each_world(lambda world, model, data: mujoco.mj_jacSite(model, data, out[world, :3], out[world, 3:],
+                                                                      site_id))
+        return torch.from_numpy(out).float()
+
+    def mass_matrix(self) -> torch.Tensor:
+        """(N, nv, nv) joint-space inertia at the current qpos (`mj_crb`, `mj_fullM` per world)."""
+        out = np.zeros((self.num_worlds, self.mj_model.nv, self.mj_model.nv))
+
+        def full(world: int, model: mujoco.MjModel, data: mujoco.MjData) -> None:
+            mujoco.mj_crb(model, data)
+            mujoco.mj_fullM(model, data, out[world])
+
+        self._each_world(full)
+        return torch.from_numpy(out).float()
+
+
 class Simulation:
     """`num_worlds` copies of one MuJoCo model stepped together; the interface tasks and VecTask use.
 

@@ -26,6 +26,7 @@ from mujoco import batch as mj_batch
 
 from isaacgym_envs.sim.base import (
     BufferSizes,
+    HostWorldFunctions,
     Simulation,
     check_engine_params,
     check_model_worlds_fit,
@@ -61,7 +62,7 @@ def _output(batch: mj_batch.Batch, name: str) -> torch.Tensor:
         return torch.from_numpy(batch.bind(name))
 
 
-class BatchSimulation(Simulation):
+class BatchSimulation(HostWorldFunctions, Simulation):
     """`num_worlds` worlds of one MjModel stepped by MuJoCo C's `mujoco.batch.Batch` on `threads` threads.
 
     MuJoCo Warp's `model`/`data` (and `xpos`/`xquat`) are not available here: each is a one-line ConfigError
@@ -241,24 +242,6 @@ class BatchSimulation(Simulation):
             mujoco.mj_kinematics(model, data)
             mujoco.mj_comPos(model, data)
             compute(world, model, data)
-
-    def site_jacobian(self, site_id: int) -> torch.Tensor:
-        """(N, 6, nv) Jacobian of site `site_id` at the current qpos (`mj_jacSite` per world), world frame."""
-        out = np.zeros((self.num_worlds, 6, self.mj_model.nv))
-        self._each_world(lambda world, model, data: mujoco.mj_jacSite(model, data, out[world, :3], out[world, 3:],
-                                                                      site_id))
-        return torch.from_numpy(out).float()
-
-    def mass_matrix(self) -> torch.Tensor:
-        """(N, nv, nv) joint-space inertia at the current qpos (`mj_crb`, `mj_fullM` per world)."""
-        out = np.zeros((self.num_worlds, self.mj_model.nv, self.mj_model.nv))
-
-        def full(world: int, model: mujoco.MjModel, data: mujoco.MjData) -> None:
-            mujoco.mj_crb(model, data)
-            mujoco.mj_fullM(model, data, out[world])
-
-        self._each_world(full)
-        return torch.from_numpy(out).float()
 
     def reset_worlds(self, mask: torch.Tensor) -> None:
         """Reset the worlds where `mask` (num_worlds,) is True: time 0, qpos0, at rest, a cold warm start, no controls

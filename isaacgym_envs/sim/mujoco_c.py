@@ -24,6 +24,7 @@ from mujoco import rollout
 
 from isaacgym_envs.sim.base import (
     BufferSizes,
+    HostWorldFunctions,
     Simulation,
     check_engine_params,
     check_model_worlds_fit,
@@ -125,7 +126,7 @@ class _ActuatorForce:
         out.copy_(torch.clamp(gain * control + bias, self.force_low, self.force_high))
 
 
-class MujocoSimulation(Simulation):
+class MujocoSimulation(HostWorldFunctions, Simulation):
     """`num_worlds` worlds of one MjModel stepped by MuJoCo C on `threads` threads (`mujoco.rollout`).
 
     MuJoCo Warp's `model`/`data` (and `xpos`/`xquat`) are not available here: each is a one-line ConfigError
@@ -391,24 +392,6 @@ class MujocoSimulation(Simulation):
             mujoco.mj_kinematics(model, data)
             mujoco.mj_comPos(model, data)
             compute(world, model, data)
-
-    def site_jacobian(self, site_id: int) -> torch.Tensor:
-        """(N, 6, nv) Jacobian of site `site_id` at the current qpos (`mj_jacSite` per world), world frame."""
-        out = np.zeros((self.num_worlds, 6, self.mj_model.nv))
-        self._each_world(lambda world, model, data: mujoco.mj_jacSite(model, data, out[world, :3], out[world, 3:],
-                                                                      site_id))
-        return torch.from_numpy(out).float()
-
-    def mass_matrix(self) -> torch.Tensor:
-        """(N, nv, nv) joint-space inertia at the current qpos (`mj_crb`, `mj_fullM` per world)."""
-        out = np.zeros((self.num_worlds, self.mj_model.nv, self.mj_model.nv))
-
-        def full(world: int, model: mujoco.MjModel, data: mujoco.MjData) -> None:
-            mujoco.mj_crb(model, data)
-            mujoco.mj_fullM(model, data, out[world])
-
-        self._each_world(full)
-        return torch.from_numpy(out).float()
 
     def reset_worlds(self, mask: torch.Tensor) -> None:
         """Reset the worlds where `mask` (num_worlds,) is True: time 0, qpos0, at rest, no controls or pushes."""
