@@ -30,7 +30,6 @@ from isaacgym_envs.tasks.go1 import (
     Go1,
     Go1EnvConfig,
     Go1LearnConfig,
-    Go1SimConfig,
     Go1TaskConfig,
     JointGroupControlConfig,
 )
@@ -123,7 +122,6 @@ class G1EnvConfig(Go1EnvConfig):
 class G1TaskConfig(Go1TaskConfig):
     name: str = "G1"
     env: G1EnvConfig = field(default_factory=G1EnvConfig)
-    sim: Go1SimConfig = field(default_factory=Go1SimConfig)
 
 
 # -- the humanoid's reward terms: pure functions of named tensors (N worlds, F feet) --------------------------------

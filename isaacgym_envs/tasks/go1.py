@@ -14,7 +14,6 @@ import re
 from dataclasses import dataclass, field
 from typing import ClassVar, Dict, List
 
-from isaacgym_envs.config import SimConfig
 from isaacgym_envs.tasks.anymal import BaseInitStateConfig
 from isaacgym_envs.tasks.anymal_terrain import (
     AnymalTerrain,
@@ -111,16 +110,10 @@ class Go1EnvConfig(AnymalTerrainEnvConfig):
 
 
 @dataclass
-class Go1SimConfig(SimConfig):
-    dt: float = 0.02  # s per sim.step(): 50 Hz control
-    substeps: int = 4  # 5 ms physics steps (mjlab: timestep 0.005, decimation 4)
-
-
-@dataclass
 class Go1TaskConfig(AnymalTerrainTaskConfig):
     name: str = "Go1"
     env: Go1EnvConfig = field(default_factory=Go1EnvConfig)
-    sim: Go1SimConfig = field(default_factory=Go1SimConfig)
+    # sim: AnymalTerrain's 50 Hz control in 5 ms physics steps, which is mjlab's (timestep 0.005, decimation 4)
 
 
 class Go1(AnymalTerrain):
