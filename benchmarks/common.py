@@ -17,6 +17,19 @@ ROOT = Path(__file__).resolve().parent.parent
 RESULTS = ROOT / "benchmarks" / "results"
 
 
+def read_rows(path: Path) -> list[dict]:
+    """The rows of a metrics.jsonl (none where it is missing), up to a line still being written."""
+    if not path.exists():
+        return []
+    rows = []
+    for line in path.read_text().splitlines():
+        try:
+            rows.append(json.loads(line))
+        except json.JSONDecodeError:  # a line being written
+            break
+    return rows
+
+
 def parse_args(argv: list[str], defaults: dict[str, str]) -> dict[str, str]:
     """key=value arguments over `defaults`; an unknown key or a missing `=` exits with the allowed keys.
     device=auto becomes cuda:0 where CUDA is available, else cpu."""

@@ -23,7 +23,7 @@ import sys
 import time
 from pathlib import Path
 
-from benchmarks.common import RESULTS, ROOT, check_choices, parse_args, stamp, write_result
+from benchmarks.common import RESULTS, ROOT, check_choices, parse_args, read_rows, stamp, write_result
 
 LIBRARIES = {  # name -> train config suffix (cfg/train/<Task><suffix>.yaml)
     "rl_games_ppo": "PPO",
@@ -31,18 +31,6 @@ LIBRARIES = {  # name -> train config suffix (cfg/train/<Task><suffix>.yaml)
     "rsl_rl": "RslRl",
     "skrl": "Skrl",
 }
-
-
-def read_rows(path: Path) -> list[dict]:
-    if not path.exists():
-        return []
-    rows = []
-    for line in path.read_text().splitlines():
-        try:
-            rows.append(json.loads(line))
-        except json.JSONDecodeError:  # a line being written
-            break
-    return rows
 
 
 def run_library(library: str, task: str, num_envs: int, budget_s: float, device: str, run_dir: Path,

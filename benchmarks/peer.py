@@ -32,7 +32,7 @@ import sys
 import time
 from pathlib import Path
 
-from benchmarks.common import RESULTS, ROOT, check_choices, parse_args
+from benchmarks.common import RESULTS, ROOT, check_choices, parse_args, read_rows
 
 PEERS = {  # peer -> what it runs and where it comes from
     "mjlab": {"version": "1.6.0", "pip": ["mjlab==1.6.0"], "task": "Mjlab-Velocity-Flat-Unitree-Go1",
@@ -80,18 +80,6 @@ def ensure_venv(venv: Path, peer: str) -> str | None:
     if found.returncode != 0 or found.stdout.strip() != spec["version"]:
         return f"{peer} {spec['version']} does not import in {venv}: {last_line(found.stderr or found.stdout)}"
     return None
-
-
-def read_jsonl(path: Path) -> list[dict]:
-    if not path.exists():
-        return []
-    rows = []
-    for line in path.read_text().splitlines():
-        try:
-            rows.append(json.loads(line))
-        except json.JSONDecodeError:  # a line being written
-            break
-    return rows
 
 
 def training_summary(curve: list[dict]) -> dict:
@@ -166,7 +154,7 @@ def run_mjlab(args: dict, venv: Path, run_dir: Path) -> dict:
             returncode = proc.returncode
         except subprocess.TimeoutExpired:
             returncode = None
-    side = mjlab_side(read_jsonl(out), returncode, last_line(log_path.read_text(errors="replace")))
+    side = mjlab_side(read_rows(out), returncode, last_line(log_path.read_text(errors="replace")))
     return {**side, "engine": spec["engine"].format(device="CPU"), "command": shlex.join(command[1:]),
             "log": str(log_path), "load_1min": {"before": load_before, "after": load_1min()}}
 
@@ -192,7 +180,7 @@ def run_ours(args: dict, run_dir: Path, parts: list[str]) -> dict:
                              float(args["startup_limit_s"]))
         side.update(command=result["command"], log=result["log"],
                     startup_s=result.get("startup_s"))
-        curve = ours_curve(read_jsonl(train_dir / "metrics.jsonl"))
+        curve = ours_curve(read_rows(train_dir / "metrics.jsonl"))
         if curve:
             side["train"] = {**training_summary(curve), "curve": curve}
         if "error" in result:
