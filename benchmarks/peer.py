@@ -251,6 +251,25 @@ def checkpoints(top: float, count: int = 5) -> list[float]:
     return [top * (i + 1) / count for i in range(count)]
 
 
+
+def curve_table(pair: list, names: list[str], by: str, other: str) -> list[str]:
+    """Both sides' curves against `by` ("time": training s, or "frame": env steps): at each checkpoint, each side's
+    last iteration at or before it, with its `other` column and the two tracking errors."""
+    heads = {"time": ("training time", "training s", "the time"), "frame": ("env steps", "env steps", "the env steps")}
+    lines = ["", f"Against {heads[by][0]}: each side's last iteration at or before {heads[by][2]}.", "",
+             f"| {heads[by][1]} | " + " | ".join(f"{n} {heads[other][1]} | {n} \\|v_xy error\\| | {n} \\|yaw error\\|"
+                                               for n in names) + " |",
+             "|---:|" + "---:|---:|---:|" * len(pair)]
+    show = {"time": lambda v: f"{v:.0f}", "frame": lambda v: f"{v:,.0f}"}
+    for at in checkpoints(min(c[3][-1][by] for c in pair)):
+        cells = []
+        for c in pair:
+            row = value_at(c[3], by, at)
+            cells += (["-"] * 3 if row is None else
+                      [show[other](row[other]), f"{row['lin_vel_error']:.3f}", f"{row['yaw_rate_error']:.3f}"])
+        lines.append(f"| {show[by](at)} | " + " | ".join(cells) + " |")
+    return lines
+
 def table_section(files: dict, link, source_versions) -> list[str]:
     """The markdown of the peer comparison: rates, then the curves against training time and against env steps.
     `files`: path -> peer JSON; `link(path)`: a markdown link; `source_versions(dict)`: a versions string."""
@@ -302,30 +321,9 @@ def table_section(files: dict, link, source_versions) -> list[str]:
             continue
         names = [c[2] for c in pair]
         lines += ["", f"### Learning curve, {data['task']} at {data['num_envs']:,} worlds on {data['card']} "
-                  f"({link(path)})", "", "Against training time: each side's last iteration at or before the time.",
-                  "", "| training s | " + " | ".join(f"{n} env steps | {n} \\|v_xy error\\| | {n} \\|yaw error\\|"
-                                                    for n in names) + " |",
-                  "|---:|" + "---:|---:|---:|" * len(pair)]
-        top = min(c[3][-1]["time"] for c in pair)
-        for t in checkpoints(top):
-            cells = []
-            for c in pair:
-                row = value_at(c[3], "time", t)
-                cells += (["-"] * 3 if row is None else
-                          [f"{row['frame']:,}", f"{row['lin_vel_error']:.3f}", f"{row['yaw_rate_error']:.3f}"])
-            lines.append(f"| {t:.0f} | " + " | ".join(cells) + " |")
-        lines += ["", "Against env steps: each side's last iteration at or before the env steps.", "",
-                  "| env steps | " + " | ".join(f"{n} training s | {n} \\|v_xy error\\| | {n} \\|yaw error\\|"
-                                                   for n in names) + " |",
-                  "|---:|" + "---:|---:|---:|" * len(pair)]
-        top = min(c[3][-1]["frame"] for c in pair)
-        for f in checkpoints(top):
-            cells = []
-            for c in pair:
-                row = value_at(c[3], "frame", f)
-                cells += (["-"] * 3 if row is None else
-                          [f"{row['time']:.0f}", f"{row['lin_vel_error']:.3f}", f"{row['yaw_rate_error']:.3f}"])
-            lines.append(f"| {f:,.0f} | " + " | ".join(cells) + " |")
+                  f"({link(path)})"]
+        lines += curve_table(pair, names, "time", "frame")
+        lines += curve_table(pair, names, "frame", "time")
     lines += ["", "Sources:", ""]
     for path, data in files.items():
         line = (f"- {link(path)}: {data['card']}, {date_of(data)}, commit {data['commit']}; ours: "
