@@ -132,6 +132,20 @@ def test_the_scan_turns_with_the_base_and_takes_tensors(ant):
         ant.terrain.height_scan(pos, quarter, x, y, sampling="bilinear")
 
 
+
+@pytest.mark.parametrize("sampling", ["exact", "isaacgymenvs", "legged_gym"])
+def test_a_world_gone_non_finite_reads_the_maps_edge_not_outside_it(ant, sampling):
+    # A NaN base position once became an out-of-range index: on CUDA a device-side assert that ended the training
+    # (AnymalTerrain, 4096 worlds, H200). Its scan must stay inside the map until the health check resets it.
+    pos = torch.tensor([[float("nan"), 0.4, 0.6], [float("inf"), float("-inf"), 0.6], [0.3, 0.4, 0.6]])
+    quat = torch.tensor([[1.0, 0.0, 0.0, 0.0]] * 3)
+    scan = ant.terrain.height_scan(pos, quat, terrain.MEASURED_POINTS_X, terrain.MEASURED_POINTS_Y, sampling=sampling)
+    assert scan.shape == (3, len(terrain.MEASURED_POINTS_X) * len(terrain.MEASURED_POINTS_Y))
+    assert torch.isfinite(scan[1:]).all()
+    reference = ant.terrain.height_scan(pos[2:], quat[2:], terrain.MEASURED_POINTS_X, terrain.MEASURED_POINTS_Y,
+                                        sampling=sampling)
+    torch.testing.assert_close(scan[2:], reference)
+
 # -- the curriculum ----------------------------------------------------------------------------------------------------
 CASES = {  # world: (level, distance walked m, commanded distance m, finished, fell)
     "walked past half a tile": (1, 2.5, 10.0, True, False),  # up (mapLength / 2 = 2 m), though short of 0.25 x 10

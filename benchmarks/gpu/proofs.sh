@@ -27,7 +27,10 @@ train_to() {  # name seconds thresholds... -- overrides...
   # The newest checkpoint comes back too, for CPU playback and for resuming the next call (RESUME_<name>=path).
   local last; last=$(ls -t "$dir"/nn/*.pth 2>/dev/null | head -1)
   [ -n "$last" ] && cp "$last" "$OUT/$name.pth"
-  rm -rf "$dir"  # the device tool returns only a few files per call: keep the summary, log and metrics
+  rm -rf "$dir"
+  # The device tool returns only about 8 files a call: one tar per part (the summary, log, metrics, checkpoint).
+  (cd "$OUT" && tar -cf "$name.tar" "$name".log "$name".summary.* "$name".metrics.jsonl "$name".pth 2>/dev/null \
+     && rm -f "$name".log "$name".summary.* "$name".metrics.jsonl "$name".pth)
 }
 
 for part in "$@"; do
@@ -44,7 +47,7 @@ for part in "$@"; do
            steps=200 repeat_steps=10 check_steps=30 "out=$OUT/graphs" > "$OUT/graphs.log" 2>&1 ;;
     anymal) train_to anymal "${ANYMAL_S:-300}" "tracking/lin_vel_error<0.2" "tracking/yaw_rate_error<0.3" -- task=Anymal \
            num_envs=4096 max_iterations=1000 ;;
-    anymal_terrain) train_to anymal_terrain 300 "terrain/level_mean>=5" "tracking/lin_vel_error<0.2" -- \
+    anymal_terrain) train_to anymal_terrain "${TERRAIN_S:-300}" "terrain/level_mean>=5" "tracking/lin_vel_error<0.2" -- \
            task=AnymalTerrain num_envs=4096 max_iterations=1500 ${RESUME_anymal_terrain:+checkpoint=$RESUME_anymal_terrain} ;;
     go1) train_to go1 300 "tracking/lin_vel_error<0.2" "tracking/yaw_rate_error<0.3" -- task=Go1 num_envs=4096 \
            max_iterations=1000 ;;

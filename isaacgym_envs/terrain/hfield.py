@@ -115,7 +115,7 @@ class TerrainGrid:
         """(...,) m, the ground height under the points `xy` (..., 2), exactly as MuJoCo's heightfield has it: each
         grid cell is two triangles split along its (r, c)-(r+1, c+1) diagonal. Points off the map get the nearest
         edge's height."""
-        grid = (xy - self.origin) / self.spacing  # (..., 2) fractional (column, row)
+        grid = _finite((xy - self.origin) / self.spacing)  # (..., 2) fractional (column, row)
         nrow, ncol = self.heights.shape
         col = grid[..., 0].clamp(0.0, ncol - 1.0)
         row = grid[..., 1].clamp(0.0, nrow - 1.0)
@@ -133,7 +133,7 @@ class TerrainGrid:
         """(...,) m, the ground under `xy` (..., 2) as IsaacGymEnvs' AnymalTerrain `get_heights` reads its height
         samples: the sample at the truncated grid index (i, j), clipped to the map, and the lower of it and (i+1, j+1)
         (`isaacgymenvs`, 1.5.1) or of it, (i+1, j) and (i, j+1) (`legged_gym`). Both read low near a step's edge."""
-        grid = ((xy - self.origin) / self.spacing).long()  # IsaacGymEnvs' `.long()`: truncation
+        grid = _finite((xy - self.origin) / self.spacing).long()  # IsaacGymEnvs' `.long()`: truncation
         nrow, ncol = self.heights.shape
         c = grid[..., 0].clamp(0, ncol - 2)
         r = grid[..., 1].clamp(0, nrow - 2)
@@ -142,3 +142,10 @@ class TerrainGrid:
         if nodes == "isaacgymenvs":
             return torch.minimum(flat[base], flat[base + ncol + 1])
         return torch.minimum(torch.minimum(flat[base], flat[base + ncol]), flat[base + 1])
+
+
+def _finite(grid: torch.Tensor) -> torch.Tensor:
+    """`grid` with NaN read as 0 and infinities as +-1e6 cells, so that a world whose state went non-finite
+    (reset by the health check at the end of the step) indexes the map's edge instead of far outside it: a NaN turned
+    into an index is out of bounds, a device-side assert on CUDA that ends the whole run."""
+    return torch.nan_to_num(grid, nan=0.0, posinf=1e6, neginf=-1e6)
