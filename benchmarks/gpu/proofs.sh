@@ -29,8 +29,8 @@ train_to() {  # name seconds thresholds... -- overrides...
   [ -n "$last" ] && cp "$last" "$OUT/$name.pth"
   rm -rf "$dir"
   # The device tool returns only about 8 files a call: one tar per part (the summary, log, metrics, checkpoint).
-  (cd "$OUT" && tar -cf "$name.tar" "$name".log "$name".summary.* "$name".metrics.jsonl "$name".pth 2>/dev/null \
-     && rm -f "$name".log "$name".summary.* "$name".metrics.jsonl "$name".pth)
+  (cd "$OUT" && tar -cf "$name.tar" "$name".log "$name".summary.* "$name".metrics.jsonl "$name".pth 2>/dev/null;
+     rm -f "$name".log "$name".summary.* "$name".metrics.jsonl "$name".pth)
 }
 
 for part in "$@"; do
