@@ -32,7 +32,7 @@ setup(
         "onnxruntime",  # the export checks the ONNX actor against the torch policy
     ],
     extras_require={
-        "test": ["pytest>=8", "pytest-timeout", "ruff"],
+        "test": ["pytest>=8", "pytest-timeout", "pytest-xdist", "ruff"],
         # Other RL libraries (docs/rl-libraries.md; extra names without `_` or `-`: pip < 23.3 does not normalise
         # `.[rsl_rl]` to the metadata's `rsl-rl`): `train=<Task>RslRl`, `train=<Task>Skrl`
         "rslrl": ["rsl-rl-lib>=6.1,<7"],  # its VecEnv with TensorDict observations and MLPModel (6.x API)

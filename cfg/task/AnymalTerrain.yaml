@@ -89,8 +89,8 @@ sim:
   whole_step_graph: false
   compile_step: false
   deterministic: false
-  nconmax: 64                   # per world. null sizes both from a rollout on the spawn tile (148 rows); random actions
-  njmax: 400                    # over the map peak at 230 rows (python -m isaacgym_envs.check, 64 worlds, physics=warp)
+  nconmax: 64                  # per world; fixed for rough ground (schema: AnymalTerrainSimConfig)
+  njmax: 400                   # constraint rows per world (a spawn-tile rollout finds too few)
   max_unstable_fraction: 0.01  # stop when more world-steps than this blow up or overflow per epoch
 randomize: true                 # override: friction, mass, pushes, action latency and noise below (the observation noise is learn's)
 randomization:                  # schema: isaacgym_envs/config/randomization.py; only the physics named are batched

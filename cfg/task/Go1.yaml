@@ -91,8 +91,8 @@ sim:
   whole_step_graph: false
   compile_step: false
   deterministic: false
-  nconmax: null
-  njmax: null
+  nconmax: 64                  # per world; fixed for rough ground (schema: AnymalTerrainSimConfig)
+  njmax: 400                   # constraint rows per world (a spawn-tile rollout finds too few)
   max_unstable_fraction: 0.01
 randomize: false                # true: friction and pushes (from learn), action latency and noise below
 randomization:

@@ -25,7 +25,7 @@ Deliberate differences, each for a reason:
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import List
+from typing import List, Optional
 
 import torch
 
@@ -148,6 +148,11 @@ class AnymalTerrainEnvConfig(AnymalEnvConfig):
 class AnymalTerrainSimConfig(SimConfig):
     dt: float = 0.02  # s per sim.step(): 50 Hz control
     substeps: int = 4  # 5 ms physics steps (IsaacGymEnvs: dt 0.005, decimation 4)
+    # Fixed for the rough and mixed maps: the rollout that sizes them when None starts on the spawn tile and found 148
+    # rows for ANYmal, while random actions over the mixed map peak at 230 (python -m isaacgym_envs.check, 64 worlds,
+    # physics=warp); rows past njmax are dropped and the worlds blow up. Go1 and G1 inherit them.
+    nconmax: Optional[int] = 64
+    njmax: Optional[int] = 400
 
 
 @dataclass
