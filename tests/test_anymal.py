@@ -318,12 +318,13 @@ def test_isaacgymenvs_anymal_files_train_unchanged(tmp_path):
 
 
 def test_shipped_policy_follows_resampled_commands():
-    """assets/policies/Anymal.pth (docs/tasks.md#anymal) over a 1000-step playback at 64 envs with resampled commands
-    on the engine it was trained on (MuJoCo C's rollout engine): mean |v_xy - command_xy| < 0.2 m/s and mean |yaw
-    rate - command| < 0.3 rad/s (measured 0.193 / 0.219; 0.204 / 0.224 on the default batch engine). Fails if the
-    model, the observation layout, the command sampler or the gains drift away from what it was trained on."""
+    """assets/policies/Anymal.pth (docs/tasks.md#anymal: trained on MuJoCo Warp, 4096 envs on an H200) over a
+    1000-step playback at 64 envs with each world's command drawn on its reset, on MuJoCo C (the default batch
+    engine): mean |v_xy - command_xy| < 0.2 m/s and mean |yaw rate - command| < 0.3 rad/s (measured 0.090 / 0.101,
+    4 falls). Fails if the model, the observation layout, the command sampler or the gains drift away from what it
+    was trained on, or if the engines part."""
     played = run_train("task=Anymal", "test=True", f"checkpoint={ROOT / 'assets' / 'policies' / 'Anymal.pth'}",
-                       "num_envs=64", "test_steps=1000", "physics=mujoco", "mujoco_engine=rollout")
+                       "num_envs=64", "test_steps=1000", "physics=mujoco")
     assert played.returncode == 0, (played.stdout + played.stderr)[-4000:]
     line = next(line for line in played.stdout.splitlines() if line.startswith("playback:"))
     lin = float(re.search(r"tracking/lin_vel_error ([\d.]+)", line)[1])
