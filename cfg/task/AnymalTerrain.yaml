@@ -96,7 +96,7 @@ randomize: true                 # override: friction, mass, pushes, action laten
 randomization:                  # schema: isaacgym_envs/config/randomization.py; only the physics named are batched
   physics:
     friction: {enabled: true, range: [0.5, 1.25], distribution: uniform, operation: scaling}  # follows learn.frictionRange
-    mass: {enabled: true, range: [0.9, 1.1], distribution: uniform, operation: scaling}     # override: body mass (inertia scaled with it)
+    mass: {enabled: false, range: [0.9, 1.1], distribution: uniform, operation: scaling}    # override: off as in IsaacGymEnvs; on the mixed map MuJoCo Warp blows up worlds with it (docs/legged.md)
     com: {enabled: false, range: [-0.01, 0.01], distribution: uniform, operation: additive}  # override
     damping: {enabled: false, range: [0.8, 1.2], distribution: loguniform, operation: scaling}  # override
     armature: {enabled: false, range: [0.8, 1.2], distribution: uniform, operation: scaling}  # override
