@@ -4,9 +4,12 @@
 #     OUT=/some/dir bash benchmarks/gpu/proofs.sh ant humanoid memory quick
 # Parts: ant (Ant 4096 to reward 3000/5000, 150 s), humanoid (Humanoid 4096 to walking, 200 s), memory (the GPU
 # memory pre-flight, one line), quick (python -m benchmarks run quick), graphs (captured rough/visual steps vs eager),
-# anymal (Anymal 4096 to tracking, 300 s), anymal_terrain (AnymalTerrain 4096 up the curriculum, 300 s a call),
-# go1 / g1 (Unitree Go1 / G1 4096 to tracking, 300 s a call), franka_cabinet (FrankaCabinet 4096 to 80% drawers open), shadow_hand (ShadowHand 16384, 300 s a call). Training
-# parts return their newest checkpoint as $OUT/<part>.pth; RESUME_<part>=<path> resumes from one in a later call.
+# anymal (Anymal 4096 to tracking, 300 s), anymal_terrain (AnymalTerrain 4096 up the curriculum, TERRAIN_S, 300 s a
+# call), go1 / g1 (Unitree Go1 / G1 4096 to tracking, 300 s a call), franka_cabinet (FrankaCabinet 4096 to 80% of
+# drawers open), franka_cube_stack (FrankaCubeStack 4096 to half the cubes stacked, 280 s a call), shadow_hand
+# (ShadowHand 16384, 300 s a call). A fresh machine compiles each task's kernels inside its first timed run (~180 s
+# for AnymalTerrain's heightfield). Training parts return one tar each, $OUT/<part>.tar (summary, log, metrics and
+# the newest checkpoint); RESUME_<part>=<path of that .pth> resumes from one in a later call.
 set -uo pipefail
 OUT="${OUT:?set OUT to a folder for the results}"
 mkdir -p "$OUT"
@@ -55,6 +58,8 @@ for part in "$@"; do
            ${RESUME_g1:+checkpoint=$RESUME_g1} ;;
     franka_cabinet) train_to franka_cabinet 240 "drawer/success_rate>=0.8" -- task=FrankaCabinet num_envs=4096 \
            max_iterations=1500 ;;
+    franka_cube_stack) train_to franka_cube_stack 280 "stack/success_rate>=0.5" -- task=FrankaCubeStack num_envs=4096 \
+           max_iterations=5000 ${RESUME_franka_cube_stack:+checkpoint=$RESUME_franka_cube_stack} ;;
     shadow_hand) train_to shadow_hand 300 "successes/consecutive_successes>=10" -- task=ShadowHand num_envs=16384 \
            max_iterations=5000 ${RESUME_shadow_hand:+checkpoint=$RESUME_shadow_hand} ;;
     *) echo "unknown part $part" | tee -a "$OUT/parts.log" ;;
