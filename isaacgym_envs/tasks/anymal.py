@@ -222,6 +222,9 @@ class Anymal(VecTask):
     root_joint: ClassVar[str] = "root"
     joint_names = JOINT_NAMES
     termination_sensors: ClassVar[list[str]] = TERMINATION_SENSORS
+    # joints at reset: default x U(low, high). IsaacGymEnvs' (0.5, 1.5) suits ANYmal's small default angles; robots
+    # whose defaults are large (Go1's calves at -1.8 rad) override it with their reference's
+    reset_dof_pos_scale: ClassVar[tuple[float, float]] = RESET_DOF_POS_SCALE
     # (name, size) in observation order (VecTask.obs_layout): per-term noise and export names use these names.
     obs_layout: tuple[tuple[str, int], ...] = (
         ("root_lin_vel_b", 3),  # m/s, base frame, x linearVelocityScale
@@ -404,11 +407,12 @@ class Anymal(VecTask):
         self.commands.step(self.progress_buf)
 
     def reset_idx(self, env_mask: torch.Tensor) -> None:
-        """The base at its start pose at rest, joints at default x U(0.5, 1.5) moving at U(-0.1, 0.1) rad/s (clamped
-        to the limits), and a new command, in the worlds where `env_mask` is True (IsaacGymEnvs' reset)."""
+        """The base at its start pose at rest, joints at default x U(`reset_dof_pos_scale`: IsaacGymEnvs' 0.5, 1.5)
+        moving at U(-0.1, 0.1) rad/s (clamped to the limits), and a new command, in the worlds where `env_mask` is
+        True (IsaacGymEnvs' reset)."""
         robot = self.robot
         robot.reset(env_mask, 0.0, RESET_DOF_VEL, self.generator)
-        scale = self.uniform(*RESET_DOF_POS_SCALE, (self.num_envs, len(self.joint_names)))
+        scale = self.uniform(*self.reset_dof_pos_scale, (self.num_envs, len(self.joint_names)))
         dof_pos = torch.clamp(self.default_dof_pos * scale, robot.dof_lower, robot.dof_upper)
         robot.dof_pos.copy_(torch.where(env_mask.unsqueeze(-1), dof_pos, robot.dof_pos))
         self.commands.resample(env_mask)

@@ -131,6 +131,10 @@ class Go1(AnymalTerrain):
     foot_sensors = [f"{leg}_foot_contact" for leg in LEGS]
     hip_joints = [f"{leg}_hip_joint" for leg in LEGS]
     base_height_target = 0.278  # m, go1_constants.py INIT_STATE
+    # joints reset to the standing pose exactly (mjlab's velocity task: reset_joints_by_offset, position_range (0, 0)).
+    # IsaacGymEnvs' default x U(0.5, 1.5) puts Go1's calves anywhere in -0.9 to -2.7 rad, and at zero actions the
+    # robot then tips over within about 3 s; from the pose itself it stands.
+    reset_dof_pos_scale = (1.0, 1.0)
 
     @classmethod
     def joint_gains(cls, cfg: Go1TaskConfig) -> dict[str, list[float]]:
