@@ -132,7 +132,6 @@ def test_the_scan_turns_with_the_base_and_takes_tensors(ant):
         ant.terrain.height_scan(pos, quarter, x, y, sampling="bilinear")
 
 
-
 @pytest.mark.parametrize("sampling", ["exact", "isaacgymenvs", "legged_gym"])
 def test_a_world_gone_non_finite_reads_the_maps_edge_not_outside_it(ant, sampling):
     # A NaN base position once became an out-of-range index: on CUDA a device-side assert that ended the training
@@ -145,6 +144,7 @@ def test_a_world_gone_non_finite_reads_the_maps_edge_not_outside_it(ant, samplin
     reference = ant.terrain.height_scan(pos[2:], quat[2:], terrain.MEASURED_POINTS_X, terrain.MEASURED_POINTS_Y,
                                         sampling=sampling)
     torch.testing.assert_close(scan[2:], reference)
+
 
 # -- the curriculum ----------------------------------------------------------------------------------------------------
 CASES = {  # world: (level, distance walked m, commanded distance m, finished, fell)
