@@ -57,7 +57,7 @@ env:
     torqueRewardScale: -0.0002  # Go1's torques are about 1/3 of ANYmal's
     jointAccRewardScale: -0.0005
     baseHeightRewardScale: 0.0
-    feetAirTimeRewardScale: 0.5
+    feetAirTimeRewardScale: 0.0   # mjlab's Go1: 0; (air time - 0.5 s) charges Go1's shorter swings (go1.py)
     kneeCollisionRewardScale: -0.25
     feetStumbleRewardScale: 0.0
     actionRateRewardScale: -0.01

@@ -89,7 +89,10 @@ class Go1CommandsConfig(TerrainCommandsConfig):
 @dataclass
 class Go1LearnConfig(TerrainLearnConfig):
     torqueRewardScale: float = -0.0002  # per (N m)^2: Go1's torques are ~1/3 of ANYmal's
-    feetAirTimeRewardScale: float = 0.5
+    # mjlab's Go1 sets its air-time weight to 0. IsaacGymEnvs' term pays (air time - 0.5 s) at each touchdown, and
+    # Go1's natural swings are shorter than 0.5 s, so it charges every step: with 0.5 the policy stands
+    # (lin_vel_error 0.70 after 100 CPU epochs, 0.69 after 598 GPU epochs); with 0 the same CPU run reaches 0.34.
+    feetAirTimeRewardScale: float = 0.0
     episodeLength_s: float = 20.0
 
 
