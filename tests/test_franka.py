@@ -253,19 +253,45 @@ def test_actions_move_the_joint_targets_by_speed_scale_dt_action_scale(cabinet):
     assert torch.equal(task.sim.ctrl, task.targets)
 
 
+def open_drawers(task, worlds: slice, opening: float) -> None:
+    """Teleport the drawers of `worlds` open, with the props inside them, and fold the elbow (joint 4) so that the
+    hand, which starts near the handle, is out of the drawer's way (left there, either pushes it shut again)."""
+    task.props_pos_w[worlds, :, 0] += opening - task.drawer_pos[worlds].unsqueeze(-1)
+    task.drawer_pos[worlds] = opening
+    task.arm.dof_pos[worlds, 3] = -3.0
+    task.targets[worlds, 3] = -3.0
+
+
 def test_an_opened_drawer_ends_the_episode_and_counts_as_a_success(cabinet):
     task = cabinet
     task.reset()
     task.pop_log_scalars()
-    task.drawer_pos[:2] = 0.395
-    task.drawer_pos[2:4] = 0.1
+    open_drawers(task, slice(0, 2), 0.395)
+    open_drawers(task, slice(2, 4), 0.1)
     _, _, done, _ = task.step(torch.zeros(8, 9))
     assert done[:2].all() and not done[2:].any()
     assert torch.equal(task.episode_success[:2], torch.ones(2))
-    scalars = task.pop_log_scalars()
-    assert scalars["drawer/success_rate"] == 1.0 and scalars["drawer/final_opening_m"] > 0.39
+    scalars = task.pop_log_scalars()  # over the 8 worlds' last episodes (earlier tests may have ended some)
+    assert scalars["drawer/success_rate"] >= 2 / 8 and scalars["drawer/final_opening_m"] > 0.39 * 2 / 8
     assert scalars["drawer/opening_m"] == pytest.approx((2 * 0.395 + 2 * 0.1) / 8, abs=0.01)
     assert {f"reward_terms/{name}" for name in task.reward_terms} <= set(scalars)
+
+
+def test_the_success_rate_counts_each_world_once_so_early_successes_between_time_out_waves_do_not_inflate_it(
+        cabinet):
+    """Worlds 0 and 1 open the drawer twice (4 early episodes), the 6 others time out once: per world 2 of 8 succeed,
+    where a rate over the finished episodes would read 4 of 10."""
+    task = cabinet
+    task.reset()
+    task.pop_log_scalars()
+    for _ in range(2):
+        open_drawers(task, slice(0, 2), 0.395)
+        _, _, done, _ = task.step(torch.zeros(8, 9))
+        assert done[:2].all() and not done[2:].any()
+    task.progress_buf[2:] = task.max_episode_length - 1
+    _, _, done, _ = task.step(torch.zeros(8, 9))
+    assert done[2:].all() and not done[:2].any()
+    assert task.pop_log_scalars()["drawer/success_rate"] == pytest.approx(2 / 8)
 
 
 def test_a_scripted_policy_opens_the_drawer_through_the_joint_target_actions():

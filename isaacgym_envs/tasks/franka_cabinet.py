@@ -14,9 +14,12 @@ it per world. Poses come from frame sensors, recomputed after the substeps (`ref
 was just reset reads the zeros the reset leaves in `sensordata` for one step (IsaacGymEnvs' rigid-body states are
 as stale there).
 
-Logged per epoch besides the reward terms: `drawer/opening_m` (mean drawer opening over worlds and steps),
-`drawer/final_opening_m` and `drawer/success_rate` (episodes that ended with the drawer open >= successOpening, as
-an episode ended by the 0.39 m termination always is) over the episodes finished in the epoch.
+Logged per epoch besides the reward terms: `drawer/opening_m` (mean drawer opening over worlds and steps), and over
+the worlds that have finished an episode, from each one's last: `drawer/final_opening_m` and `drawer/success_rate`
+(ended with the drawer open >= successOpening, as an episode ended by the 0.39 m termination always is). Each world
+counts once: time-outs come in waves (every world starts together), so between waves the episodes that finish are
+the early successes, and a rate over the episodes finished in an epoch swings between them (read 0.87 at 200 s on
+the H200 while the per-world rate was lower).
 """
 
 from __future__ import annotations
@@ -193,7 +196,9 @@ class FrankaCabinet(VecTask):
         self.episode_success = torch.zeros(n, device=dev)
         self.extras["true_objective"] = self.episode_success
         self._opening = torch.zeros(n, device=dev)  # the drawer opening of the last step (the final one at a reset)
-        self._log = torch.zeros(5, device=dev)  # opening sum, steps, episodes, successes, final-opening sum
+        self._final_opening = torch.zeros(n, device=dev)  # per world, at the end of its last finished episode
+        self._ended_once = torch.zeros(n, dtype=torch.bool, device=dev)
+        self._log = torch.zeros(2, device=dev)  # opening sum, steps
 
     def create_model(self) -> mujoco.MjModel:
         spec = scene_spec("franka_cabinet.xml")
@@ -238,8 +243,9 @@ class FrankaCabinet(VecTask):
         mask = env_mask.unsqueeze(-1)
         finished = env_mask & (self.progress_buf > 0)  # the first reset() ends no episode
         success = finished & (self._opening >= self.env_cfg.successOpening)
-        self._log[2:] += torch.stack([finished.sum(), success.sum(), (self._opening * finished).sum()]).float()
         self.episode_success.copy_(torch.where(finished, success.float(), self.episode_success))
+        self._final_opening.copy_(torch.where(finished, self._opening, self._final_opening))
+        self._ended_once |= finished
         noise = self.env_cfg.resetPositionNoise
         pos = self.default_dof_pos + noise * (self.uniform(0.0, 1.0, (self.num_envs, len(JOINTS))) - 0.5)
         pos = torch.clamp(pos, self.arm.dof_lower, self.arm.dof_upper)
@@ -254,10 +260,12 @@ class FrankaCabinet(VecTask):
     def pop_log_scalars(self) -> dict[str, float]:
         """The base's reward terms and health counts, plus the `drawer/*` opening and success figures."""
         scalars = super().pop_log_scalars()
-        opening_sum, steps, episodes, successes, final_sum = self._log.tolist()
+        ended = self._ended_once.float()
+        opening_sum, steps, worlds, successes, final_sum = torch.cat([self._log, torch.stack([
+            ended.sum(), (self.episode_success * ended).sum(), (self._final_opening * ended).sum()])]).tolist()
         self._log.zero_()
         scalars["drawer/opening_m"] = opening_sum / max(steps, 1.0)
-        if episodes > 0:
-            scalars["drawer/final_opening_m"] = final_sum / episodes
-            scalars["drawer/success_rate"] = successes / episodes
+        if worlds > 0:
+            scalars["drawer/final_opening_m"] = final_sum / worlds
+            scalars["drawer/success_rate"] = successes / worlds
         return scalars

@@ -16,8 +16,10 @@ rejection sampling away from cube B draws a fixed 20 candidates per reset instea
 
 The scene is assets/franka_panda/franka_cube_stack.xml. Cube poses come from their free joints (always current), the
 end effector and fingertips from frame sensors recomputed after the substeps; a world that was just reset reads the
-zeros the reset leaves in `sensordata` for one step. Logged per epoch: `stack/success_rate`, the fraction of the
-episodes finished in the epoch that ended stacked.
+zeros the reset leaves in `sensordata` for one step. Logged per epoch: `stack/success_rate`, over the worlds that
+have finished an episode, the share whose last one ended stacked. Each world counts once: time-outs come in waves
+(every world starts together), and between waves the episodes that finish are the early successes, so a rate over
+an epoch's finished episodes swings from 0 to 1 (it read >= 0.5 at epoch 46 on the H200 while about 5% stacked).
 """
 
 from __future__ import annotations
@@ -176,7 +178,7 @@ class FrankaCubeStack(VecTask):
         self.episode_success = torch.zeros(n, device=dev)
         self.extras["true_objective"] = self.episode_success
         self._stacked = torch.zeros(n, dtype=torch.bool, device=dev)
-        self._log = torch.zeros(2, device=dev)  # episodes finished, stacked
+        self._ended_once = torch.zeros(n, dtype=torch.bool, device=dev)
 
     def action_size(self) -> int:
         """7 (pose offset, gripper) with osc, 8 (arm torques, gripper) with joint_tor; the model has 9 actuators."""
@@ -232,8 +234,8 @@ class FrankaCubeStack(VecTask):
     def reset_idx(self, env_mask: torch.Tensor) -> None:
         cfg, n, mask = self.env_cfg, self.num_envs, env_mask.unsqueeze(-1)
         finished = env_mask & (self.progress_buf > 0)  # the first reset() ends no episode
-        self._log += torch.stack([finished.sum(), (finished & self._stacked).sum()]).float()
         self.episode_success.copy_(torch.where(finished, self._stacked.float(), self.episode_success))
+        self._ended_once |= finished
         # Cube B first, then cube A at least (a + b) / sqrt(2) from it (IsaacGymEnvs' 2x effective radii).
         b_xy = self._cube_xy(n)
         a_xy = self._cube_xy(n)
@@ -257,10 +259,10 @@ class FrankaCubeStack(VecTask):
         self.finger_targets.copy_(torch.where(mask, pos[:, 7:], self.finger_targets))
 
     def pop_log_scalars(self) -> dict[str, float]:
-        """The base's reward terms and health counts, plus `stack/success_rate` over the episodes finished."""
+        """The base's reward terms and health counts, plus `stack/success_rate` over the worlds' last episodes."""
         scalars = super().pop_log_scalars()
-        episodes, stacked = self._log.tolist()
-        self._log.zero_()
-        if episodes > 0:
-            scalars["stack/success_rate"] = stacked / episodes
+        ended = self._ended_once.float()
+        worlds, stacked = torch.stack([ended.sum(), (self.episode_success * ended).sum()]).tolist()
+        if worlds > 0:
+            scalars["stack/success_rate"] = stacked / worlds
         return scalars
