@@ -66,3 +66,48 @@ def test_training_with_periodic_nan_injection_completes(tmp_path, monkeypatch):
     logged = scalars(str(tmp_path / "run"))
     for tag in ("losses/a_loss", "losses/c_loss", "reward_terms/alive"):
         assert all(math.isfinite(v) for v in logged[tag]), tag
+
+
+def test_a_world_diverging_on_mujoco_warp_is_reset_and_counted_though_its_state_stays_finite():
+    """MuJoCo Warp flags |qacc| > 1e10 (BADQACC) but leaves the world's state finite and huge; MuJoCo C would have
+    reset it. The guard must end that world's episode as a truncation, not let its speeds reach rewards."""
+    from conftest import make_task
+
+    task = make_task("Cartpole", 4, "physics=warp")
+    try:
+        task.reset()
+        task.pop_log_scalars()
+        task.health.max_unstable_fraction = 1.0
+        task.sim.qvel[2, 1] = 1e8  # rad/s on the pole: the step's accelerations pass 1e10
+        obs, rew, done, extras = task.step(torch.zeros(4, 1))
+        expected = torch.tensor([False, False, True, False])
+        assert torch.equal(done, expected) and torch.equal(extras["time_outs"], expected)
+        assert rew[2] == 0.0 and task.sim.qvel.abs().max() < 10.0
+        assert task.pop_log_scalars()["health/nonfinite_worlds"] == 1.0
+        task.step(torch.zeros(4, 1))
+        assert task.pop_log_scalars()["health/nonfinite_worlds"] == 0.0  # the reset cleared the engine's flag
+    finally:
+        task.close()
+
+
+def test_a_world_faster_than_max_qvel_is_reset_though_finite(ant):
+    ant.reset()
+    ant.health.max_unstable_fraction = 1.0
+    try:
+        ant.step(torch.zeros(ant.num_envs, 8))
+        ant.pop_log_scalars()
+        ant.sim.qvel[3, 0] = 10.0 * ant.cfg.sim.max_qvel  # the torso launched along x (finite, meaningless)
+        obs, rew, done, extras = ant.step(torch.zeros(ant.num_envs, 8))
+        assert done[3] and extras["time_outs"][3] and done.sum() == 1 and rew[3] == 0.0
+        assert ant.sim.qvel.abs().max() < ant.cfg.sim.max_qvel
+        assert ant.pop_log_scalars()["health/nonfinite_worlds"] == 1.0
+    finally:
+        ant.health.max_unstable_fraction = ant.cfg.sim.max_unstable_fraction
+
+
+def test_max_qvel_must_be_positive():
+    from isaacgym_envs.config.sim import SimConfig
+    from isaacgym_envs.utils.errors import ConfigError
+
+    with pytest.raises(ConfigError, match="max_qvel"):
+        SimConfig(max_qvel=0.0)

@@ -24,6 +24,8 @@ class SimConfig:
     nconmax: Optional[int] = None  # contacts per world; None: derived from a rollout of the model
     njmax: Optional[int] = None  # constraint rows per world (strict); None: derived from a rollout
     max_unstable_fraction: float = 0.01  # stop when more world-steps than this blow up (NaN) or overflow per epoch
+    max_qvel: float = 1000.0  # rad/s or m/s: a world with a faster dof has blown up, finite or not (no robot joint
+    #                           turns at 1000 rad/s; MuJoCo Warp's heightfield contacts launch legs to 1e4 and more)
     # The engine (the top-level `physics` and `physics_threads` set these): auto: MuJoCo Warp on CUDA, MuJoCo C on the
     # CPU; warp; mujoco (MuJoCo C, CPU only). docs/performance.md "Which physics engine".
     physics: str = "auto"  # one of PHYSICS_ENGINES (utils/engines.py, shared with sim/)
@@ -31,7 +33,7 @@ class SimConfig:
     mujoco_engine: str = "batch"  # physics=mujoco's stepping, one of MUJOCO_ENGINES: batch (mujoco.batch) or rollout
 
     def __post_init__(self) -> None:
-        require_positive("task.sim", dt=self.dt, substeps=self.substeps)  # substeps: checked here only
+        require_positive("task.sim", dt=self.dt, substeps=self.substeps, max_qvel=self.max_qvel)  # substeps: here only
         check_physics(self.physics, self.physics_threads, "task.sim.", self.mujoco_engine)
         for name in ("nconmax", "njmax"):
             value = getattr(self, name)

@@ -169,6 +169,11 @@ class Simulation:
         """(num_worlds,) bool: worlds whose contact/constraint buffers overflowed since their last reset."""
         raise NotImplementedError
 
+    def diverged(self) -> torch.Tensor:
+        """(num_worlds,) bool: worlds whose accelerations went bad (NaN, Inf or |qacc| > 1e10, MuJoCo's BADQACC)
+        since their last reset, and whose state is therefore meaningless even where it is finite."""
+        raise NotImplementedError
+
     def model_field(self, name: str) -> torch.Tensor:
         """A per-world view of a Model field ("gravity": `opt.gravity`) that domain randomization writes into."""
         raise NotImplementedError

@@ -55,6 +55,9 @@ _OVERFLOW = mjw.OverflowType
 BUFFER_OVERFLOW_BITS = int(
     _OVERFLOW.NEFC | _OVERFLOW.NJMAX_NNZ | _OVERFLOW.BROADPHASE | _OVERFLOW.NARROWPHASE | _OVERFLOW.CCD
 )
+# MuJoCo's bad-acceleration check (NaN, Inf or |qacc| > mjMAXVAL = 1e10). MuJoCo C resets such a world itself; Warp
+# only flags it, and the state it leaves is finite but huge (base speeds of 1e6 m/s on AnymalTerrain's map).
+DIVERGED_BITS = int(_OVERFLOW.BADQACC)
 
 
 class GraphedLaunches:
@@ -231,8 +234,10 @@ class WarpSimulation(Simulation):
                 raise ConfigError(f"cannot batch model fields {sorted(batch_sizes)}: {error}") from None
             if gravity_batch:  # put_model keeps Option arrays shared; kernels read gravity[world % shape[0]]
                 self.model.opt.gravity = wp.array(np.tile(mj_model.opt.gravity, (gravity_batch, 1)), dtype=wp.vec3)
-            # Iteration limits are routine with RL solver settings; buffer overflows are polled via `overflow`.
-            self.model.opt.warn_overflow = int(_OVERFLOW.ALL) & ~int(_OVERFLOW.ITERATIONS | _OVERFLOW.LS_ITERATIONS)
+            # Iteration limits are routine with RL solver settings; buffer overflows and diverging worlds are polled
+            # via `overflow` (the health guard resets them and counts them once an epoch, instead of a line per world).
+            self.model.opt.warn_overflow = int(_OVERFLOW.ALL) & ~int(
+                _OVERFLOW.ITERATIONS | _OVERFLOW.LS_ITERATIONS | _OVERFLOW.BADQACC)
             self.model.opt.deterministic = bool(deterministic)  # before the first capture: it selects kernels
             self.data = mjw.make_data(
                 mj_model, nworld=num_worlds, nconmax=self.buffer_sizes.nconmax, njmax=self.buffer_sizes.njmax
@@ -371,6 +376,10 @@ class WarpSimulation(Simulation):
     def buffer_overflow(self) -> torch.Tensor:
         """(num_worlds,) bool: worlds whose contact/constraint buffers overflowed since their last reset."""
         return (self.overflow & BUFFER_OVERFLOW_BITS) != 0
+
+    def diverged(self) -> torch.Tensor:
+        """(num_worlds,) bool: worlds whose accelerations went bad (MuJoCo's BADQACC) since their last reset."""
+        return (self.overflow & DIVERGED_BITS) != 0
 
     def close(self) -> None:
         """Release the graph and device arrays now instead of at garbage collection."""

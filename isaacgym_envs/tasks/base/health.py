@@ -1,5 +1,6 @@
-"""The health guard: worlds that blow up (non-finite state, reward or observation) or overflow their contact or
-constraint buffers end their episode as a truncation, and a run where too many do stops with one line naming the knob.
+"""The health guard: worlds that blow up (non-finite or diverging state, non-finite reward or observation) or overflow
+their contact or constraint buffers end their episode as a truncation, and a run where too many do stops with one line
+naming the knob.
 
 A few bad worlds are the simulator's fault, not the policy's; many mean a config problem (too large a timestep, too
 small a buffer), which training on silently would hide. Counts stay on the device until the once-per-epoch `pop`.
@@ -24,8 +25,10 @@ class HealthGuard:
         totals: [non-finite, overflowed] worlds reset over the task's life (host ints, updated by `pop`).
     """
 
-    def __init__(self, task_name: str, num_envs: int, max_unstable_fraction: float, device: torch.device) -> None:
+    def __init__(self, task_name: str, num_envs: int, max_unstable_fraction: float, device: torch.device,
+                 max_qvel: float = 1000.0) -> None:
         self.task_name = task_name
+        self.max_qvel = max_qvel
         self.num_envs = num_envs
         self.max_unstable_fraction = max_unstable_fraction
         self._counts = torch.zeros(2, dtype=torch.long, device=device)  # [non-finite, overflowed] since the last pop
@@ -33,10 +36,12 @@ class HealthGuard:
         self.totals = [0, 0]
 
     def check(self, qpos: torch.Tensor, qvel: torch.Tensor, reward: torch.Tensor,
-              overflowed: torch.Tensor) -> torch.Tensor:
-        """(N,) bool, worlds to end this step: non-finite state or reward, or `overflowed` (N,) buffers."""
+              overflowed: torch.Tensor, diverged: torch.Tensor) -> torch.Tensor:
+        """(N,) bool, worlds to end this step: non-finite state or reward, a dof faster than `max_qvel` or
+        `diverged` (N,) (the engine's bad-acceleration flag): finite but meaningless state; or `overflowed` (N,)."""
         # A sum is non-finite exactly when some element is (or, harmlessly, when finite values overflow float32).
-        nonfinite = ~torch.isfinite(qpos.sum(-1) + qvel.sum(-1) + reward)
+        nonfinite = ~torch.isfinite(qpos.sum(-1) + qvel.sum(-1) + reward) | diverged
+        nonfinite |= qvel.abs().amax(-1) > self.max_qvel
         self._step = (nonfinite, overflowed)
         return nonfinite | overflowed
 
@@ -60,7 +65,7 @@ class HealthGuard:
         for count, kind, knob in (
             (overflowed, "contact/constraint buffer overflow",
              f"raise task.sim.nconmax / task.sim.njmax (now {buffer_sizes.nconmax} / {buffer_sizes.njmax} per world)"),
-            (nonfinite, "non-finite state, reward or observation",
+            (nonfinite, "non-finite state, reward or observation, or diverging state (|qacc| > 1e10 or |qvel| > task.sim.max_qvel)",
              "lower task.sim.dt or raise task.sim.substeps, or check the task's action scaling"),
         ):
             if count:

@@ -107,7 +107,8 @@ class VecTask:
         self.physics, self.sim, render_sizes = setup.make_simulation_for(cfg, self.mj_model, sim_device,
                                                                          self.refresh_after_physics)
         self._allocate_buffers()
-        self.health = HealthGuard(cfg.name, self.num_envs, cfg.sim.max_unstable_fraction, self.device)
+        self.health = HealthGuard(cfg.name, self.num_envs, cfg.sim.max_unstable_fraction, self.device,
+                                  max_qvel=cfg.sim.max_qvel)
         # The step as CUDA graphs, captured after a few eager warm-up steps and replayed from `_actions_in`.
         self._capture_step = cfg.sim.capture_step and self.device.type == "cuda"
         self._eager_steps = 0
@@ -266,9 +267,9 @@ class VecTask:
         # Written for few kernels: each small op is a ~2 us launch even inside a CUDA graph, which at 4096 worlds
         # is what separates a step from the raw simulator's rate.
         self.progress_buf += 1
-        overflowed = self.sim.buffer_overflow()  # read before resets clear the sticky bits
+        overflowed, diverged = self.sim.buffer_overflow(), self.sim.diverged()  # before resets clear the bits
         self.compute_reward()
-        unstable = self.health.check(self.sim.qpos, self.sim.qvel, self.rew_buf, overflowed)
+        unstable = self.health.check(self.sim.qpos, self.sim.qvel, self.rew_buf, overflowed, diverged)
         # Blown-up worlds end their episode as a truncation (the simulator's fault, not the policy's), reward 0.
         self.rew_buf.masked_fill_(unstable, 0.0)
         self.reset_buf &= ~unstable
