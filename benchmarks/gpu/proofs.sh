@@ -5,9 +5,9 @@
 # Parts: ant (Ant 4096 to reward 3000/5000, 150 s), humanoid (Humanoid 4096 to walking, 200 s), memory (the GPU
 # memory pre-flight, one line), quick (python -m benchmarks run quick), graphs (captured rough/visual steps vs eager),
 # anymal (Anymal 4096 to tracking, 300 s), anymal_terrain (AnymalTerrain 4096 up the curriculum, TERRAIN_S, 300 s a
-# call), go1 / g1 (Unitree Go1 / G1 4096 to tracking, 300 s a call), franka_cabinet (FrankaCabinet 4096 to 80% of
-# drawers open), franka_cube_stack (FrankaCubeStack 4096 to half the cubes stacked, 280 s a call), shadow_hand
-# (ShadowHand 16384, 300 s a call). A fresh machine compiles each task's kernels inside its first timed run (~180 s
+# call), go1 / g1 (Unitree Go1 / G1 4096 to tracking, 300 s a call; Go1's GO1_S seconds, GO1_ARGS more overrides),
+# franka_cabinet (FrankaCabinet 4096 to 80% of drawers open), franka_cube_stack (FrankaCubeStack 4096 to half the
+# cubes stacked, 280 s a call), shadow_hand (ShadowHand 16384, 300 s a call). A fresh machine compiles each task's kernels inside its first timed run (~180 s
 # for AnymalTerrain's heightfield). Training parts return one tar each, $OUT/<part>.tar (summary, log, metrics and
 # the newest checkpoint); RESUME_<part>=<path of that .pth> resumes from one in a later call.
 set -uo pipefail
@@ -52,8 +52,8 @@ for part in "$@"; do
            num_envs=4096 max_iterations=1000 ;;
     anymal_terrain) train_to anymal_terrain "${TERRAIN_S:-300}" "terrain/level_mean>=5" "tracking/lin_vel_error<0.2" -- \
            task=AnymalTerrain num_envs=4096 max_iterations=1500 ${RESUME_anymal_terrain:+checkpoint=$RESUME_anymal_terrain} ;;
-    go1) train_to go1 300 "tracking/lin_vel_error<0.2" "tracking/yaw_rate_error<0.3" -- task=Go1 num_envs=4096 \
-           max_iterations=1000 ;;
+    go1) train_to go1 "${GO1_S:-300}" "tracking/lin_vel_error<0.2" "tracking/yaw_rate_error<0.3" -- task=Go1 num_envs=4096 \
+           max_iterations=1000 ${RESUME_go1:+checkpoint=$RESUME_go1} ${GO1_ARGS:-} ;;
     g1) train_to g1 300 "tracking/lin_vel_error<0.25" -- task=G1 num_envs=4096 max_iterations=3000 \
            ${RESUME_g1:+checkpoint=$RESUME_g1} ;;
     franka_cabinet) train_to franka_cabinet 240 "drawer/success_rate>=0.8" -- task=FrankaCabinet num_envs=4096 \
