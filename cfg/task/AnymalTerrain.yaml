@@ -92,6 +92,7 @@ sim:
   nconmax: 64                  # per world; fixed for rough ground (schema: AnymalTerrainSimConfig)
   njmax: 400                   # constraint rows per world (a spawn-tile rollout finds too few)
   max_unstable_fraction: 0.01  # stop when more world-steps than this blow up or overflow per epoch
+  max_qvel: 1000.0           # rad/s or m/s: a faster dof has blown up (reset as a NaN world is)
 randomize: true                 # override: friction, mass, pushes, action latency and noise below (the observation noise is learn's)
 randomization:                  # schema: isaacgym_envs/config/randomization.py; only the physics named are batched
   physics:

@@ -26,5 +26,6 @@ sim:
   nconmax: null
   njmax: null
   max_unstable_fraction: 0.01  # stop when more world-steps than this blow up or overflow per epoch
+  max_qvel: 1000.0           # rad/s or m/s: a faster dof has blown up (reset as a NaN world is)
 terrain:                     # the ground: flat only (this model has no floor for task.terrain to replace; docs/terrain.md)
   type: flat

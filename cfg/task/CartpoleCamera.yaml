@@ -35,6 +35,7 @@ sim:
   nconmax: null
   njmax: null
   max_unstable_fraction: 0.01
+  max_qvel: 1000.0           # rad/s or m/s: a faster dof has blown up (reset as a NaN world is)
 randomize: false             # true (or top-level randomize=True): apply `randomization` below: appearance only
 randomization:               # schema: isaacgym_envs/config/randomization.py (docs/randomization.md)
   physics:                   # Cartpole's physics stays nominal: each default entry switched off

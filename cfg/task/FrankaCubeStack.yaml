@@ -30,6 +30,7 @@ sim:
   nconmax: null
   njmax: null
   max_unstable_fraction: 0.01  # stop when more world-steps than this blow up or overflow per epoch
+  max_qvel: 1000.0           # rad/s or m/s: a faster dof has blown up (reset as a NaN world is)
 randomize: false                # true (or top-level randomize=True): apply `randomization` below; see README "Domain randomization"
 randomization:                  # schema: isaacgym_envs/config/randomization.py; only the physics named are batched
   physics:                      # name: {enabled: true, range: [low, high], distribution: uniform|loguniform|gaussian,

@@ -135,6 +135,7 @@ sim:
   nconmax: 64                  # per world; fixed for rough ground (schema: AnymalTerrainSimConfig)
   njmax: 400                   # constraint rows per world (a spawn-tile rollout finds too few)
   max_unstable_fraction: 0.01
+  max_qvel: 1000.0           # rad/s or m/s: a faster dof has blown up (reset as a NaN world is)
 randomize: false                # true: friction and pushes (from learn), action latency and noise below
 randomization:
   push:
