@@ -65,7 +65,8 @@ class HealthGuard:
         for count, kind, knob in (
             (overflowed, "contact/constraint buffer overflow",
              f"raise task.sim.nconmax / task.sim.njmax (now {buffer_sizes.nconmax} / {buffer_sizes.njmax} per world)"),
-            (nonfinite, "non-finite state, reward or observation, or diverging state (|qacc| > 1e10 or |qvel| > task.sim.max_qvel)",
+            (nonfinite, "non-finite state, reward or observation, or diverging state "
+                        "(|qacc| > 1e10 or |qvel| > task.sim.max_qvel)",
              "lower task.sim.dt or raise task.sim.substeps, or check the task's action scaling"),
         ):
             if count:
