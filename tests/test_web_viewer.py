@@ -56,6 +56,32 @@ def thread_niceness(pid: int) -> dict[int, int]:
     return nice
 
 
+def listeners(port: int, pids: list[int]) -> set[int]:
+    """Those of `pids` that hold a socket listening on TCP `port` (/proc/net/tcp*: state 0A, inode in column 10)."""
+    inodes = set()
+    for table in ("/proc/net/tcp", "/proc/net/tcp6"):
+        with open(table) as f:
+            for row in f.readlines()[1:]:
+                fields = row.split()
+                if fields[1].endswith(f":{port:04X}") and fields[3] == "0A":
+                    inodes.add(f"socket:[{fields[9]}]")
+    held = set()
+    for pid in pids:
+        for fd in os.listdir(f"/proc/{pid}/fd"):
+            try:
+                if os.readlink(f"/proc/{pid}/fd/{fd}") in inodes:
+                    held.add(pid)
+            except OSError:  # closed meanwhile
+                pass
+    return held
+
+
+def server_pid(lines: list[str]) -> int:
+    """The Studio server's process id, as the start-up banner names it."""
+    banner = next(line for line in lines if line.startswith("viewer: MuJoCo Studio at"))
+    return int(banner.rsplit("server process ", 1)[1].rstrip(")\n"))
+
+
 class Playback:
     """`train.py test=True viewer=web` in a child process, its output collected line by line."""
 
@@ -102,8 +128,10 @@ def test_web_viewer_page_draws_the_worlds_and_selects_another(tmp_path):
                 f"the page shows no Ant ({model_pixels(shot)} body-coloured pixels; title "
                 f"{browser.evaluate('document.title')!r})")
             assert shot.std() > 20  # a drawn scene and panels, not a blank or one-colour error page
-            nice = thread_niceness(playback.process.pid)  # Studio's server threads yield the cores to training
-            assert nice[playback.process.pid] == 0 and sum(n >= 10 for n in nice.values()) >= 2, nice
+            server = server_pid(playback.lines)  # Studio runs in a child process that yields the cores to training
+            assert set(thread_niceness(playback.process.pid).values()) == {0}
+            assert set(thread_niceness(server).values()) == {10}
+            assert listeners(port, [playback.process.pid, server]) == {server}
             png = browser.screenshot()
             (tmp_path / "web_viewer.png").write_bytes(png)
             if os.environ.get("WRITE_DOC_IMAGES") == "1":
@@ -121,29 +149,76 @@ def test_web_viewer_page_draws_the_worlds_and_selects_another(tmp_path):
         playback.stop()
 
 
-def test_task_worlds_copy_the_shown_worlds_on_either_engine():
-    """TaskWorlds rows are the Simulation's qpos of the asked worlds, on MuJoCo C and MuJoCo Warp alike; the active
-    world is mirrored into the viewer's MjData."""
-    import mujoco
+def test_task_rows_copy_the_shown_worlds_on_either_engine():
+    """TaskRows are the Simulation's qpos of the asked worlds, on MuJoCo C and MuJoCo Warp alike."""
     import torch
 
-    from isaacgym_envs.viewer_web import TaskWorlds
+    from isaacgym_envs.viewer_web import TaskRows
 
     for physics in ("mujoco", "warp"):
         task = make_task("Cartpole", 4, f"physics={physics}")
         try:
             task.reset()
             task.step(torch.rand(4, task.num_actions) * 2 - 1)
-            worlds = TaskWorlds(task, shown=2)
-            assert (worlds.nsim, worlds.default_shown_nsim, worlds.active_sim) == (4, 2, 0)
-            rows, _ = worlds.states(task.mj_model, np.array([1, 3]))
-            np.testing.assert_array_equal(rows, task.sim.qpos[[1, 3]].double().cpu().numpy())
-            data = mujoco.MjData(task.mj_model)
-            worlds.set_active_sim(2, task.mj_model, data)
-            np.testing.assert_array_equal(data.qpos, task.sim.qpos[2].double().cpu().numpy())
-            assert worlds.active_sim == 2 and worlds.selected == [2]
+            np.testing.assert_array_equal(TaskRows(task).rows([1, 3]), task.sim.qpos[[1, 3]].double().cpu().numpy())
         finally:
             task.close()
+
+
+def test_the_server_answers_studio_from_the_rows_received(ant):
+    """ReceivedWorlds (the server's BatchSource) gives Studio the rows last sent, the model's pose for worlds never
+    sent, mirrors the active world into the viewer's MjData, and tells the training which world the page selected."""
+    import mujoco
+
+    from isaacgym_envs.viewer_studio import ReceivedWorlds, load_model
+    from isaacgym_envs.viewer_web import TaskRows, model_bytes
+
+    sent: list = []
+    model = load_model(model_bytes(ant.mj_model))
+    worlds = ReceivedWorlds(model, nsim=8, shown=2, fields=[], conn=type("Conn", (), {"send": sent.append})())
+    assert (worlds.nsim, worlds.default_shown_nsim, worlds.active_sim) == (8, 2, 0)
+    rows = TaskRows(ant).rows([2, 5])
+    worlds.receive({"rows": {2: rows[0], 5: rows[1]}, "fields": {}})
+    states, _ = worlds.states(model, np.array([5, 6]))
+    np.testing.assert_array_equal(states, [rows[1], model.qpos0])
+    data = mujoco.MjData(model)
+    worlds.set_active_sim(2, model, data)
+    np.testing.assert_array_equal(data.qpos, rows[0])
+    assert worlds.active_sim == 2 and sent == [("selected", 2)] and worlds.shown_ids.tolist() == [5, 6]
+
+
+def test_the_studio_server_runs_in_a_child_process_that_close_ends(ant, capsys):
+    """The training process holds no Studio thread and no listening socket; close() ends the server, and a server
+    that dies leaves the run going with one warning line."""
+    import threading
+
+    import torch
+
+    from isaacgym_envs.config.viewer import ViewerConfig
+    from isaacgym_envs.viewer_web import BrowserViewer
+
+    threads, port = threading.active_count(), free_port()
+    for kill in (False, True):
+        viewer = BrowserViewer(ant, ViewerConfig(kind="web", port=port), playback=False)
+        server = viewer.process.pid
+        assert server != os.getpid() and viewer.process.poll() is None
+        deadline = time.monotonic() + 60
+        while not listeners(port, [os.getpid(), server]) and time.monotonic() < deadline:  # Studio binds in a thread
+            time.sleep(0.2)
+        assert threading.active_count() == threads and listeners(port, [os.getpid(), server]) == {server}
+        assert set(thread_niceness(server).values()) == {10}
+        if kill:
+            viewer.process.kill()
+            viewer.process.wait()
+        for _ in range(20):
+            ant.step(torch.zeros(8, ant.num_actions))
+            viewer.after_step()
+            time.sleep(0.02)
+        viewer.close()
+        assert viewer.process.returncode == (-9 if kill else 0)
+    out = capsys.readouterr().out
+    assert out.count("warning: the web viewer's server process stopped (exit code -9); the run goes on") == 1
+    assert out.count("updates sent") == 2
 
 
 def test_viewer_settings_are_checked_in_one_line():
