@@ -25,8 +25,8 @@ class HealthGuard:
         totals: [non-finite, overflowed] worlds reset over the task's life (host ints, updated by `pop`).
     """
 
-    def __init__(self, task_name: str, num_envs: int, max_unstable_fraction: float, device: torch.device,
-                 max_qvel: float = 1000.0) -> None:
+    def __init__(self, task_name: str, num_envs: int, max_unstable_fraction: float, max_qvel: float,
+                 device: torch.device) -> None:
         self.task_name = task_name
         self.max_qvel = max_qvel
         self.num_envs = num_envs

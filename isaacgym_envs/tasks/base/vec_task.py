@@ -107,8 +107,8 @@ class VecTask:
         self.physics, self.sim, render_sizes = setup.make_simulation_for(cfg, self.mj_model, sim_device,
                                                                          self.refresh_after_physics)
         self._allocate_buffers()
-        self.health = HealthGuard(cfg.name, self.num_envs, cfg.sim.max_unstable_fraction, self.device,
-                                  max_qvel=cfg.sim.max_qvel)
+        self.health = HealthGuard(cfg.name, self.num_envs, cfg.sim.max_unstable_fraction, cfg.sim.max_qvel,
+                                  self.device)
         # The step as CUDA graphs, captured after a few eager warm-up steps and replayed from `_actions_in`.
         self._capture_step = cfg.sim.capture_step and self.device.type == "cuda"
         self._eager_steps = 0
