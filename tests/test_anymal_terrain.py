@@ -292,14 +292,22 @@ def test_zero_actions_stand_on_the_map_on_both_engines(physics, terrain_task):
 
 
 # -- train.py ------------------------------------------------------------------------------------------------------
-def test_anymal_terrain_ppo_trains_and_plays_back_with_tracking_per_type(tmp_path):
-    """cfg/train/AnymalTerrainPPO.yaml derives its minibatch (num_envs x 24 / 6); playback's summary line gives the
-    tracking errors next to the reward, overall and per terrain type."""
+def test_anymal_terrain_ppo_trains_resumes_its_levels_and_plays_back_with_tracking_per_type(tmp_path):
+    """cfg/train/AnymalTerrainPPO.yaml derives its minibatch (num_envs x 24 / 6); the checkpoint carries the worlds'
+    terrain levels and a resumed run starts from them; playback's summary line gives the tracking errors next to the
+    reward, overall and per terrain type."""
     proc = run_train("task=AnymalTerrain", "num_envs=8", "max_iterations=2", *SMALL_MAP,
                      f"hydra.run.dir={tmp_path / 'run'}")
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-3000:]
     assert "training finished: 2 epochs" in proc.stdout
     checkpoint = next((tmp_path / "run" / "nn").glob("last_*.pth"))
+    levels = torch.load(checkpoint, map_location="cpu", weights_only=False)["env_state"]["terrain"]["level"]
+    assert levels.shape == (8,)
+    resume = run_train("task=AnymalTerrain", "num_envs=8", "max_iterations=3", f"checkpoint={checkpoint}", *SMALL_MAP,
+                       f"hydra.run.dir={tmp_path / 'resume'}")
+    assert resume.returncode == 0, resume.stdout[-2000:] + resume.stderr[-3000:]
+    mean = levels.float().mean()
+    assert f"resumed the terrain curriculum from the checkpoint: level mean {mean:.2f}" in resume.stdout
     play = run_train("task=AnymalTerrain", "num_envs=8", "test=True", f"checkpoint={checkpoint}", "test_steps=20",
                      *SMALL_MAP, f"hydra.run.dir={tmp_path / 'play'}")
     assert play.returncode == 0, play.stdout[-2000:] + play.stderr[-3000:]

@@ -204,6 +204,24 @@ def test_interval_resampling_and_schedule(rant):
     assert len(seen) == 2  # redrawn every 2 steps, for all worlds at once
 
 
+def test_a_resumed_run_carries_on_the_schedule(rant):
+    """The step count is in the task's env state (rl_games' checkpoint), so a resumed run's schedule goes on widening
+    from where it stopped instead of starting again at nominal."""
+    for _ in range(3):
+        rant.step(torch.zeros(N, rant.num_actions))
+    state = rant.get_env_state()
+    assert set(state) == {"randomization"} and int(state["randomization"]["step_count"]) >= 3
+    resumed = build_task(ant_config(RANDOMIZATION, physics="mujoco"), "cpu", "cpu", seed=1)
+    try:
+        assert int(resumed.randomizer.sampler.step_count) == 0
+        resumed.set_env_state(state)
+        assert int(resumed.randomizer.sampler.step_count) == int(state["randomization"]["step_count"])
+        low, high = resumed.randomizer.sampler.range(resumed.randomizer.physics.param("gravity").cfg)
+        assert float(high) == pytest.approx(min(1.0, int(state["randomization"]["step_count"]) / 8))
+    finally:
+        resumed.close()
+
+
 def test_step_makes_no_host_sync_when_randomized(rant):
     rant.reset()
     rant.progress_buf[0] = rant.max_episode_length - 1  # include a reset and physics draws in the guarded steps

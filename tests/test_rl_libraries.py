@@ -74,6 +74,24 @@ def test_cartpole_learns_and_plays_back(tmp_path, train, iterations, checkpoint)
         assert glob.glob(str(tmp_path / "resumed" / "nn" / f"last_Cartpole_ep_{iterations + 2}_rew_*.pth"))
 
 
+def test_rsl_rl_resume_puts_the_worlds_back_on_the_checkpoints_terrain_levels(tmp_path, capsys):
+    """rsl_rl's checkpoint `infos` carry the task's env state, as rl_games' `env_state` does: a resumed run starts
+    every world on its saved terrain level, not at level 0."""
+    rough = ["task.terrain.type=rough", "task.terrain.levels=3", "task.terrain.tiles=2",
+             "task.terrain.tile_size=[4.0,4.0]", "task.terrain.max_height=0.1", "task.terrain.border=0.5"]
+    base = ["task=Ant", "train=AntRslRl", "num_envs=8", "sim_device=cpu", "rl_device=cpu", "physics=mujoco", *rough]
+    launch.run(validate_config(compose_cfg(*base, "max_iterations=1")), str(tmp_path / "train"))
+    (path,) = glob.glob(str(tmp_path / "train" / "model_*.pt"))
+    state = torch.load(path, weights_only=False)
+    assert state["infos"]["env_state"]["terrain"]["level"].shape == (8,)
+    state["infos"]["env_state"]["terrain"]["level"].fill_(2)  # as if the curriculum had got there
+    torch.save(state, path)
+    capsys.readouterr()
+    launch.run(validate_config(compose_cfg(*base, f"checkpoint={path}", "max_iterations=2")), str(tmp_path / "resumed"))
+    out = capsys.readouterr().out
+    assert "resumed the terrain curriculum from the checkpoint: level mean 2.00 over 8 worlds" in out
+
+
 def test_skrl14_isaacgym_wrapper_drives_the_vectask_unchanged():
     if not os.path.isdir(os.path.join(SKRL14_DIR, "skrl")):
         pytest.fail(f"skrl 1.4 is not at {SKRL14_DIR}: pip install --no-deps --target {SKRL14_DIR} 'skrl==1.4.*' "

@@ -229,6 +229,34 @@ def test_without_curriculum_levels_are_drawn_at_random():
         task.close()
 
 
+def test_a_resumed_run_puts_its_worlds_back_on_the_checkpoints_levels(ant):
+    """get_env_state / set_env_state (rl_games saves and restores them with the checkpoint): the levels and tiles
+    come back and the next reset spawns every world there; another num_envs draws from the saved (level, tile)
+    pairs; a flat-ground run skips the terrain part with a note."""
+    ant.reset()
+    ant.terrain.level.copy_(torch.tensor([2, 2, 1, 2, 0, 2, 1, 2]))
+    state = ant.get_env_state()
+    saved = list(zip(state["terrain"]["level"].tolist(), state["terrain"]["tile"].tolist()))
+    resumed = build("Ant", seed=1)
+    wider = build("Ant", num_envs=32, seed=2)
+    flat = make(task="Ant", num_envs=N, sim_device="cpu", rl_device="cpu", overrides=["physics=mujoco"])
+    try:
+        assert resumed.terrain.level.tolist() != [2, 2, 1, 2, 0, 2, 1, 2]  # a fresh run starts at level 0
+        resumed.set_env_state(state)
+        resumed.reset()  # rl_games resets every world before a resumed run's first step
+        t = resumed.terrain
+        assert t.level.tolist() == [2, 2, 1, 2, 0, 2, 1, 2]
+        torch.testing.assert_close(resumed.robot.root_pos_w[:, :2], t.grid.tile_centre[t.level, t.tile])
+        wider.set_env_state(state)
+        pairs = set(zip(wider.terrain.level.tolist(), wider.terrain.tile.tolist()))
+        assert pairs <= set(saved) and len({level for level, _ in pairs}) > 1
+        flat.set_env_state(state)  # prints a note, changes nothing
+        assert flat.get_env_state() == {}
+    finally:
+        for task in (resumed, wider, flat):
+            task.close()
+
+
 # -- both engines ------------------------------------------------------------------------------------------------------
 @pytest.mark.parametrize("engine", ["batch", "rollout"])
 def test_one_step_on_rough_ground_agrees_between_engines(engine):

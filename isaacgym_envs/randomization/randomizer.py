@@ -101,6 +101,13 @@ class Randomizer:
             self.pushes.step()
         return self.actions.apply(actions)
 
+    def state(self) -> dict[str, torch.Tensor]:
+        """For a checkpoint: the control steps so far, which set the schedules' widening and the interval draws."""
+        return {"step_count": self.sampler.step_count.clone()}
+
+    def load_state(self, state: dict[str, torch.Tensor]) -> None:
+        self.sampler.step_count.copy_(state["step_count"].to(self.sampler.step_count))
+
     def noise_observations(self, obs: torch.Tensor) -> None:
         """Add N(0, std) per column to `obs` (N, num_obs) in place; the simulator state is untouched."""
         self.observation_noise.apply(obs)

@@ -80,6 +80,12 @@ class RlGamesVecEnv(vecenv.IVecEnv):
     def reset(self):
         return self.task.reset()
 
+    def get_env_state(self) -> dict:
+        return self.task.get_env_state()
+
+    def set_env_state(self, env_state: dict | None) -> None:
+        self.task.set_env_state(env_state)
+
     def get_number_of_agents(self) -> int:
         return 1
 

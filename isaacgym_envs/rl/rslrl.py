@@ -7,6 +7,7 @@ state dicts, `iter`, `infos`); `infos` holds the task's identity, checked before
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import inspect
 import os
@@ -50,7 +51,10 @@ class RslRlVecEnv(VecEnv):
         self.max_episode_length = task.max_episode_length
         self.device = task.rl_device
         self.cfg = {"task": task.cfg.name, "num_envs": task.num_envs}
-        self._obs = self.groups(task.reset())
+        self.reset_all()
+
+    def reset_all(self) -> None:
+        self._obs = self.groups(self.task.reset())
 
     @property
     def episode_length_buf(self) -> torch.Tensor:
@@ -80,15 +84,25 @@ class RslRlVecEnv(VecEnv):
 
 
 class TaskRunner(OnPolicyRunner):
-    """rsl_rl's OnPolicyRunner, saving atomically with the task's identity in the checkpoint's `infos`."""
+    """rsl_rl's OnPolicyRunner, saving atomically with the task's identity and env state in the checkpoint's
+    `infos`."""
 
     def __init__(self, env: RslRlVecEnv, train_cfg: dict, log_dir: str | None, device: str) -> None:
         super().__init__(env, train_cfg, log_dir=log_dir, device=device)
         self.task_info = task_identity(env.task, library="rsl_rl")
 
     def save(self, path: str, infos: dict | None = None) -> None:
-        write_atomic(path, lambda tmp: super(TaskRunner, self).save(tmp, {**self.task_info, **(infos or {})}),
-                     fsync=True)
+        infos = {**self.task_info, "env_state": self.env.task.get_env_state(), **(infos or {})}
+        write_atomic(path, lambda tmp: super(TaskRunner, self).save(tmp, infos), fsync=True)
+
+    def resume(self, path: str, map_location: str) -> None:
+        """`load`, then the task's env state (terrain levels, randomization step count) and a reset of every world,
+        so each starts on its saved level."""
+        infos = self.load(path, map_location=map_location)
+        if infos and infos.get("env_state"):
+            with contextlib.redirect_stdout(EpisodeLog.console or sys.stdout):  # its note, past library_output's sink
+                self.env.task.set_env_state(infos["env_state"])
+            self.env.reset_all()
 
 
 def _check_kwargs(section: dict, where: str, source: str, skip: int) -> None:
@@ -152,7 +166,7 @@ def train(task: VecTask, runner_cfg: dict, *, run_dir: str, device: str, seed: i
     log = EpisodeLog(task, run_dir, max_epochs=total, horizon=runner_cfg["num_steps_per_env"])
     runner = _runner(task, runner_cfg, log, run_dir, device)
     if checkpoint:
-        runner.load(checkpoint, map_location=device)
+        runner.resume(checkpoint, map_location=device)
         print(f"resuming from {checkpoint} (iteration {runner.current_learning_iteration})",
               file=EpisodeLog.console or sys.stdout)
     done = 0 if runner.current_learning_iteration is None else runner.current_learning_iteration + 1

@@ -150,6 +150,22 @@ class Terrain:
         torch.where(mask.unsqueeze(-1), centre, self.spawn_xy_w, out=self.spawn_xy_w)
         self._write_start(mask)
 
+    def state(self) -> dict[str, torch.Tensor]:
+        """The curriculum's progress, for a checkpoint: each world's level and tile."""
+        return {"level": self.level.clone(), "tile": self.tile.clone()}
+
+    def load_state(self, state: dict[str, torch.Tensor]) -> None:
+        """Put each world on a checkpoint's level and tile (`state()`); it starts there at its next reset (a
+        resumed rl_games run resets every world before its first step). A run of another num_envs draws its worlds'
+        (level, tile) pairs from the saved ones; levels and tiles past this map's end are clamped to it."""
+        level, tile = (state[key].to(self.device, torch.long) for key in ("level", "tile"))
+        n = self.level.shape[0]
+        if level.shape[0] != n:
+            pick = torch.randint(0, level.shape[0], (n,), device=self.device, generator=self.generator)
+            level, tile = level[pick], tile[pick]
+        self.level.copy_(level.clamp(0, self.layout.levels - 1))
+        self.tile.copy_(tile.clamp(0, self.layout.tiles - 1))
+
     def difficulty(self) -> torch.Tensor:
         """(N,) the difficulty in [0, 1] of each world's level."""
         return self.grid.difficulty[self.level]

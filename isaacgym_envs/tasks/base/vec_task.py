@@ -311,6 +311,35 @@ class VecTask:
         self._publish_observations()
         return self._obs_out
 
+    def get_env_state(self) -> dict[str, dict[str, torch.Tensor]]:
+        """What a resumed run carries on from, saved in its checkpoint (rl_games' `env_state`): the terrain
+        curriculum's levels and tiles and the randomization's step count (its schedules and intervals). Without
+        them a resumed AnymalTerrain run starts every world at level 0 again and widens the schedules from nominal."""
+        state = {}
+        if self.terrain is not None:
+            state["terrain"] = self.terrain.state()
+        if self.randomizer is not None:
+            state["randomization"] = self.randomizer.state()
+        return state
+
+    def set_env_state(self, state: Mapping[str, Mapping[str, torch.Tensor]] | None) -> None:
+        """Restore `get_env_state()` from a checkpoint (rl_games' agent calls it on resume, as does rsl_rl's
+        TaskRunner); the parts this task has no use for (a checkpoint of rough ground resumed on flat ground) are
+        skipped with a note. Levels apply from each world's next reset."""
+        if not state:  # None: a checkpoint from before env states were saved
+            return
+        parts = {"terrain": self.terrain, "randomization": self.randomizer}
+        for name, part_state in state.items():
+            part = parts.get(name)
+            if part is None:
+                print(f"note: the checkpoint's {name} state is not used: this {self.cfg.name} run has no {name}")
+                continue
+            part.load_state(part_state)
+        if self.terrain is not None and "terrain" in state:
+            level = self.terrain.level.float().mean().item()
+            print(f"resumed the terrain curriculum from the checkpoint: level mean {level:.2f} over "
+                  f"{self.num_envs} worlds")
+
     # -- helpers ---------------------------------------------------------------------------------------------------
     def _publish_observations(self) -> None:
         """`obs_buf` -> the returned obs dict: observation noise (when randomizing), clipping, the RL device."""
