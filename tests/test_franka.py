@@ -270,7 +270,7 @@ def test_an_opened_drawer_ends_the_episode_and_counts_as_a_success(cabinet):
     open_drawers(task, slice(2, 4), 0.1)
     _, _, done, _ = task.step(torch.zeros(8, 9))
     assert done[:2].all() and not done[2:].any()
-    assert torch.equal(task.episode_success[:2], torch.ones(2))
+    assert torch.equal(task.last_episode.values["success"][:2], torch.ones(2))
     scalars = task.pop_log_scalars()  # over the 8 worlds' last episodes (earlier tests may have ended some)
     assert scalars["drawer/success_rate"] >= 2 / 8 and scalars["drawer/final_opening_m"] > 0.39 * 2 / 8
     assert scalars["drawer/opening_m"] == pytest.approx((2 * 0.395 + 2 * 0.1) / 8, abs=0.01)

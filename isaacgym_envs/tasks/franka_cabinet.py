@@ -32,6 +32,7 @@ import torch
 
 from isaacgym_envs.config import EnvConfig, SimConfig, TaskConfig
 from isaacgym_envs.tasks.base.contacts import sensor_view
+from isaacgym_envs.tasks.base.last_episode import LastEpisode
 from isaacgym_envs.tasks.base.vec_task import VecTask
 from isaacgym_envs.tasks.franka_arm import JOINTS, FrankaArm, scene_spec
 from isaacgym_envs.utils.errors import ConfigError
@@ -143,8 +144,8 @@ class FrankaCabinet(VecTask):
     [-1, 1] x actionScale, in `JOINTS` order (arm joints 1-7, left and right finger).
 
     Task state (N = num_envs): targets (N, 9) the joint position targets; cabinet_offset_w (N, 3) m, each world's
-    cabinet displacement (startPositionNoise); episode_success (N,) 1.0 where the world's last finished episode
-    succeeded (PBT's `true_objective`).
+    cabinet displacement (startPositionNoise); last_episode.values["success"] (N,) 1.0 where the world's last
+    finished episode succeeded (PBT's `true_objective`), and ["final_opening"] m, its drawer opening at the end.
     """
 
     config_class = FrankaCabinetTaskConfig
@@ -193,11 +194,9 @@ class FrankaCabinet(VecTask):
             start = int(m.jnt_qposadr[self._joint_id("prop0")])
             props = sim.qpos[:, start:start + 7 * cfg.env.numProps].unflatten(1, (cfg.env.numProps, 7))
             self.props_pos_w = props[..., :3]
-        self.episode_success = torch.zeros(n, device=dev)
-        self.extras["true_objective"] = self.episode_success
+        self.last_episode = LastEpisode(n, dev, ("success", "final_opening"))
+        self.extras["true_objective"] = self.last_episode.values["success"]
         self._opening = torch.zeros(n, device=dev)  # the drawer opening of the last step (the final one at a reset)
-        self._final_opening = torch.zeros(n, device=dev)  # per world, at the end of its last finished episode
-        self._ended_once = torch.zeros(n, dtype=torch.bool, device=dev)
         self._log = torch.zeros(2, device=dev)  # opening sum, steps
 
     def create_model(self) -> mujoco.MjModel:
@@ -242,10 +241,8 @@ class FrankaCabinet(VecTask):
     def reset_idx(self, env_mask: torch.Tensor) -> None:
         mask = env_mask.unsqueeze(-1)
         finished = env_mask & (self.progress_buf > 0)  # the first reset() ends no episode
-        success = finished & (self._opening >= self.env_cfg.successOpening)
-        self.episode_success.copy_(torch.where(finished, success.float(), self.episode_success))
-        self._final_opening.copy_(torch.where(finished, self._opening, self._final_opening))
-        self._ended_once |= finished
+        self.last_episode.record(finished, success=self._opening >= self.env_cfg.successOpening,
+                                 final_opening=self._opening)
         noise = self.env_cfg.resetPositionNoise
         pos = self.default_dof_pos + noise * (self.uniform(0.0, 1.0, (self.num_envs, len(JOINTS))) - 0.5)
         pos = torch.clamp(pos, self.arm.dof_lower, self.arm.dof_upper)
@@ -260,12 +257,11 @@ class FrankaCabinet(VecTask):
     def pop_log_scalars(self) -> dict[str, float]:
         """The base's reward terms and health counts, plus the `drawer/*` opening and success figures."""
         scalars = super().pop_log_scalars()
-        ended = self._ended_once.float()
-        opening_sum, steps, worlds, successes, final_sum = torch.cat([self._log, torch.stack([
-            ended.sum(), (self.episode_success * ended).sum(), (self._final_opening * ended).sum()])]).tolist()
+        opening_sum, steps = self._log.tolist()
         self._log.zero_()
         scalars["drawer/opening_m"] = opening_sum / max(steps, 1.0)
-        if worlds > 0:
-            scalars["drawer/final_opening_m"] = final_sum / worlds
-            scalars["drawer/success_rate"] = successes / worlds
+        means = self.last_episode.means()
+        if means:
+            scalars["drawer/final_opening_m"] = means["final_opening"]
+            scalars["drawer/success_rate"] = means["success"]
         return scalars

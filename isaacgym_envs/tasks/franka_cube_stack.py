@@ -32,6 +32,7 @@ import torch
 
 from isaacgym_envs.config import EnvConfig, SimConfig, TaskConfig
 from isaacgym_envs.tasks.base.contacts import sensor_view
+from isaacgym_envs.tasks.base.last_episode import LastEpisode
 from isaacgym_envs.tasks.base.osc import OperationalSpaceController
 from isaacgym_envs.tasks.base.vec_task import VecTask
 from isaacgym_envs.tasks.franka_arm import ARM_JOINTS, FrankaArm, scene_spec
@@ -138,8 +139,8 @@ class FrankaCubeStack(VecTask):
     """Observations follow `obs_layout` (19 with controlType osc, 26 with joint_tor, IsaacGymEnvs' order). Actions
     (7 or 8): see the module docstring.
 
-    Task state (N = num_envs): finger_targets (N, 2) m; episode_success (N,) 1.0 where the world's last finished
-    episode ended stacked (PBT's `true_objective`).
+    Task state (N = num_envs): finger_targets (N, 2) m; last_episode.values["success"] (N,) 1.0 where the world's
+    last finished episode ended stacked (PBT's `true_objective`).
     """
 
     config_class = FrankaCubeStackTaskConfig
@@ -175,10 +176,9 @@ class FrankaCubeStack(VecTask):
         self.osc = OperationalSpaceController(
             sim, m, "panda_grip_site", ARM_JOINTS, kp=150.0, kp_null=10.0, rest_pos=self.default_dof_pos[:7],
             effort_limit=self.effort_limits) if self.control_type == "osc" else None
-        self.episode_success = torch.zeros(n, device=dev)
-        self.extras["true_objective"] = self.episode_success
+        self.last_episode = LastEpisode(n, dev, ("success",))
+        self.extras["true_objective"] = self.last_episode.values["success"]
         self._stacked = torch.zeros(n, dtype=torch.bool, device=dev)
-        self._ended_once = torch.zeros(n, dtype=torch.bool, device=dev)
 
     def action_size(self) -> int:
         """7 (pose offset, gripper) with osc, 8 (arm torques, gripper) with joint_tor; the model has 9 actuators."""
@@ -234,8 +234,7 @@ class FrankaCubeStack(VecTask):
     def reset_idx(self, env_mask: torch.Tensor) -> None:
         cfg, n, mask = self.env_cfg, self.num_envs, env_mask.unsqueeze(-1)
         finished = env_mask & (self.progress_buf > 0)  # the first reset() ends no episode
-        self.episode_success.copy_(torch.where(finished, self._stacked.float(), self.episode_success))
-        self._ended_once |= finished
+        self.last_episode.record(finished, success=self._stacked)
         # Cube B first, then cube A at least (a + b) / sqrt(2) from it (IsaacGymEnvs' 2x effective radii).
         b_xy = self._cube_xy(n)
         a_xy = self._cube_xy(n)
@@ -261,8 +260,7 @@ class FrankaCubeStack(VecTask):
     def pop_log_scalars(self) -> dict[str, float]:
         """The base's reward terms and health counts, plus `stack/success_rate` over the worlds' last episodes."""
         scalars = super().pop_log_scalars()
-        ended = self._ended_once.float()
-        worlds, stacked = torch.stack([ended.sum(), (self.episode_success * ended).sum()]).tolist()
-        if worlds > 0:
-            scalars["stack/success_rate"] = stacked / worlds
+        means = self.last_episode.means()
+        if means:
+            scalars["stack/success_rate"] = means["success"]
         return scalars
