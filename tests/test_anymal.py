@@ -202,6 +202,24 @@ def test_command_draws_stay_in_their_ranges_and_a_fraction_stands():
     assert logged["commands/lin_vel_x_abs"] == pytest.approx(float(c[:, 0].abs().mean()), rel=1e-5)
 
 
+def test_a_forward_fraction_of_draws_walks_straight_ahead():
+    """mjlab's rel_forward_envs: vx = max(|vx|, 0.3) m/s, no vy, no yaw rate; standing draws stay zero."""
+    commands = _commands(20000, standing_fraction=0.1, forward_fraction=0.2)
+    commands.resample(torch.ones(20000, dtype=torch.bool))
+    c = commands.command
+    standing = (c == 0).all(-1)
+    forward = ~standing & (c[:, 1] == 0) & (c[:, 2] == 0)
+    assert abs(float(standing.float().mean()) - 0.1) < 0.01
+    assert abs(float(forward.float().mean()) - 0.2 * 0.9) < 0.015  # standing wins where both fall
+    assert float(c[forward, 0].min()) >= 0.3 and float(c[forward, 0].max()) <= 2.0
+    moving = ~standing & ~forward
+    assert float(c[moving, 0].min()) < -1.9  # the others keep the full ranges
+    from isaacgym_envs.tasks.base.commands import HeadingCommandsConfig
+    from isaacgym_envs.utils.errors import ConfigError
+    with pytest.raises(ConfigError, match="forward_fraction=0.2 is not allowed with heading_command true"):
+        HeadingCommandsConfig(forward_fraction=0.2)
+
+
 def test_commands_resample_only_masked_worlds_on_time_and_zero_slow_ones():
     commands = _commands(6, resampling_time=0.1)  # 5 control steps of 0.02 s
     commands.resample(torch.ones(6, dtype=torch.bool))
@@ -281,7 +299,8 @@ def test_config_derives_episode_length_and_checks_its_keys():
             ("task.env.baseInitState.vLinear=[1.0,0.0,0.0]", r"vLinear=\[1.0, 0.0, 0.0\] is not supported"),
             ("task.env.randomCommandVelocityRanges.yaw=[1.0,-1.0]", r"yaw=\[1.0, -1.0\] is not allowed"),
             ("task.env.commands.fixed=[1.0,0.0]", r"fixed=\[1.0, 0.0\] is not allowed"),
-            ("task.env.commands.standing_fraction=1.5", "standing_fraction=1.5 is not allowed")):
+            ("task.env.commands.standing_fraction=1.5", "standing_fraction=1.5 is not allowed"),
+            ("task.env.commands.forward_fraction=-0.1", "forward_fraction=-0.1 is not allowed")):
         with pytest.raises(ConfigError, match=message):
             compose(["task=Anymal", override])
     with pytest.raises(ConfigError, match=r"episodeLength=40 and task.env.learn.episodeLength_s=20.0 \(1000 steps\) "

@@ -20,6 +20,7 @@ env:
   commands:                     # ours (isaacgym_envs/tasks/base/commands.py CommandsConfig)
     resampling_time: 0.0        # s between new commands in an episode; 0: on reset only (IsaacGymEnvs)
     standing_fraction: 0.0      # fraction of draws that are the zero command
+    forward_fraction: 0.0       # fraction of draws that walk straight ahead: vx = max(|vx|, 0.3) m/s, no vy, no yaw
     zero_below: 0.0             # m/s: a drawn xy speed below this becomes a zero command
     fixed: null                 # [vx, vy, yaw_rate]: every world's command (playback), e.g. task.env.commands.fixed=[1.0,0.0,0.0]
   control:                      # the PD drive: the MJCF position servos' kp and kv (torques limited to +-80 N m)

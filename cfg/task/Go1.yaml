@@ -24,6 +24,7 @@ env:
   commands:
     resampling_time: 5.0        # s (mjlab: 3-8 s)
     standing_fraction: 0.1      # mjlab's rel_standing_envs
+    forward_fraction: 0.2       # mjlab's rel_forward_envs: vx = max(|vx|, 0.3) m/s, no vy, no yaw rate
     zero_below: 0.0
     heading_command: false
     fixed: null                 # [vx, vy, yaw_rate]: every world's command (playback)

@@ -82,6 +82,7 @@ class Go1CommandRangesConfig(TerrainCommandRangesConfig):
 class Go1CommandsConfig(TerrainCommandsConfig):
     resampling_time: float = 5.0  # s (mjlab draws 3-8 s)
     standing_fraction: float = 0.1  # mjlab's rel_standing_envs
+    forward_fraction: float = 0.2  # mjlab's rel_forward_envs
     zero_below: float = 0.0
     heading_command: bool = False  # the third column is a yaw rate
 

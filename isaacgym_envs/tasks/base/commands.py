@@ -2,7 +2,9 @@
 
 Each world draws its command uniformly from per-component ranges on its reset (IsaacGymEnvs' Anymal), and again
 every `resampling_time` seconds where that is set (legged_gym). A `standing_fraction` of the draws are the zero
-command, so policies also learn to stand still; `zero_below` zeroes commands whose xy speed is below it (IsaacGymEnvs
+command, so policies also learn to stand still, and a `forward_fraction` walk straight ahead (mjlab's
+`rel_forward_envs`: vx = max(|vx|, 0.3 m/s), no vy, no yaw rate), an easy command that every gait starts from;
+`zero_below` zeroes commands whose xy speed is below it (IsaacGymEnvs
 AnymalTerrain: 0.25 m/s). `fixed` gives every world one command for the whole run, for playback
 (`task.env.commands.fixed=[1.0,0.0,0.0]`). All of it is masked tensor work on the task's device and generator: no
 host sync in the step. `log_scalars` gives the per-epoch means that reach the metrics as `commands/*`.
@@ -20,6 +22,7 @@ from isaacgym_envs.utils.errors import ConfigError
 
 COMPONENTS = ("lin_vel_x", "lin_vel_y", "yaw_rate")  # command columns: m/s, m/s, rad/s (base frame)
 HEADING_GAIN = 0.5  # yaw-rate command = clip(HEADING_GAIN x heading error, -1, 1) rad/s (IsaacGymEnvs)
+FORWARD_MIN_SPEED = 0.3  # m/s, the slowest forward-only command (mjlab's UniformVelocityCommand)
 
 
 @dataclass
@@ -28,6 +31,9 @@ class CommandsConfig:
 
     resampling_time: float = 0.0  # s between new commands within an episode; 0: only on reset (IsaacGymEnvs Anymal)
     standing_fraction: float = 0.0  # fraction of draws that are the zero command (stand still)
+    # fraction of draws that are forward-only: vx = max(|drawn vx|, 0.3) m/s, vy = 0, yaw rate 0 (mjlab's
+    # rel_forward_envs); standing draws win where both fall
+    forward_fraction: float = 0.0
     zero_below: float = 0.0  # m/s: a drawn command whose xy speed is below this becomes zero (0: never)
     # [vx m/s, vy m/s, yaw rate rad/s]: every world always gets this command (playback); null: draw them
     fixed: Optional[List[float]] = None
@@ -37,8 +43,9 @@ class CommandsConfig:
         if self.resampling_time < 0 or self.zero_below < 0:
             raise ConfigError(f"{key}: resampling_time={self.resampling_time} and zero_below={self.zero_below} must "
                               f"be >= 0")
-        if not 0.0 <= self.standing_fraction <= 1.0:
-            raise ConfigError(f"{key}.standing_fraction={self.standing_fraction} is not allowed: it must be in [0, 1]")
+        for name in ("standing_fraction", "forward_fraction"):
+            if not 0.0 <= getattr(self, name) <= 1.0:
+                raise ConfigError(f"{key}.{name}={getattr(self, name)} is not allowed: it must be in [0, 1]")
         if self.fixed is not None and len(self.fixed) != len(COMPONENTS):
             raise ConfigError(f"{key}.fixed={list(self.fixed)} is not allowed: it must be [vx, vy, yaw_rate] "
                               f"(m/s, m/s, rad/s) or null")
@@ -51,6 +58,13 @@ class HeadingCommandsConfig(CommandsConfig):
     # true: the third drawn column is a heading (rad, world frame) and the yaw-rate command follows it,
     # clip(0.5 x (heading - yaw), -1, 1); a `fixed` command is a yaw rate
     heading_command: bool = True
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.heading_command and self.forward_fraction > 0:
+            raise ConfigError(f"task.env.commands.forward_fraction={self.forward_fraction} is not allowed with "
+                              f"heading_command true (a drawn heading turns the base): set heading_command false or "
+                              f"forward_fraction 0")
 
 
 def check_ranges(ranges: dict[str, List[float]], where: str) -> None:
@@ -88,6 +102,11 @@ class VelocityCommands:
             self.command.copy_(torch.where(env_mask.unsqueeze(-1), self.fixed, self.command))
             return
         draw = torch.rand(n, len(COMPONENTS), device=self.low.device, generator=self.generator) * self.width + self.low
+        if self.cfg.forward_fraction > 0:
+            forward = torch.rand(n, device=self.low.device, generator=self.generator) < self.cfg.forward_fraction
+            straight = torch.stack([draw[:, 0].abs().clamp(min=FORWARD_MIN_SPEED), torch.zeros_like(draw[:, 0]),
+                                    torch.zeros_like(draw[:, 0])], -1)
+            draw = torch.where(forward.unsqueeze(-1), straight, draw)
         stand = torch.rand(n, device=self.low.device, generator=self.generator) < self.cfg.standing_fraction
         if self.cfg.zero_below > 0:
             stand |= torch.linalg.vector_norm(draw[:, :2], dim=-1) < self.cfg.zero_below
