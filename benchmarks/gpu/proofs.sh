@@ -10,7 +10,9 @@
 # cubes stacked, 280 s a call), shadow_hand (ShadowHand 16384, 300 s a call). A fresh machine compiles each task's
 # kernels inside its first timed run (~180 s for AnymalTerrain's heightfield). Training parts return one tar each,
 # $OUT/<part>.tar (summary, log, metrics and the newest checkpoint); RESUME_<part>=<path of that .pth> resumes from
-# one in a later call.
+# one in a later call (the checkpoint also carries AnymalTerrain's terrain levels, so a resumed part goes on up the
+# curriculum). Go1's arms for #39: GO1_ARGS='task.env.control.actionScale={.*_calf_joint:0.497,.*:0.7455}' (x 2)
+# or GO1_ARGS='+train.params.config.clip_actions=False train.params.config.bounds_loss_coef=0 task.env.clipActions=100'.
 set -uo pipefail
 OUT="${OUT:?set OUT to a folder for the results}"
 mkdir -p "$OUT"
