@@ -178,6 +178,19 @@ def test_step_feeds_base_frame_velocities_torques_and_dt_scaled_weights(anymal):
     assert {f"reward_terms/{name}" for name in expected} <= set(logged)
 
 
+def test_the_fall_fraction_counts_terminations_among_the_episodes_that_ended(anymal):
+    """tracking/fall_fraction: of the episodes ended since the last log, those ended by a termination (a fall), not a
+    time-out; the first reset ends no episode. Playback prints it with the tracking errors (G1's < 5% target)."""
+    anymal.reset()
+    anymal.pop_log_scalars()
+    assert "tracking/fall_fraction" not in anymal.pop_log_scalars()  # no episode ended: nothing to divide
+    anymal.progress_buf.fill_(10)
+    anymal.timeout_buf.copy_(torch.tensor([True, False, False, True, False, False, False, False]))
+    anymal.reset_envs(torch.tensor([True, True, True, True, False, False, False, False]))
+    assert anymal.pop_log_scalars()["tracking/fall_fraction"] == pytest.approx(2 / 4)
+    anymal.timeout_buf.zero_()
+
+
 # -- commands ----------------------------------------------------------------------------------------------------------
 def _commands(n: int, control_dt: float = 0.02, **cfg):
     from isaacgym_envs.tasks.base.commands import CommandsConfig, VelocityCommands

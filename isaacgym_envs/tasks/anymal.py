@@ -267,6 +267,7 @@ class Anymal(VecTask):
         # Sums over steps of the batch-mean |v_xy - command_xy| and |yaw rate - command|, and the step count.
         self._tracking_sums = torch.zeros(2, device=dev)
         self._tracking_steps = torch.zeros((), device=dev)
+        self._episode_ends = torch.zeros(2, device=dev)  # [episodes ended, of them by a fall] since the last log
 
     @classmethod
     def observation_spec(cls, cfg: AnymalTaskConfig) -> dict[str, dict]:
@@ -406,6 +407,14 @@ class Anymal(VecTask):
         self._tracking_steps += 1
         self.commands.step(self.progress_buf)
 
+    def reset_envs(self, env_ids: torch.Tensor) -> None:
+        """Counts the episodes that end here and those ended by a fall (a termination: a base or, where they end
+        it, thigh contact; not a time-out, an off-patch or a blown-up world), then resets them."""
+        mask = self._as_mask(env_ids)
+        ended = mask & (self.progress_buf > 0)  # the first reset() ends no episode
+        self._episode_ends += torch.stack([ended.sum(), (ended & ~self.timeout_buf).sum()]).float()
+        super().reset_envs(mask)
+
     def reset_idx(self, env_mask: torch.Tensor) -> None:
         """The base at its start pose at rest, joints at default x U(`reset_dof_pos_scale`: IsaacGymEnvs' 0.5, 1.5)
         moving at U(-0.1, 0.1) rad/s (clamped to the limits), and a new command, in the worlds where `env_mask` is
@@ -419,13 +428,18 @@ class Anymal(VecTask):
 
     def pop_log_scalars(self) -> dict[str, float]:
         """The base's scalars, `commands/*`, and `tracking/lin_vel_error` (mean |v_xy - command_xy|, m/s, base frame)
-        and `tracking/yaw_rate_error` (mean |yaw rate - command|, rad/s) over the world-steps since the last call."""
+        and `tracking/yaw_rate_error` (mean |yaw rate - command|, rad/s) over the world-steps since the last call, and
+        `tracking/fall_fraction`, of the episodes that ended since then those that ended in a fall."""
         scalars = super().pop_log_scalars()
         scalars.update(self.commands.log_scalars())
-        lin, yaw = (self._tracking_sums / self._tracking_steps.clamp(min=1)).tolist()
+        lin, yaw, ended, fell = torch.cat([self._tracking_sums / self._tracking_steps.clamp(min=1),
+                                           self._episode_ends]).tolist()
         self._tracking_sums.zero_()
         self._tracking_steps.zero_()
+        self._episode_ends.zero_()
         scalars["tracking/lin_vel_error"] = lin
         scalars["tracking/yaw_rate_error"] = yaw
+        if ended:
+            scalars["tracking/fall_fraction"] = fell / ended
         return scalars
 
