@@ -93,12 +93,21 @@ def resolve_threads(threads: int | None) -> int:
 
 
 class HostWorldFunctions:
-    """`site_jacobian` and `mass_matrix` through MuJoCo C's functions, one world at a time: the CPU engines' shared
-    part. The engine gives `_each_world(compute)`: `compute(world, model, data)` after mj_kinematics and mj_comPos of
-    each world's qpos, in that world's model."""
+    """`site_jacobian` and `mass_matrix` through MuJoCo C's functions, one world at a time, and the health bits MuJoCo
+    C never sets: the CPU engines' shared part. The engine gives `_each_world(compute)`: `compute(world, model, data)`
+    after mj_kinematics and mj_comPos of each world's qpos, in that world's model, and `_no_overflow`, (N,) False."""
 
     num_worlds: int
     mj_model: mujoco.MjModel
+    _no_overflow: torch.Tensor
+
+    def buffer_overflow(self) -> torch.Tensor:
+        """Always False: MuJoCo C grows its contact and constraint arena instead of dropping rows."""
+        return self._no_overflow
+
+    def diverged(self) -> torch.Tensor:
+        """Always False: MuJoCo C resets a world whose accelerations go bad to the model's defaults itself."""
+        return self._no_overflow
 
     def _each_world(self, compute) -> None:
         raise NotImplementedError

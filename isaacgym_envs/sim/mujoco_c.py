@@ -402,14 +402,6 @@ class MujocoSimulation(HostWorldFunctions, Simulation):
             view.masked_fill_(rows, 0.0)
         self.xfrc_applied.masked_fill_(rows.unsqueeze(-1), 0.0)
 
-    def buffer_overflow(self) -> torch.Tensor:
-        """Always False: MuJoCo C grows its contact and constraint arena instead of dropping rows."""
-        return self._no_overflow
-
-    def diverged(self) -> torch.Tensor:
-        """Always False: MuJoCo C resets a world whose accelerations go bad to the model's defaults itself."""
-        return self._no_overflow
-
     def close(self) -> None:
         if getattr(self, "_pool", None) is not None:
             self._pool.close()
