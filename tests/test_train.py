@@ -127,7 +127,9 @@ def test_resuming_a_finished_run_says_so_and_changes_nothing(tmp_path):
 def test_ctrl_c_during_start_up_is_one_line_and_leaves_no_run_dir(tmp_path):
     """A Ctrl-C while the task is built: Hydra's files and config.yaml are all the run dir holds, so it goes."""
     run_dir = tmp_path / "run"
+    # A terminal's Ctrl-C: the default handler, also where the tests run as a background job (which ignores SIGINT).
     code = ("import os, runpy, signal, sys, time\nimport isaacgym_envs.api as api\n"
+            "signal.signal(signal.SIGINT, signal.default_int_handler)\n"
             "def interrupted(*args, **kwargs):\n    os.kill(os.getpid(), signal.SIGINT)\n    time.sleep(30)\n"
             "api.build_task = interrupted\n"
             f"sys.argv = ['train.py', 'task=Cartpole', 'num_envs=4', 'sim_device=cpu', 'rl_device=cpu', "
