@@ -62,9 +62,9 @@ def scene(task: str) -> tuple[mujoco.MjModel, str]:
         return mujoco.MjModel.from_xml_path(str(ROOT / "assets" / "cartpole_camera.xml")), "front"
     if task == "Ant":
         spec = mujoco.MjSpec.from_file(str(ROOT / "assets" / "ant.xml"))
-        spec.body("torso").add_camera(name="track", mode=mujoco.mjtCamLight.mjCAMLIGHT_TRACKCOM,
-                                      pos=[0.0, -3.0, 1.5], quat=[0.8660254, 0.5, 0.0, 0.0], fovy=45.0)
-        return spec.compile(), "track"
+        spec.body("torso").add_camera(name="bench_track", mode=mujoco.mjtCamLight.mjCAMLIGHT_TRACKCOM,
+                                            pos=[0.0, -3.0, 1.5], quat=[0.8660254, 0.5, 0.0, 0.0], fovy=45.0)
+        return spec.compile(), "bench_track"
     sys.exit(f"error: task {task!r}; allowed: Cartpole, Ant")
 
 

@@ -98,10 +98,11 @@ class _Output:
     view: wp.array  # Warp view of `tensor`
 
 
-def images_bytes_per_world(mj_model: mujoco.MjModel, cameras: list[CameraConfig], context: dict) -> int:
+def images_bytes_per_world(mj_model: mujoco.MjModel, cameras: list[CameraConfig], context: dict, device) -> int:
     """Bytes one more world's images cost: the ray tracer's buffers (`mjw.create_render_context` at 1 and 2 worlds on
-    Warp's CPU device, a few ms) and the torch images and frame stacks `CameraSensors` keeps."""
-    with wp.ScopedDevice("cpu"):
+    the simulation's device, a few ms; Warp's CPU compiler may be absent on a GPU host) and the torch images and
+    frame stacks `CameraSensors` keeps."""
+    with wp.ScopedDevice(device):
         one, two = (array_bytes(mjw.create_render_context(mj_model, nworld=n, **context), set()) for n in (1, 2))
     return two - one + sum(cam.tensor_bytes() for cam in cameras)
 
@@ -143,7 +144,8 @@ class CameraSensors:
                        render_seg=["segmentation" in cam.modalities for cam in cameras],
                        cam_active=self.ids, use_precomputed_rays=not per_world_fovy, use_shadows=False)
         simulated = sim.bytes_per_world + (self._mirror.bytes_per_world if self._mirror else 0)
-        check_model_worlds_fit(n, simulated + images_bytes_per_world(mj_model, cameras, context), sim.torch_device,
+        images = images_bytes_per_world(mj_model, cameras, context, self._warp.wp_device)
+        check_model_worlds_fit(n, simulated + images, sim.torch_device,
                          f"the {model_name(mj_model)} model with its cameras", "its simulation arrays and images",
                          held=n * simulated)
         with wp.ScopedDevice(self._warp.wp_device):

@@ -144,7 +144,7 @@ def test_camera_images_are_counted_with_the_worlds(monkeypatch):
     context = dict(cam_res=[(64, 64)], render_rgb=[True], render_depth=[False], render_seg=[False],
                    cam_active=[mujoco.mj_name2id(mj_model, mujoco.mjtObj.mjOBJ_CAMERA, "front")],
                    use_precomputed_rays=True, use_shadows=False)
-    images = images_bytes_per_world(mj_model, cameras, context)
+    images = images_bytes_per_world(mj_model, cameras, context, "cpu")
     assert images >= 64 * 64 * 4 + 3 * 64 * 64 * 3  # the packed ray-traced image, the uint8 image, 2 stacked frames
     n = 4
     sim = make_simulation("mujoco", mj_model, n, "cpu", 2, threads=1)

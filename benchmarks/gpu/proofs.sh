@@ -6,7 +6,8 @@
 # memory pre-flight, one line), quick (python -m benchmarks run quick), graphs (captured rough/visual steps vs eager),
 # anymal (Anymal 4096 to tracking, 300 s), anymal_terrain (AnymalTerrain 4096 up the curriculum, TERRAIN_S, 300 s a
 # call), go1 / g1 (Unitree Go1 / G1 4096 to tracking, 300 s a call; Go1's GO1_S seconds, GO1_ARGS more overrides),
-# franka_cabinet (FrankaCabinet 4096 to 80% of drawers open), franka_cube_stack (FrankaCubeStack 4096 to half the
+# warm (compile WARM_TASK's kernels in 2 untimed epochs, so the next part's clock measures training, not a fresh
+# machine's kernel compile), franka_cabinet (FrankaCabinet 4096 to 80% of drawers open), franka_cube_stack (FrankaCubeStack 4096 to half the
 # cubes stacked, 280 s a call), shadow_hand (ShadowHand 16384, 300 s a call). A fresh machine compiles each task's
 # kernels inside its first timed run (~180 s for AnymalTerrain's heightfield). Training parts return one tar each,
 # $OUT/<part>.tar (summary, log, metrics and the newest checkpoint); RESUME_<part>=<path of that .pth> resumes from
@@ -46,6 +47,8 @@ for part in "$@"; do
            max_iterations=2000 ;;
     humanoid) train_to humanoid 200 "episode/length_mean>=900" "tracking/vx_abs_error<0.25" -- task=Humanoid \
            num_envs=4096 max_iterations=5000 ;;
+    warm) timeout 420 "$PY" train.py headless=True "task=${WARM_TASK:?set WARM_TASK}" num_envs=4096 max_iterations=2 \
+           "hydra.run.dir=$OUT/warm_run" > "$OUT/warm.log" 2>&1; echo "rc=$?" >> "$OUT/warm.log"; rm -rf "$OUT/warm_run" ;;
     memory) { /usr/bin/time -f "wall_s=%e" "$PY" train.py task=Ant num_envs=100000000 headless=True; echo "rc=$?"; } \
            > "$OUT/memory.log" 2>&1 ;;
     quick) timeout 420 "$PY" -m benchmarks run quick "out=$OUT/quick" timeout_s=200 > "$OUT/quick.log" 2>&1 ;;
