@@ -180,3 +180,17 @@ def test_g1_video_frame_through_its_camera(g1):
     finally:
         renderer.close()
     assert frame.ndim == 3 and frame.std() > 5  # the robot and the floor, not a blank image
+
+
+def test_shipped_go1_policy_follows_resampled_commands():
+    """assets/policies/Go1.pth (docs/tasks.md#go1: trained on MuJoCo Warp, 4096 envs on an H200, actions unclipped)
+    over a 1000-step playback at 64 envs, each world's command drawn on its reset, on MuJoCo C: mean |v_xy -
+    command_xy| < 0.2 m/s and |yaw rate - command| < 0.3 rad/s (measured 0.093 / 0.082, 3 falls). Fails if the model,
+    the observation layout, the gains or the action clip drift from what it was trained on, or if the engines part."""
+    played = run_train("task=Go1", "test=True", f"checkpoint={ROOT / 'assets' / 'policies' / 'Go1.pth'}",
+                       "num_envs=64", "test_steps=1000", "physics=mujoco")
+    assert played.returncode == 0, (played.stdout + played.stderr)[-4000:]
+    line = next(line for line in played.stdout.splitlines() if line.startswith("playback:"))
+    lin = float(re.search(r"tracking/lin_vel_error ([\d.]+)", line)[1])
+    yaw = float(re.search(r"tracking/yaw_rate_error ([\d.]+)", line)[1])
+    assert lin < 0.2 and yaw < 0.3, line
