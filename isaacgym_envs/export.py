@@ -36,14 +36,16 @@ NORMALIZED_OBS_CLIP = 5.0  # rl_games' RunningMeanStd clamps normalized observat
 
 
 class DeterministicActor(torch.nn.Module):
-    """obs (B, num_obs) -> actions (B, num_actions): clamp((obs - mean) / sqrt(var + eps), +-5) -> MLP -> mu -> [-1, 1].
+    """obs (B, num_obs) -> actions (B, num_actions): clamp((obs - mean) / sqrt(var + eps), +-5) -> MLP -> mu, clamped
+    to [-1, 1] when the run clamped (rl_games' `clip_actions`, true unless the train config says false: Go1, G1).
 
     The same float32 arithmetic as rl_games' `RunningMeanStd` (eval mode) and `PpoPlayerContinuous.get_action`
     with `is_deterministic=True`.
     """
 
-    def __init__(self, model: torch.nn.Module) -> None:
+    def __init__(self, model: torch.nn.Module, clip_unit: bool = True) -> None:
         super().__init__()
+        self.clip_unit = clip_unit
         self.a2c_network = model.a2c_network
         num_obs = int(model.a2c_network.actor_mlp[0].in_features) if hasattr(model.a2c_network, "actor_mlp") else 0
         self.normalize = bool(getattr(model, "normalize_input", False))
@@ -60,7 +62,7 @@ class DeterministicActor(torch.nn.Module):
         if self.normalize:
             obs = torch.clamp((obs - self.obs_mean) / self.obs_std, -NORMALIZED_OBS_CLIP, NORMALIZED_OBS_CLIP)
         mu = self.a2c_network({"obs": obs, "rnn_states": None})[0]
-        return torch.clamp(mu, -1.0, 1.0)
+        return torch.clamp(mu, -1.0, 1.0) if self.clip_unit else mu
 
 
 @dataclass
@@ -213,7 +215,8 @@ def export_policy(checkpoint: str, overrides: list[str] | None = None, export_di
         raise ConfigError(f"export handles policies of state vectors; task {config.task.name} observes "
                           f"{', '.join(config.task.env.observations)} (task.env.observations)")
     player = build_player(checkpoint, config, num_obs, num_actions)
-    actor = DeterministicActor(player.model).eval()
+    clip_unit = bool(config.train.get("params", {}).get("config", {}).get("clip_actions", True))
+    actor = DeterministicActor(player.model, clip_unit).eval()
 
     ckpt = Path(checkpoint).resolve()
     out = Path(export_dir) if export_dir else (ckpt.parent.parent / "exported" if ckpt.parent.name == "nn"
@@ -249,7 +252,8 @@ def export_policy(checkpoint: str, overrides: list[str] | None = None, export_di
         "inputs": {"obs": ["batch", num_obs]},
         "outputs": {"actions": ["batch", num_actions]},
         "observation_clip": env.clipObservations,  # the task clips observations to +-this before the policy
-        "action_range": [-1.0, 1.0],
+        # what the actor outputs; the task then clips to +-clipActions (deployment.action_clip)
+        "action_range": [-1.0, 1.0] if clip_unit else [-env.clipActions, env.clipActions],
         "normalization": "folded in" if actor.normalize else "none",
         "control_dt_s": config.task.sim.dt * env.controlFrequencyInv,
         "files": {"onnx": os.path.basename(onnx_path), "torchscript": os.path.basename(ts_path)},

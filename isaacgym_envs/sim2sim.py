@@ -291,7 +291,7 @@ def run_engine(meta: dict, policy: OnnxPolicy, commands: list[list[float]], worl
 
 
 def _parse(args: list[str]) -> dict:
-    options = {"onnx": "", "commands": DEFAULT_COMMANDS, "steps": 500, "worlds": 2, "warmup_s": 1.0, "seed": 0,
+    options = {"onnx": "", "commands": None, "steps": 500, "worlds": 2, "warmup_s": 1.0, "seed": 0,
                "engine": True, "physics": None, "max_ratio": None, "overrides": []}
     for arg in args:
         key, sep, value = arg.partition("=")
@@ -312,7 +312,8 @@ def _parse(args: list[str]) -> dict:
     commands = options["commands"]
     if not options["onnx"]:
         raise ConfigError(USAGE)
-    if not (isinstance(commands, list) and commands and all(isinstance(c, list) and len(c) == 3 for c in commands)):
+    well_formed = isinstance(commands, list) and commands and all(isinstance(c, list) and len(c) == 3 for c in commands)
+    if commands is not None and not well_formed:
         raise ConfigError(f"commands={commands} is not allowed: it must be a list of [vx, vy, yaw_rate] lists")
     if options["steps"] <= 0 or options["worlds"] <= 0 or options["warmup_s"] < 0:
         raise ConfigError(f"steps={options['steps']} and worlds={options['worlds']} must be > 0, warmup_s="
@@ -320,7 +321,17 @@ def _parse(args: list[str]) -> dict:
     return options
 
 
-def sim2sim(onnx: str, commands: list[list[float]] = DEFAULT_COMMANDS, steps: int = 500, worlds: int = 2,
+def default_commands(meta: dict) -> list[list[float]]:
+    """DEFAULT_COMMANDS, each part clipped into the ranges the policy was trained on (the JSON's command_ranges:
+    Go1's yaw rates span +-0.5 rad/s, so it turns in place at 0.5 rather than 1)."""
+    ranges = meta.get("deployment", {}).get("command_ranges")
+    if not ranges:
+        return [list(c) for c in DEFAULT_COMMANDS]
+    bounds = [ranges["linear_x"], ranges["linear_y"], ranges["yaw_rate"]]
+    return [[float(np.clip(v, lo, hi)) for v, (lo, hi) in zip(c, bounds)] for c in DEFAULT_COMMANDS]
+
+
+def sim2sim(onnx: str, commands: list[list[float]] | None = None, steps: int = 500, worlds: int = 2,
             warmup_s: float = 1.0, seed: int = 0, engine: bool = True, physics: str | None = None,
             overrides: list[str] | None = None) -> dict:
     """Run the check; returns {"mujoco": [Tracking per command], "engine": [...] or None, "engine_physics": ...}."""
@@ -331,9 +342,10 @@ def sim2sim(onnx: str, commands: list[list[float]] = DEFAULT_COMMANDS, steps: in
                           f"them with python -m isaacgym_envs.export checkpoint=PATH")
     meta = json.loads(meta_path.read_text())
     controller = Controller(meta)
+    commands = commands if commands is not None else default_commands(meta)
     policy = OnnxPolicy(str(path))
     warmup = min(int(round(warmup_s / controller.control_dt)), steps - 1)
-    result = {"meta": meta, "warmup_steps": warmup,
+    result = {"meta": meta, "warmup_steps": warmup, "commands": commands,
               "mujoco": run_mujoco(controller, policy, commands, worlds, steps, warmup, seed),
               "engine": None, "engine_physics": None}
     if engine:
@@ -387,7 +399,7 @@ def main(argv: list[str] | None = None) -> int:
     except ConfigError as error:
         print(f"error: {error}", file=sys.stderr)
         return 2
-    for line in report(result, options["commands"], options["steps"], options["worlds"]):
+    for line in report(result, result["commands"], options["steps"], options["worlds"]):
         print(line)
     limit = options["max_ratio"]
     if limit is not None and result["engine"]:

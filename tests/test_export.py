@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -37,8 +38,8 @@ def player(exported):
     return build_player(checkpoint, load_config(checkpoint, [], "Cartpole"), 4, 1)
 
 
-def random_obs(batch: int, seed: int) -> torch.Tensor:
-    return torch.randn(batch, 4, generator=torch.Generator().manual_seed(seed)) * 2.0
+def random_obs(batch: int, seed: int, n: int = 4) -> torch.Tensor:
+    return torch.randn(batch, n, generator=torch.Generator().manual_seed(seed)) * 2.0
 
 
 def test_export_writes_onnx_torchscript_and_json(exported):
@@ -116,3 +117,17 @@ def test_export_of_a_missing_checkpoint_is_one_line(tmp_path):
                           cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert proc.returncode == 2
     assert proc.stderr.strip().splitlines() == [f"error: checkpoint={str(tmp_path / 'none.pth')!r} not found"]
+
+
+def test_an_unclipped_policy_exports_unclipped(tmp_path):
+    """Go1 trains with rl_games' clip_actions false (cfg/train/Go1PPO.yaml): the exported actor must not clamp to
+    +-1 either, or the deployed robot gets other actions than training gave it (before the fix: 5.65 apart, and the
+    sim-to-sim robot fell at 1 m/s)."""
+    from isaacgym_envs.export import export_policy, onnx_actions
+
+    result = export_policy(str(ROOT / "assets" / "policies" / "Go1.pth"), export_dir=str(tmp_path))
+    assert result.max_abs_diff_torchscript < 1e-5 and result.max_abs_diff_onnx < 1e-4
+    meta = json.loads(Path(result.json_path).read_text())
+    assert meta["action_range"] == [-100.0, 100.0] and meta["deployment"]["action_clip"] == 100.0
+    actions = onnx_actions(result.onnx_path, random_obs(256, seed=1, n=meta["num_obs"]).numpy())
+    assert np.abs(actions).max() > 1.0

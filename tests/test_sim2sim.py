@@ -55,6 +55,18 @@ def test_deployment_records_recipe_pose_gains_and_rates():
     assert len(t["height_scan"]["points_x"]) * len(t["height_scan"]["points_y"]) == 140
     assert t["termination_sensors"] == ["base_contact"]
     assert terrain["training_noise"]["observation_uniform_halfwidth"][36] == pytest.approx(0.3)
+    assert d["command_ranges"] == {"linear_x": [-2.0, 2.0], "linear_y": [-1.0, 1.0], "yaw_rate": [-1.0, 1.0]}
+
+
+def test_default_commands_stay_inside_the_trained_ranges():
+    """Go1 learned yaw rates of +-0.5 rad/s: the default turn-in-place command is 0.5, not 1 (at 1 it measured
+    0.98 rad/s of error on both engines, a command it never saw); a JSON without ranges keeps the defaults."""
+    from isaacgym_envs.sim2sim import DEFAULT_COMMANDS, default_commands
+
+    go1 = _meta("Go1")
+    assert go1["deployment"]["command_ranges"]["yaw_rate"] == [-0.5, 0.5]
+    assert default_commands(go1) == [[1.0, 0.0, 0.0], [0.0, 0.5, 0.0], [0.0, 0.0, 0.5], [-0.5, 0.0, 0.0]]
+    assert default_commands({"deployment": {}}) == DEFAULT_COMMANDS
 
 
 def _copy_world(world, task, i: int) -> None:

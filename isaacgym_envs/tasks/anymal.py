@@ -325,7 +325,17 @@ class Anymal(VecTask):
             "decimation": env.controlFrequencyInv * sim.substeps,
             "base_init_height_m": env.baseInitState.pos[2],
             "termination_sensors": list(cls.termination_sensors),
+            "command_ranges": cls.command_ranges(env),
         }
+
+    @staticmethod
+    def command_ranges(env) -> dict[str, list[float]]:
+        """The [low, high] commands training drew (vx, vy m/s; yaw rate rad/s: a heading command's rate is clipped
+        to +-1), so sim-to-sim's default commands stay inside what the policy learned."""
+        ranges, commands = env.randomCommandVelocityRanges, getattr(env, "commands", None)
+        heading = commands is not None and getattr(commands, "heading_command", False)
+        return {"linear_x": list(ranges.linear_x), "linear_y": list(ranges.linear_y),
+                "yaw_rate": [-1.0, 1.0] if heading else list(ranges.yaw)}
 
     def create_model(self) -> mujoco.MjModel:
         """The MJCF with task.terrain's ground, its servos given `joint_gains` (`task.env.control`) and, as control
