@@ -7,6 +7,12 @@ casts at its points), the actuators become torque motors fed the JSON's PD law (
 physics step of a control period, with the training observation noise, action latency and action noise. A mistake
 in the JSON (a scale, the joint order, a gain) shows here as tracking lost.
 
+`pd=servo` (the default) runs that law as MuJoCo position servos built from the JSON's kp, kd and torque limits,
+which the MJCF's `implicitfast` integrator integrates with the damping implicit, as training did and as a drive's
+kHz PD loop approximates; `pd=explicit` feeds torque motors the law once per physics step, what a controller
+closing the loop at the physics rate would do: ANYmal's policy, trained at 100 Hz physics, loses its turn in place
+that way (docs/legged.md).
+
 The same actor then runs on the training engine (the task itself, `physics` as trained, or `physics=`) with the same
 commands, noise and latency and no other randomization, both on flat ground. The report gives, per fixed command,
 the mean |v_xy - command_xy| (m/s, base frame) and |yaw rate - command| (rad/s) of each, after `warmup_s`, their
@@ -33,7 +39,8 @@ RATIO_FLOOR = 0.05  # m/s and rad/s: errors below this count as this in `max_rat
 FALL_FORCE = 1.0  # N: a termination sensor's net contact force above this ends the episode (the tasks' threshold)
 RAY_START_ABOVE = 10.0  # m above the base: where the height scan's rays start, pointing down
 USAGE = ("usage: python -m isaacgym_envs.sim2sim POLICY.onnx [commands=[[vx,vy,yaw],...]] [steps=500] [worlds=2] "
-         "[warmup_s=1.0] [seed=0] [engine=true] [physics=auto|warp|mujoco] [max_ratio=R]")
+         "[warmup_s=1.0] [seed=0] [engine=true] [physics=auto|warp|mujoco] [pd=servo|explicit] [max_ratio=R]")
+PD_MODES = ("servo", "explicit")
 
 
 @dataclass
@@ -106,20 +113,30 @@ class Controller:
 
 class MujocoWorld:
     """One plain MjData world of the JSON's robot on flat ground (the MJCF's floor; or `model`, e.g. a task's
-    compiled model with its heightfield, changed in place), its actuators turned into torque motors, stepped at the
-    JSON's physics rate; `raw(command, prev_actions)` gives the named quantities."""
+    compiled model with its heightfield, changed in place), its actuators rebuilt from the JSON's PD law (`pd`:
+    position servos, or torque motors fed the law each physics step), stepped at the JSON's physics rate;
+    `raw(command, prev_actions)` gives the named quantities."""
 
-    def __init__(self, controller: Controller, model: mujoco.MjModel | None = None) -> None:
-        self.c = controller
+    def __init__(self, controller: Controller, model: mujoco.MjModel | None = None, pd: str = "servo") -> None:
+        if pd not in PD_MODES:
+            raise ConfigError(f"pd={pd!r} is not allowed: one of {', '.join(PD_MODES)}")
+        self.c, self.pd = controller, pd
         m = model or mujoco.MjModel.from_xml_path(str(ASSETS_DIR / controller.spec["model"]))
         m.opt.timestep = controller.physics_dt
+        limits = np.stack([-controller.torque_limit, controller.torque_limit], -1)
         m.actuator_gaintype[:] = mujoco.mjtGain.mjGAIN_FIXED
-        m.actuator_biastype[:] = mujoco.mjtBias.mjBIAS_NONE
         m.actuator_gainprm[:] = 0.0
-        m.actuator_gainprm[:, 0] = 1.0
         m.actuator_biasprm[:] = 0.0
-        m.actuator_ctrlrange[:] = np.stack([-controller.torque_limit, controller.torque_limit], -1)
-        m.actuator_ctrllimited[:] = 1
+        if pd == "servo":  # force = kp (ctrl - q) - kd dq, clipped to the torque limits
+            m.actuator_biastype[:] = mujoco.mjtBias.mjBIAS_AFFINE
+            m.actuator_gainprm[:, 0] = controller.kp
+            m.actuator_biasprm[:, 1], m.actuator_biasprm[:, 2] = -controller.kp, -controller.kd
+            m.actuator_ctrllimited[:] = 0
+            m.actuator_forcerange[:], m.actuator_forcelimited[:] = limits, 1
+        else:
+            m.actuator_biastype[:] = mujoco.mjtBias.mjBIAS_NONE
+            m.actuator_gainprm[:, 0] = 1.0
+            m.actuator_ctrlrange[:], m.actuator_ctrllimited[:] = limits, 1
         m.geom_group[m.geom_bodyid != 0] = 3  # the robot's own geoms: invisible to the height scan's rays
         self.m, self.d = m, mujoco.MjData(m)
         actuated = [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_JOINT, m.actuator_trnid[i, 0]) for i in range(m.nu)]
@@ -183,7 +200,8 @@ class MujocoWorld:
         """One control period with applied `actions` (J,): the PD law in each physics step. True: it fell."""
         target = self.c.targets(actions)
         for _ in range(self.c.decimation):
-            self.d.ctrl[:] = self.c.torques(target, self.d.qpos[self.qadr], self.d.qvel[self.vadr])
+            self.d.ctrl[:] = target if self.pd == "servo" else self.c.torques(target, self.d.qpos[self.qadr],
+                                                                              self.d.qvel[self.vadr])
             mujoco.mj_step(self.m, self.d)
         force = np.stack([self.d.sensordata[a + 1:a + 4] for a in self.fall_adr])
         return bool((np.linalg.norm(force, axis=-1) > FALL_FORCE).any())
@@ -202,10 +220,11 @@ class OnnxPolicy:
 
 
 def run_mujoco(controller: Controller, policy: OnnxPolicy, commands: list[list[float]], worlds: int, steps: int,
-               warmup: int, seed: int) -> list[Tracking]:
+               warmup: int, seed: int, pd: str = "servo") -> list[Tracking]:
     """Every (command, world) pair as one MjData world, stepped in lockstep with one batched policy call."""
     rng = np.random.default_rng(seed)
-    pairs = [(np.asarray(cmd, dtype=np.float64), MujocoWorld(controller)) for cmd in commands for _ in range(worlds)]
+    pairs = [(np.asarray(cmd, dtype=np.float64), MujocoWorld(controller, pd=pd))
+             for cmd in commands for _ in range(worlds)]
     n, a = len(pairs), controller.num_actions
     prev = np.zeros((n, a))
     history = np.zeros((controller.latency + 1, n, a))  # the newest first: what the robot applies lags by latency
@@ -292,7 +311,7 @@ def run_engine(meta: dict, policy: OnnxPolicy, commands: list[list[float]], worl
 
 def _parse(args: list[str]) -> dict:
     options = {"onnx": "", "commands": None, "steps": 500, "worlds": 2, "warmup_s": 1.0, "seed": 0,
-               "engine": True, "physics": None, "max_ratio": None, "overrides": []}
+               "engine": True, "physics": None, "pd": "servo", "max_ratio": None, "overrides": []}
     for arg in args:
         key, sep, value = arg.partition("=")
         if not sep and not options["onnx"]:
@@ -305,7 +324,7 @@ def _parse(args: list[str]) -> dict:
                                   f"[vx, vy, yaw_rate] lists)") from None
         elif key == "engine":
             options[key] = value.lower() in ("true", "1", "yes")
-        elif key == "physics":
+        elif key in ("physics", "pd"):
             options[key] = value
         else:
             options["overrides"].append(arg)
@@ -333,7 +352,7 @@ def default_commands(meta: dict) -> list[list[float]]:
 
 def sim2sim(onnx: str, commands: list[list[float]] | None = None, steps: int = 500, worlds: int = 2,
             warmup_s: float = 1.0, seed: int = 0, engine: bool = True, physics: str | None = None,
-            overrides: list[str] | None = None) -> dict:
+            overrides: list[str] | None = None, pd: str = "servo") -> dict:
     """Run the check; returns {"mujoco": [Tracking per command], "engine": [...] or None, "engine_physics": ...}."""
     path = Path(onnx)
     meta_path = path.with_suffix(".json")
@@ -345,8 +364,8 @@ def sim2sim(onnx: str, commands: list[list[float]] | None = None, steps: int = 5
     commands = commands if commands is not None else default_commands(meta)
     policy = OnnxPolicy(str(path))
     warmup = min(int(round(warmup_s / controller.control_dt)), steps - 1)
-    result = {"meta": meta, "warmup_steps": warmup, "commands": commands,
-              "mujoco": run_mujoco(controller, policy, commands, worlds, steps, warmup, seed),
+    result = {"meta": meta, "warmup_steps": warmup, "commands": commands, "pd": pd,
+              "mujoco": run_mujoco(controller, policy, commands, worlds, steps, warmup, seed, pd),
               "engine": None, "engine_physics": None}
     if engine:
         result["engine"], result["engine_physics"] = run_engine(meta, policy, commands, worlds, steps, warmup, seed,
@@ -361,7 +380,7 @@ def report(result: dict, commands: list[list[float]], steps: int, worlds: int) -
     lines = [f"sim2sim {meta['task']}: {len(commands)} commands x {worlds} worlds, {steps} control steps "
              f"({steps * dt:.1f} s; the first {result['warmup_steps'] * dt:.1f} s not counted), flat ground; "
              f"training noise, action latency {noise['action_latency_steps']} steps, action noise "
-             f"{noise['action_noise_std']}",
+             f"{noise['action_noise_std']}; PD law as {result.get('pd', 'servo')}",
              "command [vx, vy, yaw] | MuJoCo C float64: lin_vel_error yaw_rate_error falls"
              + (f" | training engine ({result['engine_physics']}): lin_vel_error yaw_rate_error falls | ratio lin yaw"
                 if result["engine"] else "")]
@@ -395,7 +414,7 @@ def main(argv: list[str] | None = None) -> int:
         options = _parse(list(sys.argv[1:] if argv is None else argv))
         result = sim2sim(options["onnx"], options["commands"], options["steps"], options["worlds"],
                          options["warmup_s"], options["seed"], options["engine"], options["physics"],
-                         options["overrides"])
+                         options["overrides"], options["pd"])
     except ConfigError as error:
         print(f"error: {error}", file=sys.stderr)
         return 2

@@ -119,29 +119,42 @@ def test_ray_cast_height_scan_matches_the_task_scan_on_the_map():
         task.close()
 
 
-def test_pd_law_is_the_servos():
+@pytest.mark.parametrize("pd", ["servo", "explicit"])
+def test_pd_law_is_the_servos(pd):
     """The JSON's PD law gives the MJCF position servos' force for the same state and target, and the sim2sim
-    world's torque motors apply it."""
+    world applies it: as servos rebuilt from the JSON's gains (pd=servo) or as torque motors fed the law."""
     from isaacgym_envs.sim2sim import Controller, MujocoWorld
 
     controller = Controller(_meta("Anymal"))
     servo_model = mujoco.MjModel.from_xml_path(str(ROOT / "assets" / "anymal_c" / "anymal_c.xml"))
     servo_model.actuator_ctrlrange[:] = [-10, 10]
     servo = mujoco.MjData(servo_model)
-    world = MujocoWorld(controller)
+    world = MujocoWorld(controller, pd=pd)
     rng = np.random.default_rng(0)
     for d in (servo, world.d):
         d.qpos[world.qadr] = controller.default + np.linspace(-0.5, 0.5, 12)
         d.qvel[world.vadr] = np.linspace(10, -10, 12)
     actions = rng.uniform(-3, 3, 12)  # large enough that some torques reach the 80 N m limit
-    servo.ctrl[:] = controller.targets(actions)
-    tau = controller.torques(controller.targets(actions), world.d.qpos[world.qadr], world.d.qvel[world.vadr])
-    world.d.ctrl[:] = tau
+    target = controller.targets(actions)
+    servo.ctrl[:] = target
+    tau = controller.torques(target, world.d.qpos[world.qadr], world.d.qvel[world.vadr])
+    world.d.ctrl[:] = target if pd == "servo" else tau
     mujoco.mj_forward(servo_model, servo)
     mujoco.mj_forward(world.m, world.d)
     np.testing.assert_allclose(servo.actuator_force, tau, rtol=1e-12, atol=1e-9)
     np.testing.assert_allclose(world.d.actuator_force, tau, rtol=1e-12, atol=1e-9)
     assert (np.abs(tau) == 80.0).any() and (np.abs(tau) < 80.0).any()
+
+
+def test_servo_gains_come_from_the_json_not_the_mjcf():
+    """A wrong kp in the JSON must change what the sim-to-sim robot feels, or the check could not catch it."""
+    from isaacgym_envs.sim2sim import Controller, MujocoWorld
+
+    meta = _meta("Anymal")
+    meta["deployment"]["pd"]["kp"] = 10.0
+    world = MujocoWorld(Controller(meta))
+    assert (world.m.actuator_gainprm[:, 0] == 10.0).all() and (world.m.actuator_biasprm[:, 1] == -10.0).all()
+    assert (world.m.actuator_biasprm[:, 2] == -2.0).all() and (world.m.actuator_forcerange[:, 1] == 80.0).all()
 
 
 # -- the command on a tiny trained Anymal --------------------------------------------------------------------------
@@ -196,3 +209,20 @@ def test_sim2sim_mistakes_are_one_line(tmp_path, exported_anymal):
     (tmp_path / "plain.json").write_text(json.dumps(meta))
     plain = run(str(tmp_path / "plain.onnx"))
     assert plain.returncode == 2 and "has no 'deployment' section" in plain.stderr
+
+
+@pytest.mark.parametrize("task_name", ["Anymal", "AnymalTerrain", "Go1"])
+def test_shipped_policy_passes_sim2sim(task_name, tmp_path):
+    """The deployment check on the shipped policies (#38, #39): the exported ONNX actor on plain MuJoCo C worlds
+    built from the JSON alone stays within 1.5x of the task's own tracking errors, with the training noise and
+    latency (AnymalTerrain: 1 step, 0.01). Measured against MuJoCo Warp: 1.00x / 1.10x, 1.01x / 0.99x, 1.00x / 1.02x;
+    with pd=explicit Anymal's turn in place failed (0.88 rad/s, 4 falls)."""
+    policy = ROOT / "assets" / "policies" / f"{task_name}.pth"
+    proc = subprocess.run([sys.executable, "-m", "isaacgym_envs.export", f"checkpoint={policy}",
+                           f"export_dir={tmp_path}"], cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-3000:]
+    proc = subprocess.run([sys.executable, "-m", "isaacgym_envs.sim2sim", str(tmp_path / f"{task_name}.onnx"),
+                           "max_ratio=1.5"], cwd=ROOT, capture_output=True, text=True, timeout=900)
+    assert proc.returncode == 0 and "passed: within max_ratio=1.5" in proc.stdout, proc.stdout + proc.stderr[-2000:]
+    mean = next(line for line in proc.stdout.splitlines() if line.strip().startswith("mean |"))
+    assert re.findall(r"rad/s (\d+)", mean) == ["0", "0"], proc.stdout  # no falls on either side
