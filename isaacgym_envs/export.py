@@ -37,7 +37,7 @@ NORMALIZED_OBS_CLIP = 5.0  # rl_games' RunningMeanStd clamps normalized observat
 
 class DeterministicActor(torch.nn.Module):
     """obs (B, num_obs) -> actions (B, num_actions): clamp((obs - mean) / sqrt(var + eps), +-5) -> MLP -> mu, clamped
-    to [-1, 1] when the run clamped (rl_games' `clip_actions`, true unless the train config says false: Go1, G1).
+    to [-1, 1] when the run clamped (rl_games' `clip_actions`, true unless the train config says false: Go1).
 
     The same float32 arithmetic as rl_games' `RunningMeanStd` (eval mode) and `PpoPlayerContinuous.get_action`
     with `is_deterministic=True`.

@@ -13,7 +13,7 @@
 # $OUT/<part>.tar (summary, log, metrics and the newest checkpoint); RESUME_<part>=<path of that .pth> resumes from
 # one in a later call (the checkpoint also carries AnymalTerrain's terrain levels, so a resumed part goes on up the
 # curriculum). GO1_ARGS adds overrides to Go1's run, e.g. GO1_ARGS='task.env.control.actionScale={.*_calf_joint:0.497,
-# .*:0.7455}' (a regex-keyed map, unquoted); Go1 and G1 train unclipped by default since 2026-12-24 (the H200 run that
+# .*:0.7455}' (a regex-keyed map, unquoted); Go1 trains unclipped by default since 2026-12-24 (the H200 run that
 # showed it used GO1_ARGS='+train.params.config.clip_actions=False train.params.config.bounds_loss_coef=0
 # task.env.clipActions=100', what the defaults now are).
 set -uo pipefail

@@ -57,8 +57,7 @@ params:
     critic_coef: 2
     clip_value: true
     seq_length: 4
-    clip_actions: false       # rl_games clamps to +-1 otherwise; unclipped as mjlab (and IsaacGymEnvs' AnymalTerrain)
-    bounds_loss_coef: 0       # IsaacGymEnvs' value for unclipped actions
+    bounds_loss_coef: 0.001   # IsaacGymEnvs: 0 with unclipped actions; here actions are clipped to +-1 (as Anymal)
     max_epochs: 1000
     save_best_after: 100
     score_to_win: 20000
