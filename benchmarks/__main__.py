@@ -21,6 +21,7 @@ COMMANDS = {  # command -> (module in benchmarks/, what it does)
     "libraries": ("libraries", "RL libraries side by side: reward after a training time budget"),
     "summarize": ("summarize", "a run's metrics.jsonl: when it met thresholds, health, memory"),
     "peer": ("peer", "a peer library side by side on the same machine: peer mjlab (Go1: step, training, curve)"),
+    "viewer": ("viewer", "what viewer=web costs a training with the page open in a browser on other CPUs"),
     "parallel": ("parallel", "several train.py runs side by side on one GPU, each for a wall-time budget"),
 }
 

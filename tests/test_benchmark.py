@@ -205,3 +205,29 @@ def test_parallel_runs_stop_at_their_budget_and_are_summarised(tmp_path):
     assert summary["overrides"] == job and summary["epochs"] >= 1 and summary["date"].endswith("UTC")
     assert summary["first_all"]["epoch"] >= 1  # every episode lasts at least a step
     assert list((tmp_path / "job1" / "run").rglob("nn/*.pth"))  # its SIGINT checkpoint
+
+
+def test_viewer_benchmark_finds_the_drawn_model_and_splits_the_cpus(monkeypatch):
+    """`python -m benchmarks viewer`: a blank page counts no model pixels, one with the Ant's orange does; the CPUs
+    split into a training half and a browser half, and one CPU is a one-line error."""
+    import io
+
+    import numpy as np
+    from PIL import Image
+
+    from benchmarks import viewer
+
+    def png(colour):
+        shot = np.zeros((800, 1280, 3), np.uint8)
+        shot[200:300, 400:500] = colour
+        buffer = io.BytesIO()
+        Image.fromarray(shot).save(buffer, format="PNG")
+        return buffer.getvalue()
+
+    assert viewer.page_drawn(png((40, 40, 40))) == 0
+    assert viewer.page_drawn(png((247, 97, 15))) == 100 * 100
+    monkeypatch.setattr(viewer.os, "sched_getaffinity", lambda _: {0, 1, 2, 3})
+    assert viewer.cpu_halves() == ([0, 1], [2, 3])
+    monkeypatch.setattr(viewer.os, "sched_getaffinity", lambda _: {0})
+    with pytest.raises(SystemExit, match="needs 2 or more CPUs"):
+        viewer.cpu_halves()
