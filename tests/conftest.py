@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import re
 import subprocess
 import sys
 import tempfile
@@ -27,6 +28,17 @@ def run_train(*overrides: str, flags: tuple[str, ...] = (), timeout: float = 900
         [sys.executable, "train.py", *flags, "sim_device=cpu", "rl_device=cpu", "headless=True", *overrides, *where],
         cwd=ROOT, env=env, capture_output=True, text=True, timeout=timeout,
     )
+
+def play_shipped_policy(task: str, *overrides: str) -> tuple[dict[str, float], str]:
+    """Play assets/policies/<task>.pth back on the CPU (train.py test=True); returns playback's summary figures
+    ({"tracking/lin_vel_error": ..., ...}: every `name value` pair after the first `;`) and the whole output."""
+    played = run_train(f"task={task}", "test=True", f"checkpoint={ROOT / 'assets' / 'policies' / f'{task}.pth'}",
+                       *overrides)
+    assert played.returncode == 0, (played.stdout + played.stderr)[-4000:]
+    line = next(line for line in played.stdout.splitlines() if line.startswith("playback:"))
+    figures = {name: float(value) for name, value in re.findall(r"; ([\w/]+) ([\d.]+)", line)}
+    return figures, played.stdout
+
 
 
 def make_task(name: str, num_envs: int, *overrides: str, **env_overrides):

@@ -5,14 +5,13 @@ termination, the config keys, and IsaacGymEnvs' own Anymal.yaml / AnymalPPO.yaml
 from __future__ import annotations
 
 import math
-import re
 import shutil
 
 import numpy as np
 import pytest
 import torch
 
-from conftest import ROOT, make_task, run_train
+from conftest import ROOT, make_task, play_shipped_policy, run_train
 
 IGE_CFG = ROOT / "tests" / "isaacgymenvs_1_5_1" / "cfg"
 
@@ -355,10 +354,5 @@ def test_shipped_policy_follows_resampled_commands():
     engine): mean |v_xy - command_xy| < 0.2 m/s and mean |yaw rate - command| < 0.3 rad/s (measured 0.090 / 0.101,
     4 falls). Fails if the model, the observation layout, the command sampler or the gains drift away from what it
     was trained on, or if the engines part."""
-    played = run_train("task=Anymal", "test=True", f"checkpoint={ROOT / 'assets' / 'policies' / 'Anymal.pth'}",
-                       "num_envs=64", "test_steps=1000", "physics=mujoco")
-    assert played.returncode == 0, (played.stdout + played.stderr)[-4000:]
-    line = next(line for line in played.stdout.splitlines() if line.startswith("playback:"))
-    lin = float(re.search(r"tracking/lin_vel_error ([\d.]+)", line)[1])
-    yaw = float(re.search(r"tracking/yaw_rate_error ([\d.]+)", line)[1])
-    assert lin < 0.2 and yaw < 0.3, line
+    figures, _ = play_shipped_policy("Anymal", "num_envs=64", "test_steps=1000", "physics=mujoco")
+    assert figures["tracking/lin_vel_error"] < 0.2 and figures["tracking/yaw_rate_error"] < 0.3, figures

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 import torch
 
-from conftest import ROOT, make_task, run_train
+from conftest import ROOT, make_task, play_shipped_policy, run_train
 
 IGE_CFG = ROOT / "tests" / "isaacgymenvs_1_5_1" / "cfg"
 # A small mixed map: 2 levels x 5 columns (smooth slope, stairs up x 2, stairs down, discrete) of 4 m tiles.
@@ -364,15 +364,10 @@ def test_shipped_policy_climbs_on_every_terrain_type():
     then an H200) on MuJoCo C, from the terrain levels saved in it (mean 5.05 of 10): 500 steps at 64 envs track
     within 0.2 m/s and 0.3 rad/s on smooth slopes (measured 0.136 / 0.134) and within 0.6 m/s on every type (worst:
     stairs up, 0.419). Fails if the height scan, the map, the curriculum state or the engines drift from training."""
-    played = run_train("task=AnymalTerrain", "test=True", "num_envs=64", "test_steps=500", "physics=mujoco",
-                       f"checkpoint={ROOT / 'assets' / 'policies' / 'AnymalTerrain.pth'}")
-    assert played.returncode == 0, (played.stdout + played.stderr)[-4000:]
-    level = float(re.search(r"resumed the terrain curriculum from the checkpoint: level mean ([\d.]+)",
-                            played.stdout)[1])
-    assert level >= 5, played.stdout[-2000:]
-    line = next(line for line in played.stdout.splitlines() if line.startswith("playback:"))
-    errors = dict(re.findall(r"tracking/(\w+_error/\w+) ([\d.]+)", line))
-    assert {f"lin_vel_error/{t}" for t in ("smooth_slope", "rough_slope", "stairs_up", "stairs_down",
-                                            "discrete")} <= errors.keys(), line
-    assert float(errors["lin_vel_error/smooth_slope"]) < 0.2 and float(errors["yaw_rate_error/smooth_slope"]) < 0.3
-    assert all(float(v) < 0.6 for k, v in errors.items() if k.startswith("lin_vel_error/")), line
+    figures, out = play_shipped_policy("AnymalTerrain", "num_envs=64", "test_steps=500", "physics=mujoco")
+    level = float(re.search(r"resumed the terrain curriculum from the checkpoint: level mean ([\d.]+)", out)[1])
+    assert level >= 5, out[-2000:]
+    types = ("smooth_slope", "rough_slope", "stairs_up", "stairs_down", "discrete")
+    lin = {t: figures[f"tracking/lin_vel_error/{t}"] for t in types}  # a KeyError: a type missing from the line
+    assert lin["smooth_slope"] < 0.2 and figures["tracking/yaw_rate_error/smooth_slope"] < 0.3, figures
+    assert all(error < 0.6 for error in lin.values()), figures

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 import torch
 
-from conftest import ROOT, make_task, run_train
+from conftest import ROOT, make_task, play_shipped_policy, run_train
 
 
 @pytest.fixture(scope="module")
@@ -187,10 +187,5 @@ def test_shipped_go1_policy_follows_resampled_commands():
     over a 1000-step playback at 64 envs, each world's command drawn on its reset, on MuJoCo C: mean |v_xy -
     command_xy| < 0.2 m/s and |yaw rate - command| < 0.3 rad/s (measured 0.093 / 0.082, 3 falls). Fails if the model,
     the observation layout, the gains or the action clip drift from what it was trained on, or if the engines part."""
-    played = run_train("task=Go1", "test=True", f"checkpoint={ROOT / 'assets' / 'policies' / 'Go1.pth'}",
-                       "num_envs=64", "test_steps=1000", "physics=mujoco")
-    assert played.returncode == 0, (played.stdout + played.stderr)[-4000:]
-    line = next(line for line in played.stdout.splitlines() if line.startswith("playback:"))
-    lin = float(re.search(r"tracking/lin_vel_error ([\d.]+)", line)[1])
-    yaw = float(re.search(r"tracking/yaw_rate_error ([\d.]+)", line)[1])
-    assert lin < 0.2 and yaw < 0.3, line
+    figures, _ = play_shipped_policy("Go1", "num_envs=64", "test_steps=1000", "physics=mujoco")
+    assert figures["tracking/lin_vel_error"] < 0.2 and figures["tracking/yaw_rate_error"] < 0.3, figures
