@@ -44,7 +44,8 @@ def _actuator(task, joint: str) -> int:
 ])
 def test_models_carry_mjlab_constants(name, joint, kp, kd, effort, armature, scale, request):
     """go1/g1_constants.py: kp = armature x (2 pi 10 Hz)^2, kv = 2 x 2 x armature x 2 pi 10 Hz, effort limits, the
-    action scale 0.25 x effort / kp; the control range is what the clipped actions reach."""
+    action scale 0.25 x effort / kp; the control range is what the clipped actions reach (Go1's clip, 100, never
+    binds: the range then spans the joint's whole travel)."""
     task = request.getfixturevalue(name)
     m, i = task.mj_model, _actuator(task, joint)
     w = 2 * math.pi * 10
@@ -56,7 +57,9 @@ def test_models_carry_mjlab_constants(name, joint, kp, kd, effort, armature, sca
     j = task.joint_names.index(joint)
     assert task.action_scale[j].item() == pytest.approx(scale)
     default = task.cfg.env.defaultJointAngles[joint]
-    np.testing.assert_allclose(m.actuator_ctrlrange[i], [default - scale, default + scale], rtol=1e-5)
+    reach = scale * task.cfg.env.clipActions
+    assert task.cfg.env.clipActions == {"go1": 100.0, "g1": 1.0}[name]
+    np.testing.assert_allclose(m.actuator_ctrlrange[i], [default - reach, default + reach], rtol=1e-5)
 
 
 def test_humanoid_terms_against_hand_computed_values():

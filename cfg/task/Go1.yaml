@@ -11,8 +11,8 @@ env:
   episodeLength: 1000           # control steps; follows learn.episodeLength_s unless given another value
   controlFrequencyInv: 1        # follows control.decimation / sim.substeps
   clipObservations: 5.0
-  clipActions: 100.0            # as good as none, as mjlab trains: at +-1, 12-85% of Go1's actions sat at the clip and it
-                                # did not walk (docs/tasks.md#go1); the joint and effort limits bound the targets
+  clipActions: 100.0            # override: as good as none, as mjlab trains: at +-1, 12-85% of Go1's actions sat at the
+                                # clip and it did not walk (docs/tasks.md#go1); the joint and effort limits bound them
   baseInitState:
     pos: [0.0, 0.0, 0.278]      # m: go1_constants.py INIT_STATE; on rough ground the height above each world's tile
     rot: [0.0, 0.0, 0.0, 1.0]   # x, y, z, w
