@@ -63,7 +63,7 @@ def scene(task: str) -> tuple[mujoco.MjModel, str]:
     if task == "Ant":
         spec = mujoco.MjSpec.from_file(str(ROOT / "assets" / "ant.xml"))
         spec.body("torso").add_camera(name="bench_track", mode=mujoco.mjtCamLight.mjCAMLIGHT_TRACKCOM,
-                                            pos=[0.0, -3.0, 1.5], quat=[0.8660254, 0.5, 0.0, 0.0], fovy=45.0)
+                                      pos=[0.0, -3.0, 1.5], quat=[0.8660254, 0.5, 0.0, 0.0], fovy=45.0)
         return spec.compile(), "bench_track"
     sys.exit(f"error: task {task!r}; allowed: Cartpole, Ant")
 

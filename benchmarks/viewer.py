@@ -48,19 +48,25 @@ def cpu_halves() -> tuple[list[int], list[int]]:
     return cpus[:half], cpus[half:]
 
 
-def page_drawn(png: bytes) -> int:
-    """Pixels of the page's 3D view in a lit body colour (orange to red): 0 on a blank or an error page."""
-    import numpy as np
-    from PIL import Image
-
-    shot = np.asarray(Image.open(io.BytesIO(png)).convert("RGB"), dtype=np.int16)
+def model_pixels(shot) -> int:
+    """Pixels of the page's 3D view (between the side panels) in the Ant's body colour (orange, MJCF rgba .97 .38
+    .06 lit), of an (H, W, 3) int16 screenshot: 0 on a blank or an error page. tests/test_web_viewer.py uses it too."""
     view = shot[60:600, 260:1010]
     r, g, b = view[..., 0], view[..., 1], view[..., 2]
     return int(((r > 150) & (r - b > 60) & (g > 90)).sum())
 
 
-def run_once(args: dict, viewer: bool, train_cpus: list[int], browser_cpus: list[int], scratch: Path) -> dict:
-    """One train.py run on `train_cpus`; with `viewer`, Chromium on `browser_cpus` opens its page."""
+def page_drawn(png: bytes) -> int:
+    """`model_pixels` of a PNG screenshot."""
+    import numpy as np
+    from PIL import Image
+
+    return model_pixels(np.asarray(Image.open(io.BytesIO(png)).convert("RGB"), dtype=np.int16))
+
+
+def run_once(args: dict, viewer: bool, train_cpus: list[int], browser: str, scratch: Path) -> dict:
+    """One train.py run on `train_cpus`; with `viewer`, the Chromium that the `browser` script starts opens its
+    page."""
     run_dir = scratch / f"run_{time.monotonic_ns()}"
     port = free_port()
     cmd = ["taskset", "-c", ",".join(map(str, train_cpus)), sys.executable, "train.py", f"task={args['task']}",
@@ -75,19 +81,18 @@ def run_once(args: dict, viewer: bool, train_cpus: list[int], browser_cpus: list
     reader.start()
     drawn, drawn_after = 0, None
     if viewer:
-        sys.path.insert(0, str(ROOT / "tests"))
-        from chromium import Chromium  # the DevTools driver the browser test uses
+        from chromium import Chromium  # the DevTools driver the browser test uses (tests/ is on sys.path: main)
 
         start = time.monotonic()
         while not any(line.startswith("viewer: MuJoCo Studio at") for line in lines) and proc.poll() is None:
             time.sleep(0.2)
-        with Chromium(executable=_pinned_chromium(browser_cpus, scratch)) as browser:
-            browser.open(f"http://localhost:{port}/")
+        with Chromium(executable=browser) as page:
+            page.open(f"http://localhost:{port}/")
             while proc.poll() is None:
                 time.sleep(2.0)
-                if not drawn and proc.poll() is None:
+                if drawn_after is None and proc.poll() is None:
                     try:
-                        drawn = page_drawn(browser.screenshot())
+                        drawn = page_drawn(page.screenshot())
                     except Exception:  # the page may still be loading, or the run just ended
                         drawn = 0
                     if drawn > 2000:
@@ -119,12 +124,11 @@ def browser_cpuset(cpus: list[int]) -> Path | None:
     return group
 
 
-def _pinned_chromium(cpus: list[int], scratch: Path) -> str:
-    """A wrapper script that starts Chromium on `cpus` only (tests/chromium.py takes an executable): inside a cpuset
-    cgroup where one can be made, else under taskset (which its threads may leave: the report says which)."""
+def pinned_chromium(cpus: list[int], group: Path | None, scratch: Path) -> str:
+    """A wrapper script that starts Chromium on `cpus` only (tests/chromium.py takes an executable): inside the
+    cpuset cgroup `group` where one could be made, else under taskset (which its threads may leave)."""
     from chromium import CHROMIUM
 
-    group = browser_cpuset(cpus)
     enter = f"echo $$ > {group / 'tasks'}\n" if group else ""
     wrapper = scratch / "chromium_pinned.sh"
     wrapper.write_text(f"#!/bin/sh\n{enter}exec taskset -c {','.join(map(str, cpus))} {CHROMIUM} \"$@\"\n")
@@ -135,11 +139,15 @@ def _pinned_chromium(cpus: list[int], scratch: Path) -> str:
 def main(argv: list[str]) -> None:
     args = parse_args(argv, DEFAULTS)
     train_cpus, browser_cpus = cpu_halves()
+    sys.path.insert(0, str(ROOT / "tests"))  # tests/chromium.py, the browser test's DevTools driver
+    group = browser_cpuset(browser_cpus)
+    held = "a cpuset cgroup" if group else "taskset only (its threads may leave them)"
     runs = []
     with tempfile.TemporaryDirectory(prefix="bench_viewer_") as scratch:
+        browser = pinned_chromium(browser_cpus, group, Path(scratch))
         for pair in range(int(args["pairs"])):
             for viewer in (False, True):
-                run = run_once(args, viewer, train_cpus, browser_cpus, Path(scratch))
+                run = run_once(args, viewer, train_cpus, browser, Path(scratch))
                 runs.append(run)
                 print(f"pair {pair + 1} {'B (viewer=web, page open)' if viewer else 'A (no viewer)'}: "
                       f"{run['training_s']:.1f} s of training, {run['epochs']} epochs"
@@ -150,7 +158,6 @@ def main(argv: list[str]) -> None:
     b = statistics.median(r["training_s"] for r in runs if r["viewer"])
     overhead = b / a - 1.0
     drawn = sum(1 for r in runs if r["viewer"] and r["page_drawn_after_s"])
-    held = "a cpuset cgroup" if browser_cpuset(browser_cpus) else "taskset only (its threads may leave them)"
     print(f"viewer overhead: {100 * overhead:+.1f}% (median {b:.1f} s with the page open against {a:.1f} s; "
           f"training on CPUs {train_cpus}, the browser on {browser_cpus} by {held}; the page drew in {drawn} of "
           f"{int(args['pairs'])} runs; target < {100 * TARGET:.0f}%)")

@@ -380,7 +380,7 @@ def report(result: dict, commands: list[list[float]], steps: int, worlds: int) -
     lines = [f"sim2sim {meta['task']}: {len(commands)} commands x {worlds} worlds, {steps} control steps "
              f"({steps * dt:.1f} s; the first {result['warmup_steps'] * dt:.1f} s not counted), flat ground; "
              f"training noise, action latency {noise['action_latency_steps']} steps, action noise "
-             f"{noise['action_noise_std']}; PD law as {result.get('pd', 'servo')}",
+             f"{noise['action_noise_std']}; PD law as {result['pd']}",
              "command [vx, vy, yaw] | MuJoCo C float64: lin_vel_error yaw_rate_error falls"
              + (f" | training engine ({result['engine_physics']}): lin_vel_error yaw_rate_error falls | ratio lin yaw"
                 if result["engine"] else "")]

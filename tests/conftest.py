@@ -29,6 +29,7 @@ def run_train(*overrides: str, flags: tuple[str, ...] = (), timeout: float = 900
         cwd=ROOT, env=env, capture_output=True, text=True, timeout=timeout,
     )
 
+
 def play_shipped_policy(task: str, *overrides: str) -> tuple[dict[str, float], str]:
     """Play assets/policies/<task>.pth back on the CPU (train.py test=True); returns playback's summary figures
     ({"tracking/lin_vel_error": ..., ...}: every `name value` pair after the first `;`) and the whole output."""
@@ -38,7 +39,6 @@ def play_shipped_policy(task: str, *overrides: str) -> tuple[dict[str, float], s
     line = next(line for line in played.stdout.splitlines() if line.startswith("playback:"))
     figures = {name: float(value) for name, value in re.findall(r"; ([\w/]+) ([\d.]+)", line)}
     return figures, played.stdout
-
 
 
 def make_task(name: str, num_envs: int, *overrides: str, **env_overrides):

@@ -19,6 +19,7 @@ import time
 import numpy as np
 import pytest
 
+from benchmarks.viewer import free_port, model_pixels
 from isaacgym_envs.utils.errors import ConfigError
 
 from conftest import ROOT, make_task
@@ -28,23 +29,10 @@ CHROMIUM_MISSING = ("headless Chromium is needed for the web viewer's browser te
 NEXT_WORLD = (137, 83)  # the World panel's "next world" button, where Studio places the panel (12, 40)
 
 
-def free_port() -> int:
-    with socket.socket() as sock:
-        sock.bind(("127.0.0.1", 0))
-        return sock.getsockname()[1]
-
-
 def image(png: bytes) -> np.ndarray:
     from PIL import Image
 
     return np.asarray(Image.open(io.BytesIO(png)).convert("RGB"), dtype=np.int16)
-
-
-def model_pixels(shot: np.ndarray) -> int:
-    """Pixels of the 3D view (between the side panels) in the Ant's body colour (orange, MJCF rgba .97 .38 .06 lit)."""
-    view = shot[60:600, 260:1010]
-    r, g, b = view[..., 0], view[..., 1], view[..., 2]
-    return int(((r > 150) & (r - b > 60) & (g > 90)).sum())
 
 
 def thread_niceness(pid: int) -> dict[int, int]:

@@ -332,8 +332,8 @@ class Anymal(VecTask):
     def command_ranges(env) -> dict[str, list[float]]:
         """The [low, high] commands training drew (vx, vy m/s; yaw rate rad/s: a heading command's rate is clipped
         to +-1), so sim-to-sim's default commands stay inside what the policy learned."""
-        ranges, commands = env.randomCommandVelocityRanges, getattr(env, "commands", None)
-        heading = commands is not None and getattr(commands, "heading_command", False)
+        ranges = env.randomCommandVelocityRanges
+        heading = getattr(env.commands, "heading_command", False)  # HeadingCommandsConfig's (AnymalTerrain, Go1)
         return {"linear_x": list(ranges.linear_x), "linear_y": list(ranges.linear_y),
                 "yaw_rate": [-1.0, 1.0] if heading else list(ranges.yaw)}
 
