@@ -5,7 +5,7 @@
 # Parts: ant (Ant 4096 to reward 3000/5000, 150 s), humanoid (Humanoid 4096 to walking, 200 s), memory (the GPU
 # memory pre-flight, one line), quick (python -m benchmarks run quick), graphs (captured rough/visual steps vs eager),
 # anymal (Anymal 4096 to tracking, 300 s), anymal_terrain (AnymalTerrain 4096 up the curriculum, TERRAIN_S, 300 s a
-# call), go1 / g1 (Unitree Go1 / G1 4096 to tracking, 300 s a call; Go1's GO1_S seconds, GO1_ARGS more overrides),
+# call), go1 / g1 (Unitree Go1 / G1 4096 to tracking, 300 s a call; GO1_S / G1_S seconds, GO1_ARGS more overrides),
 # warm (compile WARM_TASK's kernels in 2 untimed epochs, so the next part's clock measures training, not a fresh
 # machine's kernel compile), franka_cabinet (FrankaCabinet 4096 to 80% of drawers open), franka_cube_stack
 # (FrankaCubeStack 4096 to half the cubes stacked, 280 s a call), shadow_hand (ShadowHand 16384, 300 s a call). A fresh machine compiles each task's
@@ -62,7 +62,7 @@ for part in "$@"; do
            task=AnymalTerrain num_envs=4096 max_iterations=1500 ${RESUME_anymal_terrain:+checkpoint=$RESUME_anymal_terrain} ;;
     go1) train_to go1 "${GO1_S:-300}" "tracking/lin_vel_error<0.2" "tracking/yaw_rate_error<0.3" -- task=Go1 num_envs=4096 \
            max_iterations=1000 ${RESUME_go1:+checkpoint=$RESUME_go1} ${GO1_ARGS:-} ;;
-    g1) train_to g1 300 "tracking/lin_vel_error<0.25" -- task=G1 num_envs=4096 max_iterations=3000 \
+    g1) train_to g1 "${G1_S:-300}" "tracking/lin_vel_error<0.25" -- task=G1 num_envs=4096 max_iterations=3000 \
            ${RESUME_g1:+checkpoint=$RESUME_g1} ;;
     franka_cabinet) train_to franka_cabinet 240 "drawer/success_rate>=0.8" -- task=FrankaCabinet num_envs=4096 \
            max_iterations=1500 ;;
