@@ -5,6 +5,7 @@ shared the Python interpreter's lock with training. Here it has its own process 
 isaacgym_envs.viewer_studio FD`, FD one end of a socket pair): it loads the model once, answers Studio's batch calls
 from the latest rows received, and tells the training process which worlds the page shows and which one it selected.
 
+The setup message (the first) may ask for fewer UI frames than Studio's 60 a second (`frame_s`, a training's).
 Parent to child: {"rows": {world: qpos+mocap row}, "fields": {name: {world: value}}, "info": (world, lines,
 arrows)}, or None to stop. Child to parent: ("started",) once the server listens, ("shown", ids, active) after each
 update it drew, ("selected", world) when the page picks another active world.
@@ -16,12 +17,13 @@ import dataclasses
 import os
 import signal
 import sys
+import time
 from multiprocessing.connection import Connection
 from typing import Any
 
 import mujoco
 import numpy as np
-from mujoco.studio import app, launch_web, messages, plugin, ux, viewer_protocol
+from mujoco.studio import app, launch_web, messages, plugin, ux, viewer_protocol, web_viewer
 from mujoco.studio.dear_imgui import dear_imgui as imgui
 
 PANEL = "World###isaacgym_envs_world"  # WorldPanel's window (a stable ImGui id under a changing title)
@@ -127,9 +129,10 @@ class WorldPanel(plugin.ViewerPlugin):
     """The active world's reward terms and commands in an ImGui window, its arrows in the scene, and buttons that
     select the previous or next world."""
 
-    def __init__(self, studio_app: Any = None) -> None:
+    def __init__(self, studio_app: Any = None, frame_s: float = 0.0) -> None:
         super().__init__()
         self.studio_app = studio_app  # Studio's App, whose camera mode the tracking camera sets
+        self.frame_s, self._next_frame = frame_s, 0.0  # the least time between the page's UI frames (0: Studio's)
         self.info: WorldInfo | None = None
         self._geoms: list = []
         self._tracked: int | None = None  # id of the model the camera was set up for
@@ -150,8 +153,20 @@ class WorldPanel(plugin.ViewerPlugin):
     def on_world_info(self, info: WorldInfo) -> None:
         self.info = info
 
+    def _pace(self) -> None:
+        """Hold the viewer thread to one UI frame per `frame_s`: while a page is open Studio builds, serializes and
+        streams a UI frame and the scene state 60 times a second, which on a CPU takes its share of the training's
+        cores (benchmarks/viewer.py); a training sends 10 updates/s (viewer.fps), so more frames show nothing new."""
+        if not self.frame_s:
+            return
+        wait = self._next_frame - time.monotonic()
+        if wait > 0:
+            time.sleep(wait)
+        self._next_frame = time.monotonic() + self.frame_s
+
     @messages.handler
     def on_update(self, _: messages.UpdateEvent) -> None:
+        self._pace()
         viewer = self.viewer
         viewer.extra_geoms[:] = [geom for geom in viewer.extra_geoms if all(geom is not g for g in self._geoms)]
         self._geoms = []
@@ -193,6 +208,13 @@ class WorldPanel(plugin.ViewerPlugin):
             viewer.batch.set_active_sim(world % viewer.batch.nsim, viewer.model, viewer.data)
 
 
+def pace_state_stream(frame_s: float) -> None:
+    """Stream the scene state to a page that only watches at one frame per `frame_s` too (Studio's period is a
+    module constant, 1/60 s; a Studio without it keeps its own)."""
+    if frame_s and hasattr(web_viewer, "_STATE_FRAME_PERIOD"):
+        web_viewer._STATE_FRAME_PERIOD = max(frame_s, web_viewer._STATE_FRAME_PERIOD)
+
+
 def serve(conn: Connection) -> None:
     """Start Studio on the model the training sends first, then draw each update until told to stop."""
     setup = conn.recv()
@@ -201,8 +223,9 @@ def serve(conn: Connection) -> None:
     worlds = ReceivedWorlds(model, setup["nsim"], setup["shown"], setup["fields"], conn)
     config = viewer_protocol.ViewerConfig(title=setup["title"], gfx="web", http_port=setup["port"],
                                           private=setup["private"])
+    pace_state_stream(setup.get("frame_s", 0.0))
     studio_app = app.App()
-    handle = launch_web.launch(config, plugins=[studio_app, WorldPanel(studio_app)])
+    handle = launch_web.launch(config, plugins=[studio_app, WorldPanel(studio_app, setup.get("frame_s", 0.0))])
     handle.batch = worlds
     conn.send(("started",))
     try:

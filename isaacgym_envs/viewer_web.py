@@ -162,7 +162,7 @@ class BrowserViewer:
         self.process, self.conn = start_server({
             "model": model_bytes(task.mj_model), "nsim": task.num_envs, "shown": shown,
             "fields": list(self.worlds.fields), "title": f"isaacgym_envs {task.cfg.name}", "port": cfg.port,
-            "private": cfg.private})
+            "private": cfg.private, "frame_s": self.period})
         self.opened = time.perf_counter()
         if not self._started():
             return

@@ -79,14 +79,25 @@ def test_humanoid_terms_against_hand_computed_values():
                                torch.tensor([0.1, 0.3]))
     torch.testing.assert_close(g1.arm_pose(q, torch.tensor([0.0, 0.5])), torch.tensor([0.25, 1.44]))
     torch.testing.assert_close(g1.self_collision(torch.tensor([[2.0], [0.0]])), torch.tensor([2.0, 0.0]))
+    # the pose std by command speed |v_xy| + |yaw rate|: 0.0 standing, 1.03 walking, 2.0 running (thresholds 0.05, 1.5)
+    stds = torch.tensor([[0.05, 0.05], [0.3, 0.1], [0.5, 0.2]])
+    speeds = torch.tensor([[0.0, 0.0, 0.0], [0.03, 0.0, 1.0], [1.2, 1.6, 0.0]])
+    torch.testing.assert_close(g1.pose_std(speeds, stds, 0.05, 1.5), stds)
+    default = torch.tensor([0.0, 0.5])
+    torch.testing.assert_close(g1.pose(q, default, stds[1:]),
+                               torch.tensor([math.exp(-(0 + 0.25 / 0.01) / 2), math.exp(-(1.44 / 0.25 + 0) / 2)]))
+    torch.testing.assert_close(g1.angular_momentum(torch.tensor([[1.0, 2.0, 2.0], [0.0, 0.0, 0.0]])),
+                               torch.tensor([9.0, 0.0]))
     scales = {name: 1.0 for name in g1.HUMANOID_TERMS} | {"upright": 0.5}
     quantities = {"foot_vel_w": vel, "foot_contact": contact, "foot_height": height, "commands": commands,
                   "torso_up_w": up, "dof_pos": q, "soft_lower": torch.tensor([-0.9, -0.9]),
-                  "soft_upper": torch.tensor([0.9, 0.9]), "arm_pos": q, "default_arm_pos": torch.tensor([0.0, 0.5]),
-                  "self_contacts": torch.tensor([[2.0], [0.0]])}
+                  "soft_upper": torch.tensor([0.9, 0.9]), "arm_pos": q, "default_arm_pos": default,
+                  "self_contacts": torch.tensor([[2.0], [0.0]]), "default_dof_pos": default,
+                  "pose_std": stds[1:], "angmom": torch.ones(2, 3)}
     terms = g1.humanoid_terms(quantities, scales, 0.1)
     assert list(terms) == list(g1.HUMANOID_TERMS)
     torch.testing.assert_close(terms["upright"], 0.5 * g1.upright(up))
+    torch.testing.assert_close(terms["angular_momentum"], torch.tensor([3.0, 3.0]))
 
 
 def test_g1_step_logs_its_terms_and_reads_its_sensors(g1):

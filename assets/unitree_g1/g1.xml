@@ -385,5 +385,6 @@
     <framelinvel name="left_foot_vel" objtype="site" objname="left_foot"/>
     <framelinvel name="right_foot_vel" objtype="site" objname="right_foot"/>
     <framezaxis name="torso_up" objtype="body" objname="torso_link"/>
+    <subtreeangmom name="root_angmom" body="pelvis"/>
   </sensor>
 </mujoco>

@@ -92,7 +92,7 @@ env:
     torqueRewardScale: -0.00001
     jointAccRewardScale: -0.0005
     baseHeightRewardScale: 0.0
-    feetAirTimeRewardScale: 0.5
+    feetAirTimeRewardScale: 0.0         # mjlab's G1: 0; (air time - 0.5 s) charges every shorter step
     kneeCollisionRewardScale: 0.0
     feetStumbleRewardScale: 0.0
     actionRateRewardScale: -0.1         # mjlab action_rate_l2
@@ -105,6 +105,19 @@ env:
     jointLimitRewardScale: -1.0         # mjlab dof_pos_limits
     armPoseRewardScale: -0.1
     selfCollisionRewardScale: -1.0      # mjlab self_collisions
+    poseRewardScale: 1.0                # mjlab pose: exp(-mean ((q - default) / std)^2), std by command speed
+    poseStdStanding: {".*": 0.05}       # rad (mjlab's G1 stds, config/g1/env_cfgs.py): |command| < walking speed
+    poseStdWalking: {".*hip_pitch.*": 0.3, ".*hip_roll.*": 0.15, ".*hip_yaw.*": 0.15, ".*knee.*": 0.35,
+                     ".*ankle_pitch.*": 0.25, ".*ankle_roll.*": 0.1, ".*waist_yaw.*": 0.2, ".*waist_roll.*": 0.08,
+                     ".*waist_pitch.*": 0.1, ".*shoulder_pitch.*": 0.15, ".*shoulder_roll.*": 0.15,
+                     ".*shoulder_yaw.*": 0.1, ".*elbow.*": 0.15, ".*wrist.*": 0.3}
+    poseStdRunning: {".*hip_pitch.*": 0.5, ".*hip_roll.*": 0.2, ".*hip_yaw.*": 0.2, ".*knee.*": 0.6,
+                     ".*ankle_pitch.*": 0.35, ".*ankle_roll.*": 0.15, ".*waist_yaw.*": 0.3, ".*waist_roll.*": 0.08,
+                     ".*waist_pitch.*": 0.2, ".*shoulder_pitch.*": 0.5, ".*shoulder_roll.*": 0.2,
+                     ".*shoulder_yaw.*": 0.15, ".*elbow.*": 0.35, ".*wrist.*": 0.3}
+    poseWalkingSpeed: 0.05              # m/s + rad/s: |command_xy| + |yaw rate| from which the walking stds apply
+    poseRunningSpeed: 1.5               # and the running stds
+    angularMomentumRewardScale: -0.02   # mjlab angular_momentum: |whole-body angular momentum|^2
     # observation scales
     linearVelocityScale: 2.0
     angularVelocityScale: 0.25

@@ -1,5 +1,5 @@
-# PPO for G1: Go1PPO's values (separate actor and critic MLPs 512-256-128 ELU, as mjlab's G1 runner;
-# horizon 24 as mjlab's num_steps_per_env; 5 mini-epochs; entropy 0.001; adaptive lr 3e-4 at kl 0.008), 1000 epochs.
+# PPO for G1: mjlab's G1 runner (config/g1/rl_cfg.py): separate actor and critic MLPs 512-256-128 ELU, horizon 24
+# (num_steps_per_env), 5 mini-epochs, 4 minibatches, entropy 0.01, adaptive lr from 1e-3 at kl 0.01; 1000 epochs.
 # The reward is already scaled by dt, so reward_shaper 1.0. minibatch_size: auto = num_envs * horizon_length /
 # num_minibatches.
 params:
@@ -44,15 +44,15 @@ params:
     gamma: 0.99
     tau: 0.95
     e_clip: 0.2
-    entropy_coef: 0.001
-    learning_rate: 3e-4       # adapted by lr_schedule
+    entropy_coef: 0.01        # mjlab's G1 (config/g1/rl_cfg.py), as the three below
+    learning_rate: 1e-3       # adapted by lr_schedule
     lr_schedule: adaptive
-    kl_threshold: 0.008
+    kl_threshold: 0.01
     truncate_grads: true
     grad_norm: 1.0
     horizon_length: 24
     minibatch_size: auto
-    num_minibatches: 6
+    num_minibatches: 4
     mini_epochs: 5
     critic_coef: 2
     clip_value: true

@@ -9,7 +9,10 @@ logged as `reward_terms/<name>`:
 - `upright`: exp(-|torso up axis_xy|^2 / 0.2), 1 upright (mjlab's upright on the torso);
 - `joint_limits`: rad past the soft joint limits (the middle 90% of each range, mjlab's soft_joint_pos_limit_factor);
 - `arm_pose`: squared distance of the 14 arm joints from the default pose (rad^2);
-- `self_collision`: the number of contacts between the robot's own geoms.
+- `self_collision`: the number of contacts between the robot's own geoms;
+- `pose`: exp(-mean over the 29 joints of ((angle - default) / std)^2), the std per joint tighter when the command
+  asks for standing than for walking or running (mjlab's variable_posture, its G1 stds);
+- `angular_momentum`: |whole-body angular momentum about the pelvis' subtree com|^2 (mjlab's angular_momentum_penalty).
 An episode ends when the pelvis, torso or a knee touches the ground, or the torso tilts past 70 degrees (mjlab's
 fell_over). Foot positions and velocities come from the MJCF's frame sensors (computed in the physics step, as the
 contact sensors are).
@@ -32,7 +35,9 @@ from isaacgym_envs.tasks.go1 import (
     Go1LearnConfig,
     Go1TaskConfig,
     JointGroupControlConfig,
+    match_joints,
 )
+from isaacgym_envs.utils.errors import ConfigError
 
 SIDES = ("left", "right")
 LEG_JOINTS = [f"{side}_{j}_joint" for side in SIDES
@@ -47,7 +52,8 @@ FELL_OVER_COS = math.cos(math.radians(70.0))  # the torso's up axis z below this
 SOFT_LIMIT_FACTOR = 0.9  # mjlab's soft_joint_pos_limit_factor
 CLEARANCE_MIN_COMMAND = 0.05  # m/s (mjlab's command_threshold)
 FOOT_CONTACT_FORCE = 1.0  # N: a foot is on the ground
-HUMANOID_TERMS = ("feet_slide", "feet_clearance", "upright", "joint_limits", "arm_pose", "self_collision")
+HUMANOID_TERMS = ("feet_slide", "feet_clearance", "upright", "joint_limits", "arm_pose", "self_collision", "pose",
+                  "angular_momentum")
 
 # g1_constants.py: armature classes by joint pattern (first match wins), their kp (armature x (2 pi 10 Hz)^2), kv
 # (2 x 2.0 x armature x 2 pi 10 Hz) and action scale (0.25 x effort / kp)
@@ -56,6 +62,18 @@ _GROUPS = [(".*wrist_(pitch|yaw).*", 16.7783, 1.06814, 0.0745009),  # 4010
            ("(.*hip_(pitch|yaw)|waist_yaw).*", 40.1792, 2.55789, 0.547546),  # 7520-14
            (".*(hip_roll|knee).*", 99.0984, 6.3088, 0.350661),  # 7520-22
            (".*", 14.2506, 0.907223, 0.438577)]  # 5020: shoulders, elbows, wrist roll
+
+
+# mjlab's G1 velocity task (config/g1/env_cfgs.py): the pose term's std (rad) per joint pattern and speed regime
+POSE_STD_STANDING = {".*": 0.05}
+POSE_STD_WALKING = {".*hip_pitch.*": 0.3, ".*hip_roll.*": 0.15, ".*hip_yaw.*": 0.15, ".*knee.*": 0.35,
+                    ".*ankle_pitch.*": 0.25, ".*ankle_roll.*": 0.1, ".*waist_yaw.*": 0.2, ".*waist_roll.*": 0.08,
+                    ".*waist_pitch.*": 0.1, ".*shoulder_pitch.*": 0.15, ".*shoulder_roll.*": 0.15,
+                    ".*shoulder_yaw.*": 0.1, ".*elbow.*": 0.15, ".*wrist.*": 0.3}
+POSE_STD_RUNNING = {".*hip_pitch.*": 0.5, ".*hip_roll.*": 0.2, ".*hip_yaw.*": 0.2, ".*knee.*": 0.6,
+                    ".*ankle_pitch.*": 0.35, ".*ankle_roll.*": 0.15, ".*waist_yaw.*": 0.3, ".*waist_roll.*": 0.08,
+                    ".*waist_pitch.*": 0.2, ".*shoulder_pitch.*": 0.5, ".*shoulder_roll.*": 0.2,
+                    ".*shoulder_yaw.*": 0.15, ".*elbow.*": 0.35, ".*wrist.*": 0.3}
 
 
 def _gains(column: int) -> Dict[str, float]:
@@ -90,7 +108,7 @@ class G1LearnConfig(Go1LearnConfig):
     angularVelocityXYRewardScale: float = -0.05  # mjlab body_ang_vel
     torqueRewardScale: float = -0.00001
     actionRateRewardScale: float = -0.1  # mjlab action_rate_l2
-    feetAirTimeRewardScale: float = 0.5
+    feetAirTimeRewardScale: float = 0.0  # mjlab's G1: 0; (air time - 0.5 s) charges every shorter step
     kneeCollisionRewardScale: float = 0.0
     # the humanoid's terms
     feetSlideRewardScale: float = -0.1  # mjlab foot_slip
@@ -100,6 +118,24 @@ class G1LearnConfig(Go1LearnConfig):
     jointLimitRewardScale: float = -1.0  # mjlab dof_pos_limits
     armPoseRewardScale: float = -0.1
     selfCollisionRewardScale: float = -1.0  # mjlab self_collisions
+    poseRewardScale: float = 1.0  # mjlab pose (variable_posture)
+    poseStdStanding: Dict[str, float] = field(default_factory=lambda: dict(POSE_STD_STANDING))  # rad
+    poseStdWalking: Dict[str, float] = field(default_factory=lambda: dict(POSE_STD_WALKING))  # rad
+    poseStdRunning: Dict[str, float] = field(default_factory=lambda: dict(POSE_STD_RUNNING))  # rad
+    poseWalkingSpeed: float = 0.05  # |command_xy| + |yaw rate| from which the walking stds apply (mjlab's)
+    poseRunningSpeed: float = 1.5  # and the running stds
+    angularMomentumRewardScale: float = -0.02  # mjlab angular_momentum
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        for key in ("poseStdStanding", "poseStdWalking", "poseStdRunning"):
+            values = getattr(self, key)
+            if not values or any(v <= 0 for v in values.values()):
+                raise ConfigError(f"task.env.learn.{key}={dict(values)} is not allowed: it must map joint-name "
+                                  f"patterns to stds > 0 (rad)")
+        if not 0 <= self.poseWalkingSpeed <= self.poseRunningSpeed:
+            raise ConfigError(f"task.env.learn.poseWalkingSpeed={self.poseWalkingSpeed}, poseRunningSpeed="
+                              f"{self.poseRunningSpeed} are not allowed: they need 0 <= walking <= running")
 
 
 @dataclass
@@ -159,6 +195,24 @@ def self_collision(self_contacts: torch.Tensor) -> torch.Tensor:
     return self_contacts.sum(-1)
 
 
+def pose_std(commands: torch.Tensor, stds: torch.Tensor, walking_speed: float, running_speed: float) -> torch.Tensor:
+    """(N, J) rad: each world's per-joint std, the row of stds (3, J: standing, walking, running) its command (N, 3)
+    selects by speed |command_xy| + |yaw rate|."""
+    speed = torch.linalg.vector_norm(commands[:, :2], dim=-1) + commands[:, 2].abs()
+    regime = (speed >= walking_speed).long() + (speed >= running_speed).long()
+    return stds[regime]
+
+
+def pose(dof_pos: torch.Tensor, default_dof_pos: torch.Tensor, std: torch.Tensor) -> torch.Tensor:
+    """(N,) in (0, 1]: exp(-mean over the joints of ((angle (N, J) - default (J,)) / std (N, J))^2), 1 at the pose."""
+    return torch.exp(-((dof_pos - default_dof_pos) / std).square().mean(-1))
+
+
+def angular_momentum(angmom: torch.Tensor) -> torch.Tensor:
+    """(N,) (kg m^2/s)^2: the squared norm of the whole-body angular momentum (N, 3)."""
+    return angmom.square().sum(-1)
+
+
 def humanoid_terms(q: dict[str, torch.Tensor], scales: dict[str, float],
                    clearance_target: float) -> dict[str, torch.Tensor]:
     """The HUMANOID_TERMS of the named quantities `q`, each x `scales[name]`."""
@@ -169,6 +223,8 @@ def humanoid_terms(q: dict[str, torch.Tensor], scales: dict[str, float],
         "joint_limits": joint_limits(q["dof_pos"], q["soft_lower"], q["soft_upper"]),
         "arm_pose": arm_pose(q["arm_pos"], q["default_arm_pos"]),
         "self_collision": self_collision(q["self_contacts"]),
+        "pose": pose(q["dof_pos"], q["default_dof_pos"], q["pose_std"]),
+        "angular_momentum": angular_momentum(q["angmom"]),
     }
     return {name: raw[name] * scales[name] for name in HUMANOID_TERMS}
 
@@ -199,13 +255,18 @@ class G1(Go1):
         self.foot_pos_w = [sensor_view(m, data, f"{side}_foot_pos") for side in SIDES]  # (N, 3) m each
         self.foot_vel_w = [sensor_view(m, data, f"{side}_foot_vel") for side in SIDES]  # (N, 3) m/s each
         self.torso_up_w = sensor_view(m, data, "torso_up")  # (N, 3) the torso's z axis, world frame
+        self.angmom = sensor_view(m, data, "root_angmom")  # (N, 3) kg m^2/s about the pelvis' subtree com
+        self.pose_stds = torch.tensor([match_joints(getattr(learn, key), self.joint_names, f"task.env.learn.{key}")
+                                       for key in ("poseStdStanding", "poseStdWalking", "poseStdRunning")],
+                                      dtype=torch.float32, device=dev)  # (3, J)
         robot = self.robot
         middle, half = (robot.dof_lower + robot.dof_upper) / 2, (robot.dof_upper - robot.dof_lower) / 2
         self.soft_lower, self.soft_upper = middle - SOFT_LIMIT_FACTOR * half, middle + SOFT_LIMIT_FACTOR * half
         self.arm_ids = torch.tensor([self.joint_names.index(name) for name in ARM_JOINTS], device=dev)
         keys = {"feet_slide": "feetSlideRewardScale", "feet_clearance": "feetClearanceRewardScale",
                 "upright": "uprightRewardScale", "joint_limits": "jointLimitRewardScale",
-                "arm_pose": "armPoseRewardScale", "self_collision": "selfCollisionRewardScale"}
+                "arm_pose": "armPoseRewardScale", "self_collision": "selfCollisionRewardScale",
+                "pose": "poseRewardScale", "angular_momentum": "angularMomentumRewardScale"}
         self.reward_scales.update({name: getattr(learn, key) * self.dt for name, key in keys.items()})
 
     def foot_height(self, foot_pos_w: torch.Tensor) -> torch.Tensor:
@@ -215,13 +276,15 @@ class G1(Go1):
         return foot_pos_w[..., 2] - self.terrain.grid.height_at(foot_pos_w[..., :2])
 
     def reward_quantities(self) -> dict[str, torch.Tensor]:
-        q = super().reward_quantities()
+        q, learn = super().reward_quantities(), self.env_cfg.learn
         foot_pos_w = torch.stack(self.foot_pos_w, 1)
         q.update({"foot_vel_w": torch.stack(self.foot_vel_w, 1), "foot_height": self.foot_height(foot_pos_w),
                   "foot_contact": q["foot_force_w"][..., 2] > FOOT_CONTACT_FORCE, "torso_up_w": self.torso_up_w,
                   "dof_pos": self.robot.dof_pos, "soft_lower": self.soft_lower, "soft_upper": self.soft_upper,
                   "arm_pos": self.robot.dof_pos[:, self.arm_ids],
-                  "default_arm_pos": self.default_dof_pos[self.arm_ids], "self_contacts": self.self_contacts.found})
+                  "default_arm_pos": self.default_dof_pos[self.arm_ids], "self_contacts": self.self_contacts.found,
+                  "default_dof_pos": self.default_dof_pos, "angmom": self.angmom,
+                  "pose_std": pose_std(q["commands"], self.pose_stds, learn.poseWalkingSpeed, learn.poseRunningSpeed)})
         return q
 
     def terminations(self, quantities: dict[str, torch.Tensor]) -> torch.Tensor:
