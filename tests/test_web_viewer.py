@@ -175,6 +175,30 @@ def test_the_server_answers_studio_from_the_rows_received(ant):
     assert worlds.active_sim == 2 and sent == [("selected", 2)] and worlds.shown_ids.tolist() == [5, 6]
 
 
+def test_a_training_holds_the_pages_frames_to_viewer_fps(monkeypatch):
+    """In a training the server draws the page's UI frames and streams the scene state at viewer.fps, not Studio's
+    60 a second (what a page that controls the UI cost the training's core); playback keeps Studio's rate."""
+    from mujoco.studio import web_viewer
+
+    from isaacgym_envs.config.viewer import ViewerConfig
+    from isaacgym_envs.viewer_studio import WorldPanel, pace_state_stream
+
+    def frames_per_second(panel: WorldPanel, frames: int = 6) -> float:
+        start = time.monotonic()
+        for _ in range(frames):
+            panel._pace()
+        return (frames - 1) / (time.monotonic() - start)
+
+    assert frames_per_second(WorldPanel(frame_s=1.0 / ViewerConfig(fps=20).fps)) < 21
+    assert frames_per_second(WorldPanel(frame_s=0.0)) > 1000
+    studio_period = web_viewer._STATE_FRAME_PERIOD
+    monkeypatch.setattr(web_viewer, "_STATE_FRAME_PERIOD", studio_period)
+    pace_state_stream(0.0)
+    assert web_viewer._STATE_FRAME_PERIOD == studio_period
+    pace_state_stream(0.1)
+    assert web_viewer._STATE_FRAME_PERIOD == 0.1
+
+
 def test_the_studio_server_runs_in_a_child_process_that_close_ends(ant, capsys):
     """The training process holds no Studio thread and no listening socket; close() ends the server, and a server
     that dies leaves the run going with one warning line."""
@@ -195,6 +219,7 @@ def test_the_studio_server_runs_in_a_child_process_that_close_ends(ant, capsys):
             time.sleep(0.2)
         assert threading.active_count() == threads and listeners(port, [os.getpid(), server]) == {server}
         assert set(thread_niceness(server).values()) == {10}
+        assert viewer.period == 0.1  # the server's UI frames and state stream follow it (viewer.fps 10)
         if kill:
             viewer.process.kill()
             viewer.process.wait()

@@ -25,7 +25,7 @@ class ViewerConfig:
     host: str = "127.0.0.1"  # 127.0.0.1: this machine only (ssh -L from elsewhere); 0.0.0.0: every interface
     port: int = 8080  # the page's port; 0: the first free one from 8080
     worlds: int = 4  # worlds 0..worlds-1 shown at first (the page's Batch panel picks others)
-    fps: float = 10.0  # training: state updates sent per second; playback (test=True) sends every control step
+    fps: float = 10.0  # training: updates sent and the page's UI frames per second; playback: every step, 60
     realtime: bool = True  # playback: hold each control step to the task's dt, so motion plays at its real speed
 
     def __post_init__(self) -> None:
