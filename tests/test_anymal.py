@@ -160,6 +160,7 @@ def test_step_feeds_base_frame_velocities_torques_and_dt_scaled_weights(anymal):
     anymal.pop_log_scalars()  # start this test's epoch
     command = anymal.commands.command.clone()
     anymal.compute_reward()
+    anymal.add_tracking(torch.ones(anymal.num_envs, dtype=torch.bool))  # what the step does once the guard has run
     rot = _rotation(anymal.robot.root_quat_w.double().numpy())
     v_b = torch.tensor(np.einsum("nji,nj->ni", rot, anymal.robot.root_lin_vel_w.double().numpy()), dtype=torch.float32)
     w_b = anymal.robot.root_ang_vel_b
@@ -175,6 +176,27 @@ def test_step_feeds_base_frame_velocities_torques_and_dt_scaled_weights(anymal):
     assert logged["tracking/yaw_rate_error"] == pytest.approx(float(yaw_error), rel=1e-5)
     assert logged["commands/lin_vel_x_abs"] == pytest.approx(float(command[:, 0].abs().mean()), rel=1e-5)
     assert {f"reward_terms/{name}" for name in expected} <= set(logged)
+
+
+def test_the_tracking_means_leave_out_worlds_the_health_guard_ends(anymal):
+    """A world launched past task.sim.max_qvel is reset by the health guard; its speed (the engine's blow-up, not the
+    policy's tracking) stays out of tracking/lin_vel_error, which the other worlds' errors make."""
+    anymal.reset()
+    anymal.health.max_unstable_fraction = 1.0
+    try:
+        anymal.step(torch.zeros(anymal.num_envs, 12))
+        anymal.pop_log_scalars()
+        anymal.sim.qvel[3, 0] = 10.0 * anymal.cfg.sim.max_qvel  # the base launched along x at 10 km/s
+        _, _, done, _ = anymal.step(torch.zeros(anymal.num_envs, 12))
+        errors = anymal._step_errors.clone()
+        logged = anymal.pop_log_scalars()
+        assert done[3] and bool(anymal.unstable_buf[3]) and int(anymal.unstable_buf.sum()) == 1
+        assert errors[0, 3] > anymal.cfg.sim.max_qvel  # the step saw the launch, the mean leaves it out
+        kept = torch.arange(anymal.num_envs) != 3
+        assert logged["tracking/lin_vel_error"] == pytest.approx(float(errors[0, kept].mean()), rel=1e-5)
+        assert logged["health/nonfinite_worlds"] == 1.0
+    finally:
+        anymal.health.max_unstable_fraction = anymal.cfg.sim.max_unstable_fraction
 
 
 def test_the_fall_fraction_counts_terminations_among_the_episodes_that_ended(anymal):

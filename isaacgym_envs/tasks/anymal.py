@@ -411,11 +411,20 @@ class Anymal(VecTask):
         self.reward_terms = anymal_reward(lin_vel_b, ang_vel_b, command, self.joint_torques(), **self._reward_scales)
         torch.sum(torch.stack(list(self.reward_terms.values())), 0, out=self.rew_buf)
         self.reset_buf.copy_(self.termination_contacts.any_above(CONTACT_FORCE_THRESHOLD))
-        errors = torch.stack([torch.linalg.vector_norm(lin_vel_b[:, :2] - command[:, :2], dim=-1),
-                              (ang_vel_b[:, 2] - command[:, 2]).abs()])
-        self._tracking_sums += errors.mean(-1)
-        self._tracking_steps += 1
+        self._step_errors = torch.stack([torch.linalg.vector_norm(lin_vel_b[:, :2] - command[:, :2], dim=-1),
+                                         (ang_vel_b[:, 2] - command[:, 2]).abs()])
         self.commands.step(self.progress_buf)
+
+    def _post_physics_rewards_and_resets(self) -> None:
+        super()._post_physics_rewards_and_resets()
+        self.add_tracking(~self.unstable_buf)
+
+    def add_tracking(self, kept: torch.Tensor) -> None:
+        """Add this step's tracking errors (compute_reward's, (2, N)) over the worlds `kept` (N,) bool: not those the
+        health guard ended, whose speeds are the engine's blow-up, not the policy's tracking."""
+        weight = kept.float()
+        self._tracking_sums += (self._step_errors * weight).sum(-1) / weight.sum().clamp(min=1.0)
+        self._tracking_steps += 1
 
     def reset_envs(self, env_ids: torch.Tensor) -> None:
         """Counts the episodes that end here and those ended by a fall (a termination: a base or, where they end

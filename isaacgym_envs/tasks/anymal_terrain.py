@@ -450,14 +450,19 @@ class AnymalTerrain(Anymal):
         torch.sum(torch.stack(list(self.reward_terms.values())), 0, out=self.rew_buf)
         self.reset_buf.copy_(terminated)
         lin_vel_b, ang_vel_b, command = q["lin_vel_b"], q["ang_vel_b"], q["commands"]
-        errors = torch.stack([torch.linalg.vector_norm(lin_vel_b[:, :2] - command[:, :2], dim=-1),
-                              (ang_vel_b[:, 2] - command[:, 2]).abs()])
-        self._tracking_sums += errors.mean(-1)
-        self._tracking_steps += 1
+        self._step_errors = torch.stack([torch.linalg.vector_norm(lin_vel_b[:, :2] - command[:, :2], dim=-1),
+                                         (ang_vel_b[:, 2] - command[:, 2]).abs()])
         if self._by_type:
-            counted = torch.cat([errors.T, torch.ones_like(errors[:1]).T], -1)  # (N, 3)
-            self._type_sums.index_add_(0, self.terrain.terrain_type(), counted)
+            self._step_types = self.terrain.terrain_type()  # before a reset moves a world to another level
         self.commands.step(self.progress_buf)
+
+    def add_tracking(self, kept: torch.Tensor) -> None:
+        """Anymal's, and per terrain type on the mixed map."""
+        super().add_tracking(kept)
+        if self._by_type:
+            errors = self._step_errors
+            counted = torch.cat([errors.T, torch.ones_like(errors[:1]).T], -1) * kept.unsqueeze(-1)  # (N, 3)
+            self._type_sums.index_add_(0, self._step_types, counted)
 
     def reset_idx(self, env_mask: torch.Tensor) -> None:
         """Anymal's reset, and every foot on the ground (air time 0)."""

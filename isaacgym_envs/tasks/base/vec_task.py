@@ -147,6 +147,7 @@ class VecTask:
         self.rew_buf = torch.zeros(n, device=dev)
         self.reset_buf = torch.ones(n, dtype=torch.bool, device=dev)
         self.timeout_buf = torch.zeros(n, dtype=torch.bool, device=dev)
+        self.unstable_buf = torch.zeros(n, dtype=torch.bool, device=dev)  # worlds the health guard ended this step
         self.progress_buf = torch.zeros(n, dtype=torch.long, device=dev)
         self.actions = torch.zeros(n, self.num_actions, device=dev)
         self.reward_terms: dict[str, torch.Tensor] = {}
@@ -270,6 +271,7 @@ class VecTask:
         overflowed, diverged = self.sim.buffer_overflow(), self.sim.diverged()  # before resets clear the bits
         self.compute_reward()
         unstable = self.health.check(self.sim.qpos, self.sim.qvel, self.rew_buf, overflowed, diverged)
+        self.unstable_buf.copy_(unstable)
         # Blown-up worlds end their episode as a truncation (the simulator's fault, not the policy's), reward 0.
         self.rew_buf.masked_fill_(unstable, 0.0)
         self.reset_buf &= ~unstable
