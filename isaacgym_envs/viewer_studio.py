@@ -223,9 +223,10 @@ def serve(conn: Connection) -> None:
     worlds = ReceivedWorlds(model, setup["nsim"], setup["shown"], setup["fields"], conn)
     config = viewer_protocol.ViewerConfig(title=setup["title"], gfx="web", http_port=setup["port"],
                                           private=setup["private"])
-    pace_state_stream(setup.get("frame_s", 0.0))
+    frame_s = setup.get("frame_s", 0.0)
+    pace_state_stream(frame_s)
     studio_app = app.App()
-    handle = launch_web.launch(config, plugins=[studio_app, WorldPanel(studio_app, setup.get("frame_s", 0.0))])
+    handle = launch_web.launch(config, plugins=[studio_app, WorldPanel(studio_app, frame_s)])
     handle.batch = worlds
     conn.send(("started",))
     try:

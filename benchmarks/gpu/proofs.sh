@@ -8,8 +8,9 @@
 # call), go1 / g1 (Unitree Go1 / G1 4096 to tracking, 300 s a call; GO1_S / G1_S seconds, GO1_ARGS more overrides),
 # warm (compile WARM_TASK's kernels in 2 untimed epochs, so the next part's clock measures training, not a fresh
 # machine's kernel compile), franka_cabinet (FrankaCabinet 4096 to 80% of drawers open), franka_cube_stack
-# (FrankaCubeStack 4096 to half the cubes stacked, 280 s a call), shadow_hand (ShadowHand 16384, 300 s a call). A fresh machine compiles each task's
-# kernels inside its first timed run (~180 s for AnymalTerrain's heightfield). Training parts return one tar each,
+# (FrankaCubeStack 4096 to half the cubes stacked, 280 s a call), shadow_hand (ShadowHand 16384, 300 s a call).
+# A fresh machine compiles each task's kernels inside its first timed run (~180 s for AnymalTerrain's heightfield).
+# Training parts return one tar each,
 # $OUT/<part>.tar (summary, log, metrics and the newest checkpoint); RESUME_<part>=<path of that .pth> resumes from
 # one in a later call (the checkpoint also carries AnymalTerrain's terrain levels, so a resumed part goes on up the
 # curriculum). GO1_ARGS adds overrides to Go1's run, e.g. GO1_ARGS='task.env.control.actionScale={.*_calf_joint:0.497,

@@ -209,6 +209,12 @@ def anymal_reward(lin_vel_b: torch.Tensor, ang_vel_b: torch.Tensor, commands: to
     return terms
 
 
+def tracking_errors(lin_vel_b: torch.Tensor, ang_vel_b: torch.Tensor, commands: torch.Tensor) -> torch.Tensor:
+    """(2, N): |v_xy - command_xy| (m/s) and |yaw rate - command| (rad/s), base frame; velocities, commands (N, 3)."""
+    return torch.stack([torch.linalg.vector_norm(lin_vel_b[:, :2] - commands[:, :2], dim=-1),
+                        (ang_vel_b[:, 2] - commands[:, 2]).abs()])
+
+
 class Anymal(VecTask):
     """Track each world's velocity command (`self.commands.command`). Observations follow `obs_layout` (48 values,
     IsaacGymEnvs' order); actions (12) are joint-position targets, see the module docstring.
@@ -411,8 +417,7 @@ class Anymal(VecTask):
         self.reward_terms = anymal_reward(lin_vel_b, ang_vel_b, command, self.joint_torques(), **self._reward_scales)
         torch.sum(torch.stack(list(self.reward_terms.values())), 0, out=self.rew_buf)
         self.reset_buf.copy_(self.termination_contacts.any_above(CONTACT_FORCE_THRESHOLD))
-        self._step_errors = torch.stack([torch.linalg.vector_norm(lin_vel_b[:, :2] - command[:, :2], dim=-1),
-                                         (ang_vel_b[:, 2] - command[:, 2]).abs()])
+        self._step_errors = tracking_errors(lin_vel_b, ang_vel_b, command)
         self.commands.step(self.progress_buf)
 
     def _post_physics_rewards_and_resets(self) -> None:

@@ -38,6 +38,7 @@ from isaacgym_envs.tasks.anymal import (
     CommandRangesConfig,
     ControlConfig,
     LearnConfig,
+    tracking_errors,
 )
 from isaacgym_envs.tasks.base.commands import HeadingCommands, HeadingCommandsConfig, wrap_to_pi  # noqa: F401 (tests)
 from isaacgym_envs.tasks.base.contacts import ContactSensors, FeetAirTime
@@ -449,9 +450,7 @@ class AnymalTerrain(Anymal):
         self.reward_terms = self.reward(q, terminated)
         torch.sum(torch.stack(list(self.reward_terms.values())), 0, out=self.rew_buf)
         self.reset_buf.copy_(terminated)
-        lin_vel_b, ang_vel_b, command = q["lin_vel_b"], q["ang_vel_b"], q["commands"]
-        self._step_errors = torch.stack([torch.linalg.vector_norm(lin_vel_b[:, :2] - command[:, :2], dim=-1),
-                                         (ang_vel_b[:, 2] - command[:, 2]).abs()])
+        self._step_errors = tracking_errors(q["lin_vel_b"], q["ang_vel_b"], q["commands"])
         if self._by_type:
             self._step_types = self.terrain.terrain_type()  # before a reset moves a world to another level
         self.commands.step(self.progress_buf)

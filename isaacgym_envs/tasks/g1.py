@@ -36,6 +36,7 @@ from isaacgym_envs.tasks.go1 import (
     Go1TaskConfig,
     JointGroupControlConfig,
     match_joints,
+    require_joint_map,
 )
 from isaacgym_envs.utils.errors import ConfigError
 
@@ -129,10 +130,7 @@ class G1LearnConfig(Go1LearnConfig):
     def __post_init__(self) -> None:
         super().__post_init__()
         for key in ("poseStdStanding", "poseStdWalking", "poseStdRunning"):
-            values = getattr(self, key)
-            if not values or any(v <= 0 for v in values.values()):
-                raise ConfigError(f"task.env.learn.{key}={dict(values)} is not allowed: it must map joint-name "
-                                  f"patterns to stds > 0 (rad)")
+            require_joint_map(f"task.env.learn.{key}", getattr(self, key), "stds > 0 (rad)", lambda v: v > 0)
         if not 0 <= self.poseWalkingSpeed <= self.poseRunningSpeed:
             raise ConfigError(f"task.env.learn.poseWalkingSpeed={self.poseWalkingSpeed}, poseRunningSpeed="
                               f"{self.poseRunningSpeed} are not allowed: they need 0 <= walking <= running")

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass, field
-from typing import ClassVar, Dict, List
+from typing import Callable, ClassVar, Dict, List
 
 from isaacgym_envs.tasks.anymal import BaseInitStateConfig
 from isaacgym_envs.tasks.anymal_terrain import (
@@ -42,6 +42,12 @@ def match_joints(values: Dict[str, float], joint_names: List[str], key: str) -> 
     return out
 
 
+def require_joint_map(path: str, values: Dict[str, float], requirement: str, valid: Callable[[float], bool]) -> None:
+    """One line unless `values` (the config key `path`) maps joint-name patterns to values that are all `valid`."""
+    if not values or not all(valid(v) for v in values.values()):
+        raise ConfigError(f"{path}={dict(values)} is not allowed: it must map joint-name patterns to {requirement}")
+
+
 @dataclass
 class JointGroupControlConfig:
     """The joints' PD drive per group: each map is joint-name regex -> value (the first pattern that matches a whole
@@ -58,10 +64,8 @@ class JointGroupControlConfig:
 
     def __post_init__(self) -> None:
         for key in ("stiffness", "damping", "actionScale"):
-            values = getattr(self, key)
-            if not values or any(v < 0 or (v == 0 and key != "damping") for v in values.values()):
-                raise ConfigError(f"task.env.control.{key}={dict(values)} is not allowed: it must map joint-name "
-                                  f"patterns to values > 0 (damping >= 0)")
+            require_joint_map(f"task.env.control.{key}", getattr(self, key), "values > 0 (damping >= 0)",
+                              (lambda v: v >= 0) if key == "damping" else (lambda v: v > 0))
 
 
 def _go1_pose() -> Dict[str, float]:
